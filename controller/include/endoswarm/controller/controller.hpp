@@ -1,0 +1,84 @@
+// The neural-endocrine controller of one robot: glands and hormones (eqs. 1-3,
+// 6), one hormone-modulated network per taxis (eqs. 4-5), wander, the signal-bin
+// reflex and the three fixed action patterns, coordinated as in section 3.2.2.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string_view>
+
+#include "endoswarm/controller/interface.hpp"
+
+namespace endoswarm::controller {
+
+struct Params;
+
+/// Most glands a parameter file may declare (fixed so snapshots are flat).
+inline constexpr std::size_t max_glands = 8;
+
+/// The eleven behaviours of section 3.1.
+enum class Behaviour : std::uint8_t {
+  wander,
+  signal_bin,
+  obstacle_avoid,
+  separation,
+  cohesion,
+  seek_rubbish,
+  seek_power,
+  seek_bin,
+  pickup_rubbish,
+  drop_rubbish,
+  recharge,
+};
+inline constexpr std::size_t behaviour_count = 11;
+std::string_view behaviour_name(Behaviour behaviour) noexcept;
+
+/// The fixed action patterns, or none when the summed networks drive.
+enum class Fap : std::uint8_t { none, pickup, drop, recharge };
+/// "pickup", "drop", "recharge", or "networks" for Fap::none (trace column).
+std::string_view fap_name(Fap fap) noexcept;
+
+/// One behaviour's suggested wheel speeds, metres per second.
+struct MotorOutput {
+  double left_mps = 0.0;
+  double right_mps = 0.0;
+};
+
+/// Read-only state after a tick: flat and trivially copyable.
+struct Snapshot {
+  std::size_t gland_count = 0;
+  /// a_g(t) and c_g(t) for each gland, in parameter-file order.
+  std::array<double, max_glands> activation{};
+  std::array<double, max_glands> concentration{};
+  /// Each behaviour's motor output this tick (zero for those that did not act).
+  std::array<MotorOutput, behaviour_count> behaviour_output{};
+  Fap active_fap = Fap::none;
+  /// The fixed action pattern that ended on this tick, if any, and whether it
+  /// succeeded: the simulator turns this into pickup/drop/recharge events.
+  Fap ended_fap = Fap::none;
+  bool ended_success = false;
+  bool beacon_on = false;
+};
+
+class Controller {
+ public:
+  /// `seed` drives this robot's own random draws (wander, attempt success).
+  Controller(std::shared_ptr<const Params> params, BodyLimits limits, std::uint64_t seed);
+
+  /// One control tick: perception in, action out. Allocates nothing.
+  Action tick(const Perception& perception);
+
+  const Snapshot& snapshot() const noexcept { return snapshot_; }
+  const Params& params() const noexcept { return *params_; }
+
+ private:
+  std::shared_ptr<const Params> params_;
+  BodyLimits limits_;
+  Snapshot snapshot_;
+  // Implementation state (glands, networks, fixed-action-pattern state, RNG)
+  // is added by the controller implementation.
+};
+
+}  // namespace endoswarm::controller

@@ -1,0 +1,120 @@
+// A headless foraging run: the plain types the rest of endoswarm sees. No Box2D
+// type appears here or in any other public sim header.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "endoswarm/controller/controller.hpp"
+#include "endoswarm/controller/problems.hpp"
+
+namespace endoswarm::controller {
+struct Params;
+}
+
+namespace endoswarm::sim {
+
+struct Scenario;  // scenario.hpp
+
+/// What to run. Defaults are valid once `scenario` is set.
+struct RunConfig {
+  std::shared_ptr<const Scenario> scenario;
+  /// Number of robots, 1..1000.
+  int robots = 1;
+  /// Simulated duration, seconds, (0, 86400].
+  double duration_s = 1200.0;
+  std::uint64_t seed = 1;
+  /// Times at which collected rubbish is recorded, seconds, each in (0, duration_s].
+  std::vector<double> checkpoints_s;
+  /// Trace sampling interval, seconds; 0 records no trace.
+  double trace_interval_s = 0.0;
+  /// 0 runs as fast as possible; otherwise simulated seconds per wall second.
+  double speed = 0.0;
+  /// Controller parameters; null means the built-in default.json.
+  std::shared_ptr<const controller::Params> params;
+};
+
+/// Every problem with a config at once (empty when valid).
+std::vector<Problem> validate(const RunConfig& config);
+
+enum class EventKind : std::uint8_t { pickup, drop, dock, undock, crash, battery_empty };
+std::string_view event_kind_name(EventKind kind) noexcept;
+
+struct Event {
+  double t_s = 0.0;
+  int robot = 0;
+  EventKind kind = EventKind::pickup;
+  /// For pickup, drop and dock: whether the attempt succeeded (true otherwise).
+  bool success = true;
+};
+
+struct Checkpoint {
+  double t_s = 0.0;
+  /// Rubbish in the bin at t_s, in total and by the robot that dropped it.
+  int collected = 0;
+  std::vector<int> per_robot;
+};
+
+/// One robot at one trace sample.
+struct TraceRow {
+  double t_s = 0.0;
+  int robot = 0;
+  double x_m = 0.0, y_m = 0.0, theta_rad = 0.0;
+  double speed_mps = 0.0;
+  double battery = 0.0;
+  bool carrying = false;
+  controller::Fap behaviour = controller::Fap::none;
+  std::array<double, controller::max_glands> activation{};
+  std::array<double, controller::max_glands> concentration{};
+};
+
+/// Everything a run produced.
+struct RunResult {
+  std::string scenario;
+  int robots = 0;
+  std::uint64_t seed = 0;
+  double duration_s = 0.0;
+  /// Simulated seconds actually run (less than duration_s when cancelled).
+  double simulated_s = 0.0;
+  bool cancelled = false;
+  std::vector<std::string> gland_names;
+  std::vector<Checkpoint> checkpoints;
+  std::vector<Event> events;
+  std::vector<TraceRow> trace;
+  /// Named metrics (collected, per_robot, crashes, recharges, distance_m, time in
+  /// each behaviour, flocking and dispersion measures), as `endoswarm run` prints.
+  nlohmann::json metrics() const;
+  double wall_s = 0.0;
+};
+
+/// Receives live frames and events of a run (the WebSocket hub implements it).
+/// Called on the run's own thread; implementations must not block.
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  /// Wall-clock seconds between frames; a frame is built only when one is due.
+  virtual double frame_interval_s() const { return 0.05; }
+  /// The world, once, before the first tick (geometry, rubbish, robot count, glands).
+  virtual void on_world(const nlohmann::json& world) = 0;
+  /// A frame as a JSON object (t_s, collected, robots[...]).
+  virtual void on_frame(const nlohmann::json& frame) = 0;
+  virtual void on_event(const Event& event) = 0;
+  /// Fraction of the duration simulated, [0, 1].
+  virtual void on_progress(double fraction) = 0;
+};
+
+/// Runs one experiment run to completion or until `cancel` becomes true
+/// (checked between ticks). Throws ValidationError for an invalid config.
+RunResult run(const RunConfig& config, RunObserver* observer = nullptr,
+              const std::atomic<bool>* cancel = nullptr);
+
+/// The JSON object `endoswarm run` prints (scenario, robots, seed, duration_s,
+/// checkpoints, metrics, wall_s, real_time_factor).
+nlohmann::json result_json(const RunResult& result);
+
+}  // namespace endoswarm::sim

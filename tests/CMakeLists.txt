@@ -1,0 +1,34 @@
+# One GoogleTest executable per module, discovered by CTest; benchmarks under bench/.
+function(endoswarm_test_suite name)
+  cmake_parse_arguments(ARG "" "DIR" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DIR}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
+                                        endoswarm::options)
+  target_compile_definitions(${name} PRIVATE
+    ENDOSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ENDOSWARM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_DIR})
+endfunction()
+
+endoswarm_test_suite(controller_tests DIR controller LIBS endoswarm::controller Eigen3::Eigen)
+endoswarm_test_suite(sim_tests DIR sim LIBS endoswarm::sim)
+if(TARGET endoswarm_store)
+  endoswarm_test_suite(store_tests DIR store LIBS endoswarm::store)
+endif()
+if(TARGET endoswarm_service)
+  endoswarm_test_suite(service_tests DIR server LIBS endoswarm::service)
+endif()
+endoswarm_test_suite(cli_tests DIR cli LIBS nlohmann_json::nlohmann_json)
+if(TARGET cli_tests)
+  add_dependencies(cli_tests endoswarm)
+  target_compile_definitions(cli_tests PRIVATE ENDOSWARM_EXE="$<TARGET_FILE:endoswarm>")
+endif()
+
+if(ENDOSWARM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

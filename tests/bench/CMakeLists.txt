@@ -1,0 +1,20 @@
+# Google Benchmark programs; build them in the release preset and run them by hand:
+#   build/release/tests/bench/bench_controller
+find_package(benchmark REQUIRED)
+function(endoswarm_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  foreach(s IN LISTS ARG_SOURCES)
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${s})
+      return()
+    endif()
+  endforeach()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark endoswarm::options)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endfunction()
+
+endoswarm_benchmark(bench_controller SOURCES controller_bench.cpp LIBS endoswarm::controller)
+endoswarm_benchmark(bench_sim SOURCES sim_bench.cpp LIBS endoswarm::sim)
+if(TARGET endoswarm_service)
+  endoswarm_benchmark(bench_server SOURCES server_bench.cpp LIBS endoswarm::service)
+endif()
