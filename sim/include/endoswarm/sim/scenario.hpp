@@ -1,0 +1,34 @@
+// Scenarios are data (sim/scenarios/*.json, schema in docs/scenarios.md):
+// arena, obstacles, bin, chargers, rubbish placement, start area, and the robot,
+// sensor and battery settings. Validated on load with every problem listed.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "endoswarm/controller/problems.hpp"
+
+namespace endoswarm::sim {
+
+struct Scenario;  // defined by the sim implementation
+
+/// Parses and validates a scenario document; throws ValidationError.
+std::shared_ptr<const Scenario> load_scenario(const nlohmann::json& document);
+
+/// Names of the scenarios compiled into the binary ("world1", "world2", ...).
+std::vector<std::string> builtin_scenario_names();
+
+/// A built-in scenario by name, or nullptr when there is none by that name.
+std::shared_ptr<const Scenario> find_builtin_scenario(std::string_view name);
+
+/// The scenario's name.
+const std::string& scenario_name(const Scenario& scenario);
+
+/// The scenario document as loaded (geometry and settings, for the API).
+const nlohmann::json& scenario_document(const Scenario& scenario);
+
+}  // namespace endoswarm::sim
