@@ -1,0 +1,385 @@
+// The live hub: channels, the run observer that feeds them, and subscriptions.
+#include "service/ws_hub.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <limits>
+#include <utility>
+
+namespace endoswarm::service {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Delivers to every live subscriber and forgets the ones that are gone.
+template <typename Deliver>
+void deliver_to_all(std::vector<std::weak_ptr<LiveSubscriber>>& subscribers, Deliver deliver) {
+  auto gone = std::remove_if(subscribers.begin(), subscribers.end(),
+                             [&](const std::weak_ptr<LiveSubscriber>& weak) {
+                               auto subscriber = weak.lock();
+                               if (!subscriber) return true;
+                               deliver(*subscriber);
+                               return false;
+                             });
+  subscribers.erase(gone, subscribers.end());
+}
+
+void erase_subscriber(std::vector<std::weak_ptr<LiveSubscriber>>& subscribers,
+                      const LiveSubscriber* subscriber) {
+  std::erase_if(subscribers, [&](const std::weak_ptr<LiveSubscriber>& weak) {
+    auto locked = weak.lock();
+    return !locked || locked.get() == subscriber;
+  });
+}
+
+// `{"type":"<type>","run":<id>,` followed by the members of an object's text.
+SharedMessage splice_message(std::string_view type, std::int64_t run_id,
+                             const std::string& object_text) {
+  std::string text;
+  text.reserve(object_text.size() + 48);
+  text.append(R"({"type":")").append(type).append(R"(","run":)").append(std::to_string(run_id));
+  if (object_text.size() > 2) {
+    text.push_back(',');
+    text.append(object_text, 1, std::string::npos);
+  } else {
+    text.push_back('}');
+  }
+  return std::make_shared<const std::string>(std::move(text));
+}
+
+}  // namespace
+
+struct RunChannel {
+  std::int64_t run_id = 0;
+  std::int64_t experiment_id = 0;
+  std::mutex mutex;
+  std::vector<std::weak_ptr<LiveSubscriber>> subscribers;
+  std::atomic<int> watchers{0};
+  bool started = false;
+  SharedMessage world;
+  SharedMessage latest_frame;
+  Clock::time_point last_frame{};
+  Clock::time_point last_progress{};
+};
+
+SharedMessage make_message(std::string_view type, const nlohmann::json& body) {
+  nlohmann::json message = body.is_object() ? body : nlohmann::json::object();
+  message["type"] = type;
+  return std::make_shared<const std::string>(
+      message.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+namespace {
+
+// Feeds one run's channel; called on the worker's thread.
+class ChannelObserver final : public sim::RunObserver {
+ public:
+  ChannelObserver(std::shared_ptr<RunChannel> channel, const LiveHubOptions& options)
+      : channel_(std::move(channel)),
+        frame_interval_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(options.frame_interval_s))),
+        progress_interval_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(options.progress_interval_s))),
+        frame_interval_s_(options.frame_interval_s) {}
+
+  // Frames are due at the hub's rate while watched, practically never otherwise.
+  double frame_interval_s() const override {
+    return channel_->watchers.load(std::memory_order_relaxed) > 0 ? frame_interval_s_ : 3600.0;
+  }
+
+  void on_world(const nlohmann::json& world) override {
+    auto message = splice_message("world", channel_->run_id, world.dump());
+    std::lock_guard lock(channel_->mutex);
+    channel_->world = message;
+    deliver_to_all(channel_->subscribers,
+                   [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+  }
+
+  void on_frame(const nlohmann::json& frame) override {
+    const auto now = Clock::now();
+    {
+      std::lock_guard lock(channel_->mutex);
+      if (channel_->subscribers.empty() || now - channel_->last_frame < frame_interval_) return;
+      channel_->last_frame = now;
+    }
+    // Serialise outside the lock: the only costly step, done once for every viewer.
+    auto message = splice_message("frame", channel_->run_id, frame.dump());
+    std::lock_guard lock(channel_->mutex);
+    channel_->latest_frame = message;
+    deliver_to_all(channel_->subscribers, [&](LiveSubscriber& subscriber) {
+      subscriber.deliver_frame(channel_->run_id, message);
+    });
+  }
+
+  void on_event(const sim::Event& event) override {
+    if (channel_->watchers.load(std::memory_order_relaxed) == 0) return;
+    nlohmann::json body = {{"run", channel_->run_id},
+                           {"t_s", event.t_s},
+                           {"robot", event.robot},
+                           {"kind", sim::event_kind_name(event.kind)},
+                           {"success", event.success}};
+    auto message = make_message("event", body);
+    std::lock_guard lock(channel_->mutex);
+    deliver_to_all(channel_->subscribers,
+                   [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+  }
+
+  void on_progress(double fraction) override {
+    const auto now = Clock::now();
+    if (channel_->watchers.load(std::memory_order_relaxed) == 0) return;
+    {
+      std::lock_guard lock(channel_->mutex);
+      if (now - channel_->last_progress < progress_interval_) return;
+      channel_->last_progress = now;
+    }
+    nlohmann::json body = {{"run", channel_->run_id},
+                           {"experiment", channel_->experiment_id},
+                           {"status", "running"},
+                           {"progress", fraction},
+                           {"finished", false}};
+    auto message = make_message("status", body);
+    std::lock_guard lock(channel_->mutex);
+    deliver_to_all(channel_->subscribers,
+                   [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+  }
+
+ private:
+  std::shared_ptr<RunChannel> channel_;
+  Clock::duration frame_interval_;
+  Clock::duration progress_interval_;
+  double frame_interval_s_;
+};
+
+bool is_finished_status(const nlohmann::json& state) {
+  if (!state.is_object() || !state.contains("status") || !state["status"].is_string()) {
+    return false;
+  }
+  const auto status = state["status"].get<std::string>();
+  return status == "succeeded" || status == "failed" || status == "cancelled";
+}
+
+SharedMessage final_run_message(std::int64_t run_id, std::int64_t experiment_id,
+                                const nlohmann::json& state) {
+  nlohmann::json body = {{"run", run_id},
+                         {"experiment", experiment_id},
+                         {"status", state.value("status", "succeeded")},
+                         {"progress", 1.0},
+                         {"finished", true},
+                         {"result", state}};
+  return make_message("status", body);
+}
+
+}  // namespace
+
+LiveHub::LiveHub(LiveHubOptions options) : options_(std::move(options)) {}
+LiveHub::~LiveHub() = default;
+
+std::shared_ptr<RunChannel> LiveHub::channel_locked(std::int64_t run_id) {
+  auto& channel = runs_[run_id];
+  if (!channel) {
+    channel = std::make_shared<RunChannel>();
+    channel->run_id = run_id;
+  }
+  return channel;
+}
+
+std::unique_ptr<sim::RunObserver> LiveHub::run_started(std::int64_t run_id,
+                                                       std::int64_t experiment_id) {
+  std::shared_ptr<RunChannel> channel;
+  {
+    std::lock_guard lock(mutex_);
+    channel = channel_locked(run_id);
+    finished_.erase(run_id);
+  }
+  nlohmann::json body = {{"run", run_id},
+                         {"experiment", experiment_id},
+                         {"status", "running"},
+                         {"progress", 0.0},
+                         {"finished", false}};
+  auto status = make_message("status", body);
+  {
+    std::lock_guard lock(channel->mutex);
+    channel->experiment_id = experiment_id;
+    channel->started = true;
+    deliver_to_all(channel->subscribers,
+                   [&](LiveSubscriber& subscriber) { subscriber.deliver_message(status); });
+  }
+  body["lifecycle"] = true;
+  publish_lifecycle(make_message("status", body));
+  return std::make_unique<ChannelObserver>(channel, options_);
+}
+
+void LiveHub::run_finished(std::int64_t run_id, std::int64_t experiment_id,
+                           nlohmann::json final_state) {
+  auto message = final_run_message(run_id, experiment_id, final_state);
+  std::shared_ptr<RunChannel> channel;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto found = runs_.find(run_id); found != runs_.end()) {
+      channel = found->second;
+      runs_.erase(found);
+    }
+    finished_[run_id] = message;
+    finished_order_.push_back(run_id);
+    while (finished_order_.size() > options_.finished_runs_kept) {
+      finished_.erase(finished_order_.front());
+      finished_order_.pop_front();
+    }
+  }
+  if (channel) {
+    std::lock_guard lock(channel->mutex);
+    deliver_to_all(channel->subscribers,
+                   [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+    channel->subscribers.clear();
+    channel->watchers.store(0);
+  }
+  nlohmann::json body = {{"run", run_id},
+                         {"experiment", experiment_id},
+                         {"status", final_state.value("status", "succeeded")},
+                         {"finished", true},
+                         {"lifecycle", true}};
+  publish_lifecycle(make_message("status", body));
+}
+
+void LiveHub::experiment_changed(std::int64_t experiment_id, const nlohmann::json& experiment) {
+  nlohmann::json body = {{"experiment", experiment_id},
+                         {"status", experiment.value("status", "")},
+                         {"finished", is_finished_status(experiment)}};
+  if (experiment.contains("progress")) body["progress"] = experiment["progress"];
+  publish_experiment(experiment_id, make_message("status", body));
+  body["lifecycle"] = true;
+  publish_lifecycle(make_message("status", body));
+}
+
+bool LiveHub::run_watched(std::int64_t run_id) const {
+  std::lock_guard lock(mutex_);
+  auto found = runs_.find(run_id);
+  return found != runs_.end() && found->second->watchers.load() > 0;
+}
+
+std::optional<std::string> LiveHub::subscribe_run(
+    std::int64_t run_id, const std::shared_ptr<LiveSubscriber>& subscriber) {
+  // The stored state first, outside every hub lock (it may read the database).
+  std::optional<nlohmann::json> stored;
+  if (options_.find_run) {
+    stored = options_.find_run(run_id);
+  }
+  std::shared_ptr<RunChannel> channel;
+  SharedMessage finished_message;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto found = runs_.find(run_id); found != runs_.end()) {
+      channel = found->second;
+    } else if (auto done = finished_.find(run_id); done != finished_.end()) {
+      finished_message = done->second;
+    } else if (options_.find_run && !stored) {
+      return "no run with id " + std::to_string(run_id);
+    } else if (stored && is_finished_status(*stored)) {
+      finished_message =
+          final_run_message(run_id, stored->value("experiment_id", std::int64_t{0}), *stored);
+    } else {
+      // Queued (or about to start): wait in a channel the worker will find.
+      channel = channel_locked(run_id);
+    }
+  }
+  if (finished_message) {
+    subscriber->deliver_message(finished_message);
+    return std::nullopt;
+  }
+  std::lock_guard lock(channel->mutex);
+  channel->subscribers.push_back(subscriber);
+  channel->watchers.fetch_add(1);
+  if (!channel->started) {
+    nlohmann::json body = {{"run", run_id},
+                           {"status", stored ? stored->value("status", "queued") : "queued"},
+                           {"progress", 0.0},
+                           {"finished", false}};
+    if (stored && stored->contains("experiment_id"))
+      body["experiment"] = (*stored)["experiment_id"];
+    subscriber->deliver_message(make_message("status", body));
+  }
+  if (channel->world) subscriber->deliver_message(channel->world);
+  if (channel->latest_frame) subscriber->deliver_frame(run_id, channel->latest_frame);
+  return std::nullopt;
+}
+
+std::optional<std::string> LiveHub::subscribe_experiment(
+    std::int64_t experiment_id, const std::shared_ptr<LiveSubscriber>& subscriber) {
+  std::optional<nlohmann::json> stored;
+  if (options_.find_experiment) {
+    stored = options_.find_experiment(experiment_id);
+    if (!stored) return "no experiment with id " + std::to_string(experiment_id);
+  }
+  {
+    std::lock_guard lock(mutex_);
+    experiments_[experiment_id].push_back(subscriber);
+  }
+  if (stored) {
+    nlohmann::json body = {{"experiment", experiment_id},
+                           {"status", stored->value("status", "")},
+                           {"finished", is_finished_status(*stored)}};
+    if (stored->contains("progress")) body["progress"] = (*stored)["progress"];
+    subscriber->deliver_message(make_message("status", body));
+  }
+  return std::nullopt;
+}
+
+void LiveHub::subscribe_lifecycle(const std::shared_ptr<LiveSubscriber>& subscriber) {
+  std::lock_guard lock(mutex_);
+  lifecycle_.push_back(subscriber);
+}
+
+void LiveHub::unsubscribe_all(const LiveSubscriber* subscriber) {
+  std::vector<std::shared_ptr<RunChannel>> channels;
+  {
+    std::lock_guard lock(mutex_);
+    erase_subscriber(lifecycle_, subscriber);
+    for (auto it = experiments_.begin(); it != experiments_.end();) {
+      erase_subscriber(it->second, subscriber);
+      it = it->second.empty() ? experiments_.erase(it) : std::next(it);
+    }
+    for (auto& [id, channel] : runs_) channels.push_back(channel);
+  }
+  for (auto& channel : channels) {
+    std::lock_guard lock(channel->mutex);
+    const auto before = channel->subscribers.size();
+    erase_subscriber(channel->subscribers, subscriber);
+    channel->watchers.store(static_cast<int>(channel->subscribers.size()));
+    (void)before;
+  }
+  // Channels of runs not started that nobody waits for any more are dropped.
+  std::lock_guard lock(mutex_);
+  std::erase_if(runs_, [](const auto& entry) {
+    std::lock_guard channel_lock(entry.second->mutex);
+    return !entry.second->started && entry.second->subscribers.empty();
+  });
+}
+
+std::size_t LiveHub::subscriber_count() const {
+  std::lock_guard lock(mutex_);
+  std::size_t count = lifecycle_.size();
+  for (const auto& [id, subscribers] : experiments_) count += subscribers.size();
+  for (const auto& [id, channel] : runs_) {
+    std::lock_guard channel_lock(channel->mutex);
+    count += channel->subscribers.size();
+  }
+  return count;
+}
+
+void LiveHub::publish_lifecycle(const SharedMessage& message) {
+  std::lock_guard lock(mutex_);
+  deliver_to_all(lifecycle_,
+                 [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+}
+
+void LiveHub::publish_experiment(std::int64_t experiment_id, const SharedMessage& message) {
+  std::lock_guard lock(mutex_);
+  auto found = experiments_.find(experiment_id);
+  if (found == experiments_.end()) return;
+  deliver_to_all(found->second,
+                 [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+  if (found->second.empty()) experiments_.erase(found);
+}
+
+}  // namespace endoswarm::service

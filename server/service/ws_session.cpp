@@ -1,0 +1,335 @@
+// One WebSocket client of the live hub: handshake checks, the subscribe protocol
+// and a write path that keeps one write in flight, a capped message queue and only
+// the newest frame of each run.
+#include "service/ws_session.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <boost/asio/post.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <cstdlib>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <utility>
+
+namespace endoswarm::service {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+
+namespace {
+
+std::string_view path_of(std::string_view target) {
+  return target.substr(0, target.find('?'));
+}
+
+// The value of `name` in a target's query string (no percent-decoding: tokens are
+// plain ASCII), or empty.
+std::string query_value(std::string_view target, std::string_view name) {
+  const auto question = target.find('?');
+  if (question == std::string_view::npos) return {};
+  std::string_view query = target.substr(question + 1);
+  while (!query.empty()) {
+    const auto amp = query.find('&');
+    const auto pair = query.substr(0, amp);
+    const auto equals = pair.find('=');
+    if (equals != std::string_view::npos && pair.substr(0, equals) == name) {
+      return std::string(pair.substr(equals + 1));
+    }
+    if (amp == std::string_view::npos) break;
+    query.remove_prefix(amp + 1);
+  }
+  return {};
+}
+
+// Compares in time independent of where the first difference is.
+bool same_secret(std::string_view a, std::string_view b) {
+  unsigned char difference = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    difference |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  }
+  return difference == 0;
+}
+
+}  // namespace
+
+bool is_live_upgrade(const http::request<http::string_body>& request) {
+  return websocket::is_upgrade(request) && path_of(request.target()) == "/ws";
+}
+
+int check_live_handshake(const http::request<http::string_body>& request,
+                         const LiveSessionOptions& options, std::string& reason) {
+  // Origin: absent (not a browser), the server's own, or allow-listed.
+  if (auto origin_field = request.find(http::field::origin); origin_field != request.end()) {
+    const std::string origin(origin_field->value());
+    const std::string host(request[http::field::host]);
+    const bool same_origin =
+        !host.empty() && (origin == "http://" + host || origin == "https://" + host);
+    const bool allowed =
+        std::any_of(options.allowed_origins.begin(), options.allowed_origins.end(),
+                    [&](const std::string& entry) { return entry == "*" || entry == origin; });
+    if (!same_origin && !allowed) {
+      reason = "origin " + origin + " is not allowed (start the server with --allow-origin)";
+      return 403;
+    }
+  }
+  if (!options.token.empty()) {
+    std::string presented;
+    const std::string_view authorization = request[http::field::authorization];
+    constexpr std::string_view bearer = "Bearer ";
+    if (authorization.substr(0, bearer.size()) == bearer) {
+      presented = std::string(authorization.substr(bearer.size()));
+    } else {
+      presented = query_value(request.target(), "token");
+    }
+    if (presented.empty()) {
+      reason = "a bearer token is required (Authorization header or ?token=)";
+      return 401;
+    }
+    if (!same_secret(presented, options.token)) {
+      reason = "the bearer token is wrong";
+      return 403;
+    }
+  }
+  return 0;
+}
+
+namespace {
+
+class LiveSession final : public LiveSubscriber, public std::enable_shared_from_this<LiveSession> {
+ public:
+  LiveSession(beast::tcp_stream&& stream, std::shared_ptr<LiveHub> hub,
+              std::shared_ptr<const LiveSessionOptions> options)
+      : ws_(std::move(stream)), hub_(std::move(hub)), options_(std::move(options)) {}
+
+  ~LiveSession() override = default;
+
+  void start(http::request<http::string_body> request) {
+    std::string reason;
+    if (const int status = check_live_handshake(request, *options_, reason); status != 0) {
+      reject(status, reason, request);
+      return;
+    }
+    // The WebSocket's own timeouts replace the TCP stream's.
+    beast::get_lowest_layer(ws_).expires_never();
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& response) {
+      response.set(http::field::server, "endoswarm");
+    }));
+    ws_.read_message_max(options_->read_message_max);
+    ws_.text(true);
+    request_ = std::move(request);
+    ws_.async_accept(request_,
+                     beast::bind_front_handler(&LiveSession::on_accept, shared_from_this()));
+  }
+
+  void deliver_frame(std::int64_t run_id, SharedMessage message) override {
+    {
+      std::lock_guard lock(mutex_);
+      pending_frames_[run_id] = std::move(message);
+    }
+    schedule_flush();
+  }
+
+  void deliver_message(SharedMessage message) override {
+    {
+      std::lock_guard lock(mutex_);
+      queue_.push_back(std::move(message));
+      while (queue_.size() > options_->max_queued_messages) {
+        queue_.pop_front();
+        ++dropped_messages_;
+      }
+    }
+    schedule_flush();
+  }
+
+ private:
+  void reject(int status, const std::string& reason,
+              const http::request<http::string_body>& request) {
+    spdlog::info("ws refused {} {}: {}", status, std::string(path_of(request.target())), reason);
+    auto response = std::make_shared<http::response<http::string_body>>(
+        static_cast<http::status>(status), request.version());
+    response->set(http::field::content_type, "application/problem+json");
+    response->set(http::field::server, "endoswarm");
+    if (status == 401) response->set(http::field::www_authenticate, "Bearer");
+    response->body() = nlohmann::json{
+        {"type", "about:blank"},
+        {"title", status == 401 ? "Unauthorized" : "Forbidden"},
+        {"status", status},
+        {"detail", reason}}.dump();
+    response->keep_alive(false);
+    response->prepare_payload();
+    auto& stream = beast::get_lowest_layer(ws_);
+    stream.expires_after(std::chrono::seconds(10));
+    http::async_write(stream, *response,
+                      [self = shared_from_this(), response](beast::error_code, std::size_t) {
+                        beast::error_code ignored;
+                        beast::get_lowest_layer(self->ws_).socket().shutdown(
+                            net::ip::tcp::socket::shutdown_send, ignored);
+                      });
+  }
+
+  void on_accept(beast::error_code error) {
+    if (error) {
+      spdlog::debug("ws handshake failed: {}", error.message());
+      return;
+    }
+    accepted_ = true;
+    do_read();
+  }
+
+  void do_read() {
+    ws_.async_read(read_buffer_,
+                   beast::bind_front_handler(&LiveSession::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code error, std::size_t) {
+    if (error) {
+      closed_ = true;
+      hub_->unsubscribe_all(this);
+      return;
+    }
+    const std::string text = beast::buffers_to_string(read_buffer_.data());
+    read_buffer_.consume(read_buffer_.size());
+    handle_message(text);
+    do_read();
+  }
+
+  void send_error(const std::string& message) {
+    deliver_message(make_message("error", {{"message", message}}));
+  }
+
+  // One client request: subscribe to a run, an experiment or the lifecycle.
+  void handle_message(const std::string& text) {
+    const auto request = nlohmann::json::parse(text, nullptr, false);
+    if (request.is_discarded() || !request.is_object()) {
+      send_error("a message must be a JSON object");
+      return;
+    }
+    const auto type = request.value("type", std::string{});
+    if (type == "unsubscribe") {
+      hub_->unsubscribe_all(this);
+      deliver_message(make_message("unsubscribed", nlohmann::json::object()));
+      return;
+    }
+    if (type != "subscribe") {
+      send_error("unknown message type '" + type + "' (expected subscribe or unsubscribe)");
+      return;
+    }
+    auto self = shared_from_this();
+    if (request.contains("run")) {
+      if (!request["run"].is_number_integer()) {
+        send_error("/run must be an integer run id");
+        return;
+      }
+      const auto run_id = request["run"].get<std::int64_t>();
+      deliver_message(make_message("subscribed", {{"run", run_id}}));
+      if (auto problem = hub_->subscribe_run(run_id, self)) send_error(*problem);
+    } else if (request.contains("experiment")) {
+      if (!request["experiment"].is_number_integer()) {
+        send_error("/experiment must be an integer experiment id");
+        return;
+      }
+      const auto experiment_id = request["experiment"].get<std::int64_t>();
+      deliver_message(make_message("subscribed", {{"experiment", experiment_id}}));
+      if (auto problem = hub_->subscribe_experiment(experiment_id, self)) send_error(*problem);
+    } else if (request.value("lifecycle", false)) {
+      hub_->subscribe_lifecycle(self);
+      deliver_message(make_message("subscribed", {{"lifecycle", true}}));
+    } else {
+      send_error("subscribe needs one of run, experiment or lifecycle: true");
+    }
+  }
+
+  void schedule_flush() {
+    if (flush_scheduled_.exchange(true)) return;
+    net::post(ws_.get_executor(),
+              beast::bind_front_handler(&LiveSession::flush, shared_from_this()));
+  }
+
+  // On the strand: start the next write unless one is in flight. Queued messages
+  // and frames alternate so that neither starves the other; a run's frames wait
+  // until its world has been sent.
+  void flush() {
+    flush_scheduled_.store(false);
+    if (writing_ || closed_ || !accepted_) return;
+    {
+      std::lock_guard lock(mutex_);
+      auto frame = std::find_if(pending_frames_.begin(), pending_frames_.end(),
+                                [&](const auto& entry) { return worlds_sent_.count(entry.first); });
+      const bool frame_ready = frame != pending_frames_.end();
+      if (frame_ready && (queue_.empty() || !last_write_was_frame_)) {
+        current_ = std::move(frame->second);
+        pending_frames_.erase(frame);
+        last_write_was_frame_ = true;
+      } else if (!queue_.empty()) {
+        current_ = std::move(queue_.front());
+        queue_.pop_front();
+        last_write_was_frame_ = false;
+        note_world(*current_);
+      } else {
+        return;
+      }
+    }
+    writing_ = true;
+    ws_.async_write(net::buffer(*current_),
+                    beast::bind_front_handler(&LiveSession::on_write, shared_from_this()));
+  }
+
+  // Remembers the runs whose world message this client has been sent.
+  void note_world(const std::string& message) {
+    constexpr std::string_view prefix = R"({"type":"world","run":)";
+    if (message.compare(0, prefix.size(), prefix) != 0) return;
+    worlds_sent_.insert(std::strtoll(message.c_str() + prefix.size(), nullptr, 10));
+  }
+
+  void on_write(beast::error_code error, std::size_t) {
+    writing_ = false;
+    current_.reset();
+    if (error) {
+      closed_ = true;
+      hub_->unsubscribe_all(this);
+      return;
+    }
+    flush();
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  std::shared_ptr<LiveHub> hub_;
+  std::shared_ptr<const LiveSessionOptions> options_;
+  http::request<http::string_body> request_;
+  beast::flat_buffer read_buffer_;
+  // Strand-only state.
+  bool accepted_ = false;
+  bool writing_ = false;
+  bool closed_ = false;
+  bool last_write_was_frame_ = false;
+  SharedMessage current_;
+  // Shared with delivering threads, under mutex_.
+  std::mutex mutex_;
+  std::deque<SharedMessage> queue_;
+  std::map<std::int64_t, SharedMessage> pending_frames_;
+  std::size_t dropped_messages_ = 0;
+  std::set<std::int64_t> worlds_sent_;
+  std::atomic<bool> flush_scheduled_{false};
+};
+
+}  // namespace
+
+void start_live_session(beast::tcp_stream stream, http::request<http::string_body> request,
+                        std::shared_ptr<LiveHub> hub,
+                        std::shared_ptr<const LiveSessionOptions> options) {
+  std::make_shared<LiveSession>(std::move(stream), std::move(hub), std::move(options))
+      ->start(std::move(request));
+}
+
+}  // namespace endoswarm::service

@@ -1,0 +1,51 @@
+// The WebSocket endpoint /ws: the hand-off from an HTTP session that read an
+// upgrade request, the handshake checks (Origin, bearer token) and the session
+// that relays a LiveHub's messages to one browser. Protocol: docs/live.md.
+#pragma once
+
+#include <boost/beast/core/tcp_stream.hpp>
+#include <boost/beast/http/message.hpp>
+#include <boost/beast/http/string_body.hpp>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "service/ws_hub.hpp"
+
+namespace endoswarm::service {
+
+/// Settings of every WebSocket session.
+struct LiveSessionOptions {
+  /// Origins accepted besides the server's own ("http://host:port" as sent by
+  /// browsers; "*" accepts any). A request with no Origin header is not a browser's
+  /// cross-site request and is accepted.
+  std::vector<std::string> allowed_origins;
+  /// When non-empty, the handshake needs "Authorization: Bearer <token>" or
+  /// "?token=<token>" (401 without, 403 when wrong).
+  std::string token;
+  /// Largest client message, bytes.
+  std::size_t read_message_max = 16 * 1024;
+  /// World, event and status messages kept for a slow client before the oldest
+  /// are dropped (frames are never queued: only the newest is kept).
+  std::size_t max_queued_messages = 256;
+};
+
+/// Whether a request asks for the live WebSocket (an upgrade on /ws).
+bool is_live_upgrade(const boost::beast::http::request<boost::beast::http::string_body>& request);
+
+/// The status a handshake is refused with (401, 403), or 0 when it may proceed.
+/// `reason` receives a one-line explanation.
+int check_live_handshake(
+    const boost::beast::http::request<boost::beast::http::string_body>& request,
+    const LiveSessionOptions& options, std::string& reason);
+
+/// Takes over a connection whose upgrade request was read by the HTTP session:
+/// answers 401/403 and closes, or completes the handshake and serves the client.
+/// The stream's executor should be the connection's strand.
+void start_live_session(boost::beast::tcp_stream stream,
+                        boost::beast::http::request<boost::beast::http::string_body> request,
+                        std::shared_ptr<LiveHub> hub,
+                        std::shared_ptr<const LiveSessionOptions> options);
+
+}  // namespace endoswarm::service
