@@ -19,6 +19,10 @@ int main(int argc, char** argv) {
 
   Context context;
   // Subcommands (each helper file registers one).
+  add_serve_command(app, context);
+  add_migrate_command(app, context);
+  add_health_command(app, context);
+  add_train_command(app, context);
 
   try {
     app.parse(argc, argv);

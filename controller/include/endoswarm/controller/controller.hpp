@@ -7,7 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string_view>
+#include <vector>
 
 #include "endoswarm/controller/interface.hpp"
 
@@ -74,11 +76,31 @@ class Controller {
   const Params& params() const noexcept { return *params_; }
 
  private:
+  // Phase of the active fixed action pattern.
+  enum class FapPhase : std::uint8_t { approach, awaiting_outcome, charging };
+
+  void update_glands(const Perception& perception);
+  void start_fap_if_stimulated(const Perception& perception);
+  // Runs the active pattern; returns false when it ended this tick.
+  bool step_fap(const Perception& perception, Action& action, MotorOutput& motor);
+  void end_fap(bool success);
+  MotorOutput run_networks(const Perception& perception);
+
   std::shared_ptr<const Params> params_;
   BodyLimits limits_;
   Snapshot snapshot_;
-  // Implementation state (glands, networks, fixed-action-pattern state, RNG)
-  // is added by the controller implementation.
+  std::mt19937_64 rng_;
+  // Preallocated network inputs, outputs and Eigen scratch (sized once).
+  std::vector<double> scratch_;
+  std::array<double, max_glands> concentration_{};
+  double wander_turn_ = 0.0;
+  double seconds_since_pickup_ = 0.0;
+  Fap fap_ = Fap::none;
+  FapPhase fap_phase_ = FapPhase::approach;
+  double fap_elapsed_s_ = 0.0;
+  // Last seen bearing and distance of the pattern's target (used while it is out of sight).
+  double fap_bearing_rad_ = 0.0;
+  double fap_distance_m_ = 0.0;
 };
 
 }  // namespace endoswarm::controller

@@ -5,18 +5,188 @@
 // its JSON path.
 #pragma once
 
+#include <array>
+#include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "endoswarm/controller/problems.hpp"
 
 namespace endoswarm::controller {
 
-struct Params;  // defined by the controller implementation (params.hpp grows it)
+/// The parameter-file schema version this build reads and writes.
+inline constexpr int params_version = 1;
+
+/// How a gland turns its activation into released hormone.
+enum class Stimulation : std::uint8_t {
+  /// Eq. 1: R_g(t) = alpha_g * a_g(t) (the summed signal is the activation).
+  eq1,
+  /// Eq. 6 (negative feedback): R_g(t) = alpha_g * a_g(t) / (1 + c_g(t-1)).
+  eq6,
+};
+
+/// The gland activation functions a_g(t); see docs/model.md for each formula.
+enum class ActivationFunction : std::uint8_t {
+  sonar_proximity,  // nearness of the closer sonar echo
+  robot_proximity,  // nearness of the nearest robot in sight
+  sociability,      // a neighbour in sight, more so when carrying and a beacon is lit
+  hunger,           // not carrying, rubbish in sight, grows with time since the last pickup
+  energy,           // battery need while a charger is in sight
+  delivery,         // carrying while the bin (or a lit beacon) is in sight
+};
+std::string_view activation_function_name(ActivationFunction function) noexcept;
+
+/// Settings of a gland's activation function (only those its function uses are
+/// read from the file; the others keep these defaults).
+struct ActivationSettings {
+  ActivationFunction function = ActivationFunction::sonar_proximity;
+  /// Proximity functions: distance at and beyond which the activation is 0, metres.
+  double range_m = 1.0;
+  /// Sociability: activation while a robot is in sight. Hunger: activation right
+  /// after a pickup.
+  double baseline = 0.0;
+  /// Sociability: added when carrying and a lit beacon is in sight. Delivery:
+  /// activation when only a lit beacon (not the bin) is in sight.
+  double beacon = 0.0;
+  /// Hunger: seconds after the last pickup at which the activation reaches 1.
+  double ramp_s = 60.0;
+  /// Energy: battery fraction below which the robot feels a need to recharge.
+  double below_fraction = 0.5;
+};
+
+struct GlandParams {
+  std::string name;
+  ActivationSettings activation;
+  Stimulation stimulation = Stimulation::eq6;
+  /// Stimulation rate alpha_g >= 0.
+  double alpha = 0.0;
+  /// Decay rate beta_g in [0, 1].
+  double beta = 0.0;
+};
+
+/// The six taxes, each a hormone-modulated network (section 3.1.2).
+enum class Taxis : std::uint8_t {
+  obstacle_avoid,
+  separation,
+  cohesion,
+  seek_rubbish,
+  seek_power,
+  seek_bin,
+};
+inline constexpr std::size_t taxis_count = 6;
+std::string_view taxis_name(Taxis taxis) noexcept;
+/// Network inputs each taxis takes (2 sonar nearnesses, or sin, cos of the
+/// target's bearing and its normalised distance).
+std::size_t taxis_input_count(Taxis taxis) noexcept;
+inline constexpr std::size_t network_output_count = 2;
+
+/// How a network's neurons are modulated by hormones.
+enum class SensitivityForm : std::uint8_t {
+  /// Eq. 5: every neuron input is scaled by one gland's concentration.
+  reduced,
+  /// Eq. 4: input i of each layer is scaled by sum_g c_g * s_ig.
+  general,
+};
+
+/// A perceptron with one tanh hidden layer and a linear output layer.
+/// Weight matrices are row-major with the bias in column 0:
+///   hidden = tanh(m_in-scaled [1, x] times hidden_weights^T),
+///   output = m_hidden-scaled [1, hidden] times output_weights^T.
+struct NetworkParams {
+  std::size_t inputs = 0;
+  std::size_t hidden = 0;
+  std::size_t outputs = network_output_count;
+  /// hidden x (inputs + 1).
+  std::vector<double> hidden_weights;
+  /// outputs x (hidden + 1).
+  std::vector<double> output_weights;
+  SensitivityForm form = SensitivityForm::reduced;
+  /// Reduced form: index of the one gland this network is sensitive to.
+  std::size_t gland = 0;
+  /// General form: s_ig for the layer inputs [1, x], (inputs + 1) x gland_count.
+  std::vector<double> input_sensitivity;
+  /// General form: s_ig for the output layer inputs [1, hidden], (hidden + 1) x gland_count.
+  std::vector<double> hidden_sensitivity;
+};
+
+struct TaxisParams {
+  NetworkParams network;
+  /// Distance normalisation of the taxis inputs, metres: nearness or distance
+  /// fraction is clamped to [0, 1] over this range.
+  double range_m = 1.0;
+};
+
+/// Wander: forward drive and a random-walk turn, both damped by hormones.
+struct WanderParams {
+  /// Forward speed of an unstimulated robot, fraction of max wheel speed.
+  double forward_fraction = 0.5;
+  /// Largest change of the turn command per tick, fraction of max wheel speed.
+  double turn_jitter_fraction = 0.05;
+  /// Largest turn command, fraction of max wheel speed.
+  double turn_max_fraction = 0.25;
+  /// Damping factor k: wander is scaled by 1 / (1 + k * sum_g c_g).
+  double hormone_damping = 1.0;
+};
+
+/// Shared settings of the approach phase of every fixed action pattern.
+struct ApproachParams {
+  /// Forward speed far from the target, fraction of max wheel speed.
+  double speed_fraction = 0.3;
+  /// Turn command per radian of bearing, fraction of max wheel speed.
+  double turn_gain = 0.6;
+  /// Distance under which forward speed falls linearly to a crawl, metres.
+  double slow_m = 0.5;
+};
+
+struct FapParams {
+  /// Distance to the target under which the pattern is stimulated, metres.
+  double trigger_m = 0.8;
+  /// Distance at which the grip, drop or dock is attempted, metres.
+  double act_m = 0.3;
+  /// Largest |bearing| at which the attempt is made, radians.
+  double act_bearing_rad = 0.3;
+  /// Probability that an attempt in reach succeeds (drawn from the robot's RNG).
+  double success_probability = 1.0;
+  /// Longest the pattern runs before it ends as failed, seconds.
+  double timeout_s = 20.0;
+};
+
+struct RechargeParams {
+  FapParams fap;
+  /// Battery fraction under which a visible charger stimulates the pattern.
+  double below_fraction = 0.3;
+  /// Battery fraction at which a docked robot undocks.
+  double full_fraction = 0.95;
+};
+
+/// Settings of backprop training (`endoswarm train`), kept with the weights so
+/// that the file says how they were made.
+struct TrainingParams {
+  std::uint64_t seed = 1;
+  std::size_t epochs = 2000;
+  std::size_t samples = 256;
+  double learning_rate = 0.01;
+};
+
+struct Params {
+  int version = params_version;
+  std::vector<GlandParams> glands;
+  WanderParams wander;
+  std::array<TaxisParams, taxis_count> taxes;
+  ApproachParams approach;
+  FapParams pickup;
+  FapParams drop;
+  RechargeParams recharge;
+  TrainingParams training;
+  /// The document these parameters were loaded from.
+  nlohmann::json document;
+
+  const TaxisParams& taxis(Taxis t) const { return taxes[static_cast<std::size_t>(t)]; }
+};
 
 /// Parses and validates a parameter document; throws ValidationError listing
 /// every problem (JSON pointer paths such as "/glands/2/beta").

@@ -1,0 +1,254 @@
+// One robot's control tick: glands, the signal-bin reflex, the fixed action
+// patterns and the summed taxis networks plus wander (section 3.2.2).
+#include "endoswarm/controller/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+#include "endoswarm/controller/behaviours.hpp"
+#include "endoswarm/controller/glands.hpp"
+#include "endoswarm/controller/network.hpp"
+#include "endoswarm/controller/params.hpp"
+
+namespace endoswarm::controller {
+namespace {
+
+constexpr std::size_t max_network_inputs = 16;
+
+Behaviour taxis_behaviour(Taxis taxis) {
+  switch (taxis) {
+    case Taxis::obstacle_avoid:
+      return Behaviour::obstacle_avoid;
+    case Taxis::separation:
+      return Behaviour::separation;
+    case Taxis::cohesion:
+      return Behaviour::cohesion;
+    case Taxis::seek_rubbish:
+      return Behaviour::seek_rubbish;
+    case Taxis::seek_power:
+      return Behaviour::seek_power;
+    case Taxis::seek_bin:
+      return Behaviour::seek_bin;
+  }
+  return Behaviour::wander;
+}
+
+Behaviour fap_behaviour(Fap fap) {
+  switch (fap) {
+    case Fap::pickup:
+      return Behaviour::pickup_rubbish;
+    case Fap::drop:
+      return Behaviour::drop_rubbish;
+    case Fap::recharge:
+      return Behaviour::recharge;
+    case Fap::none:
+      break;
+  }
+  return Behaviour::wander;
+}
+
+std::size_t index(Behaviour b) {
+  return static_cast<std::size_t>(b);
+}
+
+}  // namespace
+
+Controller::Controller(std::shared_ptr<const Params> params, BodyLimits limits, std::uint64_t seed)
+    : params_(params ? std::move(params) : default_params()), limits_(limits), rng_(seed) {
+  std::size_t scratch = 0;
+  for (const auto& taxis : params_->taxes)
+    scratch = std::max(scratch, network_scratch_size(taxis.network, params_->glands.size()));
+  scratch_.assign(scratch, 0.0);
+  snapshot_.gland_count = std::min(params_->glands.size(), max_glands);
+}
+
+void Controller::update_glands(const Perception& p) {
+  const InternalState state{seconds_since_pickup_};
+  for (std::size_t g = 0; g < snapshot_.gland_count; ++g) {
+    const GlandParams& gland = params_->glands[g];
+    const double a = gland_activation(gland.activation, p, state);
+    concentration_[g] = next_concentration(gland, concentration_[g], a);
+    snapshot_.activation[g] = a;
+    snapshot_.concentration[g] = concentration_[g];
+  }
+}
+
+void Controller::start_fap_if_stimulated(const Perception& p) {
+  const auto start = [&](Fap fap, const Blob& target) {
+    fap_ = fap;
+    fap_phase_ = FapPhase::approach;
+    fap_elapsed_s_ = 0.0;
+    fap_bearing_rad_ = target.bearing_rad;
+    fap_distance_m_ = target.distance_m;
+  };
+  if (p.docked) return;
+  if (p.battery_fraction < params_->recharge.below_fraction) {
+    const Blob* charger = nearest_blob(p, BlobKind::charger);
+    if (charger && charger->distance_m <= params_->recharge.fap.trigger_m) {
+      start(Fap::recharge, *charger);
+      return;
+    }
+  }
+  if (p.carrying) {
+    const Blob* bin = nearest_blob(p, BlobKind::bin);
+    if (bin && bin->distance_m <= params_->drop.trigger_m) start(Fap::drop, *bin);
+    return;
+  }
+  const Blob* rubbish = nearest_blob(p, BlobKind::rubbish);
+  if (rubbish && rubbish->distance_m <= params_->pickup.trigger_m) start(Fap::pickup, *rubbish);
+}
+
+void Controller::end_fap(bool success) {
+  snapshot_.ended_fap = fap_;
+  snapshot_.ended_success = success;
+  if (fap_ == Fap::pickup && success) seconds_since_pickup_ = 0.0;
+  fap_ = Fap::none;
+  fap_phase_ = FapPhase::approach;
+}
+
+bool Controller::step_fap(const Perception& p, Action& action, MotorOutput& motor) {
+  const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
+                         : fap_ == Fap::drop ? params_->drop
+                                             : params_->recharge.fap;
+  fap_elapsed_s_ += limits_.tick_s;
+  motor = {};
+
+  // Waiting for the body to report the grip, drop or dock attempted last tick.
+  if (fap_phase_ == FapPhase::awaiting_outcome) {
+    const AttemptOutcome outcome = fap_ == Fap::recharge ? p.last_dock : p.last_gripper;
+    bool done = false;
+    bool success = false;
+    if (fap_ == Fap::pickup) {
+      done = outcome != AttemptOutcome::none || p.carrying;
+      success = p.carrying || outcome == AttemptOutcome::succeeded;
+    } else if (fap_ == Fap::drop) {
+      done = outcome != AttemptOutcome::none || !p.carrying;
+      success = !p.carrying || outcome == AttemptOutcome::succeeded;
+    } else {
+      if (outcome == AttemptOutcome::succeeded || p.docked) {
+        fap_phase_ = FapPhase::charging;
+      } else if (outcome == AttemptOutcome::failed) {
+        done = true;
+      }
+    }
+    if (done) {
+      end_fap(success);
+      return false;
+    }
+    if (fap_phase_ != FapPhase::charging) {
+      if (fap_elapsed_s_ > fap.timeout_s) {
+        end_fap(false);
+        return false;
+      }
+      return true;
+    }
+  }
+
+  // Docked: stay still until full, then undock and end as succeeded.
+  if (fap_phase_ == FapPhase::charging) {
+    if (p.battery_fraction >= params_->recharge.full_fraction) {
+      action.undock = true;
+      end_fap(true);
+      return false;
+    }
+    if (!p.docked) {
+      end_fap(false);
+      return false;
+    }
+    return true;
+  }
+
+  if (fap_elapsed_s_ > fap.timeout_s) {
+    end_fap(false);
+    return false;
+  }
+  // Approach: follow the nearest target of the pattern's kind, or its last sighting.
+  const BlobKind kind = fap_ == Fap::pickup ? BlobKind::rubbish
+                        : fap_ == Fap::drop ? BlobKind::bin
+                                            : BlobKind::charger;
+  const Blob* target = nearest_blob(p, kind);
+  if (target) {
+    fap_bearing_rad_ = target->bearing_rad;
+    fap_distance_m_ = target->distance_m;
+  }
+  if (target && target->distance_m <= fap.act_m &&
+      std::abs(target->bearing_rad) <= fap.act_bearing_rad) {
+    // In reach: the attempt itself succeeds with the pattern's probability.
+    if (uniform01(rng_) >= fap.success_probability) {
+      end_fap(false);
+      return false;
+    }
+    if (fap_ == Fap::pickup) action.gripper = GripperCommand::close;
+    if (fap_ == Fap::drop) action.gripper = GripperCommand::open;
+    if (fap_ == Fap::recharge) action.dock = true;
+    fap_phase_ = FapPhase::awaiting_outcome;
+    return true;
+  }
+  const WheelFractions w = approach(params_->approach, fap_bearing_rad_, fap_distance_m_);
+  motor = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
+  return true;
+}
+
+MotorOutput Controller::run_networks(const Perception& p) {
+  std::array<double, max_network_inputs> inputs{};
+  std::array<double, network_output_count> outputs{};
+  const std::span<const double> concentrations(concentration_.data(), snapshot_.gland_count);
+  MotorOutput sum{};
+  for (std::size_t t = 0; t < taxis_count; ++t) {
+    const auto taxis = static_cast<Taxis>(t);
+    const TaxisParams& tp = params_->taxes[t];
+    MotorOutput& out = snapshot_.behaviour_output[index(taxis_behaviour(taxis))];
+    out = {};
+    if (!taxis_inputs(taxis, p, tp.range_m, std::span(inputs).first(tp.network.inputs))) continue;
+    evaluate_network(tp.network, std::span(inputs).first(tp.network.inputs), concentrations,
+                     scratch_, outputs);
+    out = {outputs[0] * limits_.max_wheel_speed_mps, outputs[1] * limits_.max_wheel_speed_mps};
+    sum.left_mps += out.left_mps;
+    sum.right_mps += out.right_mps;
+  }
+  double total = 0.0;
+  for (std::size_t g = 0; g < snapshot_.gland_count; ++g) total += concentration_[g];
+  const WheelFractions w = wander(params_->wander, total, wander_turn_, rng_);
+  MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
+  wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
+  sum.left_mps += wander_out.left_mps;
+  sum.right_mps += wander_out.right_mps;
+  return sum;
+}
+
+Action Controller::tick(const Perception& p) {
+  snapshot_.ended_fap = Fap::none;
+  snapshot_.ended_success = false;
+  seconds_since_pickup_ += limits_.tick_s;
+  update_glands(p);
+
+  Action action;
+  // Reflex: the beacon is lit exactly while the bin is in sight.
+  action.beacon_on = nearest_blob(p, BlobKind::bin) != nullptr;
+  snapshot_.beacon_on = action.beacon_on;
+
+  // The networks and wander always compute their suggestion (kept in the snapshot).
+  MotorOutput motor = run_networks(p);
+
+  for (Fap f : {Fap::pickup, Fap::drop, Fap::recharge})
+    snapshot_.behaviour_output[index(fap_behaviour(f))] = {};
+  if (fap_ == Fap::none) start_fap_if_stimulated(p);
+  if (fap_ != Fap::none) {
+    const Fap running = fap_;
+    MotorOutput fap_motor{};
+    if (step_fap(p, action, fap_motor)) {
+      // An active pattern inhibits every other motor command.
+      motor = fap_motor;
+      snapshot_.behaviour_output[index(fap_behaviour(running))] = fap_motor;
+    }
+  }
+  snapshot_.active_fap = fap_;
+
+  const double max = limits_.max_wheel_speed_mps;
+  action.left_wheel_mps = std::clamp(motor.left_mps, -max, max);
+  action.right_wheel_mps = std::clamp(motor.right_mps, -max, max);
+  return action;
+}
+
+}  // namespace endoswarm::controller
