@@ -2,13 +2,14 @@
 // type appears here or in any other public sim header.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <string>
-#include <vector>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/problems.hpp"
@@ -90,6 +91,8 @@ struct RunResult {
   /// each behaviour, flocking and dispersion measures), as `endoswarm run` prints.
   nlohmann::json metrics() const;
   double wall_s = 0.0;
+  /// The metrics document metrics() returns (built by run()); null before a run.
+  std::shared_ptr<const nlohmann::json> metrics_document;
 };
 
 /// Receives live frames and events of a run (the WebSocket hub implements it).

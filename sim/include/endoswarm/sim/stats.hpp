@@ -1,10 +1,9 @@
 // Boxplot statistics of a sample, as the paper's figures 4 and 5 show them.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <span>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 namespace endoswarm::sim {
 

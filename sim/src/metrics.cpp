@@ -1,0 +1,137 @@
+#include "metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "scenario_model.hpp"
+
+namespace endoswarm::sim {
+
+MetricsRecorder::MetricsRecorder(const World& world, double duration_s) {
+  const auto& sc = world.scenario();
+  tick_s_ = sc.timing.tick_s;
+  sample_every_ticks_ = std::max(1LL, std::llround(sc.metrics_sample_interval_s / tick_s_));
+  // At most about 200 series points, never closer than 10 s.
+  series_every_ticks_ = std::max(1LL, std::llround(std::max(10.0, duration_s / 200) / tick_s_));
+  cell_m_ = sc.coverage_cell_m;
+  cells_x_ = std::max(1, static_cast<int>(std::ceil(sc.arena_width_m / cell_m_)));
+  cells_y_ = std::max(1, static_cast<int>(std::ceil(sc.arena_height_m / cell_m_)));
+  visited_.assign(static_cast<std::size_t>(cells_x_) * cells_y_, 0);
+  sample(world);
+}
+
+double MetricsRecorder::mean_nearest_neighbour_m(const World& world) const {
+  const int n = world.robot_count();
+  if (n < 2) return 0;
+  double sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto& a = world.robot(i);
+    double best = 1e300;
+    for (int k = 0; k < n; ++k) {
+      if (k == i) continue;
+      const auto& b = world.robot(k);
+      best = std::min(best, std::hypot(a.x_m - b.x_m, a.y_m - b.y_m));
+    }
+    sum += best;
+  }
+  return sum / n;
+}
+
+void MetricsRecorder::sample(const World& world) {
+  for (int i = 0; i < world.robot_count(); ++i) {
+    const auto& r = world.robot(i);
+    const int cx = std::clamp(static_cast<int>(std::floor(r.x_m / cell_m_)), 0, cells_x_ - 1);
+    const int cy = std::clamp(static_cast<int>(std::floor(r.y_m / cell_m_)), 0, cells_y_ - 1);
+    auto& cell = visited_[static_cast<std::size_t>(cy) * cells_x_ + cx];
+    if (!cell) cell = 1, ++visited_count_;
+  }
+  if (world.robot_count() > 1) {
+    nn_sum_m_ += mean_nearest_neighbour_m(world);
+    ++nn_samples_;
+  }
+}
+
+void MetricsRecorder::on_tick(const World& world,
+                              std::span<const controller::Snapshot* const> snapshots) {
+  ++ticks_;
+  for (int i = 0; i < world.robot_count(); ++i) {
+    const auto& r = world.robot(i);
+    if (r.crashed || r.battery_empty) continue;
+    const auto& s = *snapshots[i];
+    fap_s_[static_cast<std::size_t>(s.active_fap)] += tick_s_;
+    if (r.docked) docked_s_ += tick_s_;
+    if (s.active_fap != controller::Fap::none) continue;
+    // The behaviour with the largest motor output drives the robot most.
+    std::size_t best = 0;
+    double best_magnitude = -1;
+    for (std::size_t b = 0; b < controller::behaviour_count; ++b) {
+      const auto& m = s.behaviour_output[b];
+      const double magnitude = std::abs(m.left_mps) + std::abs(m.right_mps);
+      if (magnitude > best_magnitude) best = b, best_magnitude = magnitude;
+    }
+    dominant_s_[best] += tick_s_;
+  }
+  if (ticks_ % sample_every_ticks_ == 0) sample(world);
+  if (ticks_ % series_every_ticks_ == 0) {
+    const double cells = static_cast<double>(visited_.size());
+    series_.push_back({{"t_s", static_cast<double>(ticks_) * tick_s_},
+                       {"collected", world.collected()},
+                       {"mean_nearest_neighbour_m",
+                        world.robot_count() > 1 ? nlohmann::json(mean_nearest_neighbour_m(world))
+                                                : nlohmann::json()},
+                       {"coverage_fraction", static_cast<double>(visited_count_) / cells}});
+  }
+}
+
+nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Event>& events) const {
+  const int n = world.robot_count();
+  auto per_robot = nlohmann::json::array(), distance = nlohmann::json::array();
+  double total_distance_m = 0;
+  int crashed_robots = 0, battery_empty = 0, crashes = 0, recharges = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto& r = world.robot(i);
+    per_robot.push_back(r.collected);
+    distance.push_back(r.distance_m);
+    total_distance_m += r.distance_m;
+    crashed_robots += r.crashed;
+    battery_empty += r.battery_empty;
+    crashes += r.crashes;
+    recharges += r.recharges;
+  }
+  int pickups_ok = 0, pickups_failed = 0, drops_ok = 0, drops_failed = 0;
+  for (const auto& e : events) {
+    if (e.kind == EventKind::pickup) (e.success ? pickups_ok : pickups_failed)++;
+    if (e.kind == EventKind::drop) (e.success ? drops_ok : drops_failed)++;
+  }
+  nlohmann::json fap = nlohmann::json::object(), dominant = nlohmann::json::object();
+  for (std::size_t f = 0; f < fap_s_.size(); ++f)
+    fap[std::string(controller::fap_name(static_cast<controller::Fap>(f)))] = fap_s_[f];
+  for (std::size_t b = 0; b < dominant_s_.size(); ++b)
+    dominant[std::string(controller::behaviour_name(static_cast<controller::Behaviour>(b)))] =
+        dominant_s_[b];
+  return {
+      {"collected", world.collected()},
+      {"per_robot", per_robot},
+      {"rubbish_total", world.scenario().rubbish_count},
+      {"crashes", crashes},
+      {"crashed_robots", crashed_robots},
+      {"battery_empty", battery_empty},
+      {"recharges", recharges},
+      {"pickups", {{"succeeded", pickups_ok}, {"failed", pickups_failed}}},
+      {"drops", {{"succeeded", drops_ok}, {"failed", drops_failed}}},
+      {"distance_m", total_distance_m},
+      {"distance_per_robot_m", distance},
+      {"time_in_behaviour_s", fap},
+      {"time_dominant_network_s", dominant},
+      {"docked_s", docked_s_},
+      {"mean_nearest_neighbour_m",
+       nn_samples_ > 0 ? nlohmann::json(nn_sum_m_ / static_cast<double>(nn_samples_))
+                       : nlohmann::json()},
+      {"coverage_fraction",
+       static_cast<double>(visited_count_) / static_cast<double>(visited_.size())},
+      {"coverage_cell_m", cell_m_},
+      {"series", series_},
+  };
+}
+
+}  // namespace endoswarm::sim

@@ -1,0 +1,248 @@
+// The run loop: each 10 Hz tick senses, runs every controller, acts, steps the
+// physics, then records events, checkpoints, trace rows, metrics and frames.
+#include "endoswarm/sim/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/seeds.hpp"
+#include "endoswarm/sim/world.hpp"
+#include "metrics.hpp"
+#include "scenario_model.hpp"
+
+namespace endoswarm::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+long long ticks_for(double t_s, double tick_s) {
+  return static_cast<long long>(std::ceil(t_s / tick_s - 1e-9));
+}
+
+// One robot's frame entry (the WebSocket frame format).
+nlohmann::json robot_frame(int id, const RobotState& r, const controller::Snapshot& s,
+                           const std::vector<std::string>& glands) {
+  nlohmann::json hormones = nlohmann::json::object();
+  for (std::size_t g = 0; g < glands.size() && g < controller::max_glands; ++g)
+    hormones[glands[g]] = s.concentration[g];
+  return {{"id", id},
+          {"x", r.x_m},
+          {"y", r.y_m},
+          {"theta", r.theta_rad},
+          {"carrying", r.carrying},
+          {"beacon", r.beacon_on},
+          {"battery", r.battery_fraction},
+          {"behaviour", controller::fap_name(s.active_fap)},
+          {"hormones", hormones},
+          {"docked", r.docked},
+          {"crashed", r.crashed || r.battery_empty}};
+}
+
+using Controllers = std::vector<std::unique_ptr<controller::Controller>>;
+
+nlohmann::json frame_json(const World& world, const Controllers& ctl,
+                          const std::vector<std::string>& glands) {
+  auto robots = nlohmann::json::array();
+  for (int i = 0; i < world.robot_count(); ++i)
+    robots.push_back(robot_frame(i, world.robot(i), ctl[i]->snapshot(), glands));
+  auto rubbish = nlohmann::json::array();
+  for (const auto& p : world.free_rubbish()) rubbish.push_back({p[0], p[1]});
+  return {{"t_s", world.time_s()},
+          {"collected", world.collected()},
+          {"robots", std::move(robots)},
+          {"rubbish", std::move(rubbish)}};
+}
+
+TraceRow trace_row(const World& world, int i, const controller::Snapshot& s) {
+  const auto& r = world.robot(i);
+  TraceRow row;
+  row.t_s = world.time_s();
+  row.robot = i;
+  row.x_m = r.x_m;
+  row.y_m = r.y_m;
+  row.theta_rad = r.theta_rad;
+  row.speed_mps = r.speed_mps;
+  row.battery = r.battery_fraction;
+  row.carrying = r.carrying;
+  row.behaviour = s.active_fap;
+  row.activation = s.activation;
+  row.concentration = s.concentration;
+  return row;
+}
+
+Checkpoint checkpoint(const World& world, double t_s) {
+  Checkpoint c;
+  c.t_s = t_s;
+  c.collected = world.collected();
+  for (int i = 0; i < world.robot_count(); ++i) c.per_robot.push_back(world.robot(i).collected);
+  return c;
+}
+
+}  // namespace
+
+std::string_view event_kind_name(EventKind kind) noexcept {
+  switch (kind) {
+    case EventKind::pickup:
+      return "pickup";
+    case EventKind::drop:
+      return "drop";
+    case EventKind::dock:
+      return "dock";
+    case EventKind::undock:
+      return "undock";
+    case EventKind::crash:
+      return "crash";
+    case EventKind::battery_empty:
+      return "battery_empty";
+  }
+  return "unknown";
+}
+
+std::vector<Problem> validate(const RunConfig& c) {
+  std::vector<Problem> problems;
+  if (!c.scenario) problems.push_back({"/scenario", "is required"});
+  if (c.robots < 1 || c.robots > 1000)
+    problems.push_back(
+        {"/robots", "must be from 1 to 1000 (got " + std::to_string(c.robots) + ")"});
+  else if (c.scenario && c.robots > static_cast<int>(c.scenario->start_slots.size()))
+    problems.push_back({"/robots", "scenario " + c.scenario->name + " has start places for " +
+                                       std::to_string(c.scenario->start_slots.size()) +
+                                       " robots (got " + std::to_string(c.robots) + ")"});
+  const bool duration_ok = std::isfinite(c.duration_s) && c.duration_s > 0 && c.duration_s <= 86400;
+  if (!duration_ok)
+    problems.push_back({"/duration_s", "must be greater than 0 and at most 86400 s"});
+  for (std::size_t i = 0; i < c.checkpoints_s.size(); ++i) {
+    const double t = c.checkpoints_s[i];
+    if (!std::isfinite(t) || t <= 0 || (duration_ok && t > c.duration_s))
+      problems.push_back({"/checkpoints_s/" + std::to_string(i),
+                          "must be greater than 0 and at most the duration"});
+  }
+  if (!std::isfinite(c.trace_interval_s) || c.trace_interval_s < 0)
+    problems.push_back(
+        {"/trace_interval_s", "must be 0 (no trace) or a positive number of seconds"});
+  if (!std::isfinite(c.speed) || c.speed < 0)
+    problems.push_back({"/speed", "must be 0 (as fast as possible) or positive"});
+  return problems;
+}
+
+nlohmann::json RunResult::metrics() const {
+  return metrics_document ? *metrics_document : nlohmann::json::object();
+}
+
+RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<bool>* cancel) {
+  if (auto problems = validate(config); !problems.empty())
+    throw ValidationError("run", std::move(problems));
+  const auto wall_start = Clock::now();
+  const Scenario& sc = *config.scenario;
+  const auto params = config.params ? config.params : controller::default_params();
+  World world(config.scenario, config.robots, config.seed);
+  const controller::BodyLimits limits{sc.robot.max_wheel_speed_mps, sc.robot.wheel_base_m,
+                                      sc.timing.tick_s};
+  Controllers controllers;
+  for (int i = 0; i < config.robots; ++i)
+    controllers.push_back(std::make_unique<controller::Controller>(
+        params, limits, mix_seed(mix_seed(config.seed) + 1 + static_cast<std::uint64_t>(i))));
+
+  RunResult result;
+  result.scenario = sc.name;
+  result.robots = config.robots;
+  result.seed = config.seed;
+  result.duration_s = config.duration_s;
+  result.gland_names = controller::gland_names(*params);
+
+  const double tick_s = sc.timing.tick_s;
+  const long long total_ticks = ticks_for(config.duration_s, tick_s);
+  std::vector<std::pair<long long, double>> checkpoints;
+  for (const double t : config.checkpoints_s) checkpoints.push_back({ticks_for(t, tick_s), t});
+  std::sort(checkpoints.begin(), checkpoints.end());
+  std::size_t next_checkpoint = 0;
+  const long long trace_every = config.trace_interval_s > 0
+                                    ? std::max(1LL, std::llround(config.trace_interval_s / tick_s))
+                                    : 0;
+
+  std::vector<const controller::Snapshot*> snapshots;
+  for (const auto& c : controllers) snapshots.push_back(&c->snapshot());
+  auto record_trace = [&] {
+    for (int i = 0; i < config.robots; ++i)
+      result.trace.push_back(trace_row(world, i, controllers[i]->snapshot()));
+  };
+  if (trace_every > 0) record_trace();
+
+  MetricsRecorder metrics(world, config.duration_s);
+  std::vector<controller::Action> actions(config.robots);
+  const double frame_interval_s = observer ? std::max(0.0, observer->frame_interval_s()) : 0.0;
+  auto next_frame = wall_start;
+  if (observer) {
+    auto w = world.world_json();
+    w["glands"] = result.gland_names;
+    observer->on_world(w);
+  }
+
+  long long tick = 0;
+  for (; tick < total_ticks; ++tick) {
+    if (cancel && cancel->load(std::memory_order_relaxed)) {
+      result.cancelled = true;
+      break;
+    }
+    for (int i = 0; i < config.robots; ++i) actions[i] = controllers[i]->tick(world.sense(i));
+    const std::size_t first_event = result.events.size();
+    world.step(actions, result.events);
+    if (observer)
+      for (std::size_t e = first_event; e < result.events.size(); ++e)
+        observer->on_event(result.events[e]);
+    metrics.on_tick(world, snapshots);
+    const long long done = tick + 1;
+    while (next_checkpoint < checkpoints.size() && checkpoints[next_checkpoint].first <= done)
+      result.checkpoints.push_back(checkpoint(world, checkpoints[next_checkpoint++].second));
+    if (trace_every > 0 && done % trace_every == 0) record_trace();
+    if (observer) {
+      const auto now = Clock::now();
+      if (now >= next_frame) {
+        observer->on_frame(frame_json(world, controllers, result.gland_names));
+        observer->on_progress(static_cast<double>(done) / static_cast<double>(total_ticks));
+        next_frame = now + std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(frame_interval_s));
+      }
+    }
+    // Pacing: simulated seconds per wall second, in short sleeps so cancel stays prompt.
+    if (config.speed > 0) {
+      const auto due =
+          wall_start + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(done * tick_s / config.speed));
+      while (Clock::now() < due && !(cancel && cancel->load(std::memory_order_relaxed)))
+        std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
+    }
+  }
+  result.simulated_s = static_cast<double>(tick) * tick_s;
+  result.metrics_document =
+      std::make_shared<const nlohmann::json>(metrics.finish(world, result.events));
+  if (observer) {
+    observer->on_frame(frame_json(world, controllers, result.gland_names));
+    observer->on_progress(result.cancelled ? static_cast<double>(tick) / total_ticks : 1.0);
+  }
+  result.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return result;
+}
+
+nlohmann::json result_json(const RunResult& r) {
+  auto checkpoints = nlohmann::json::array();
+  for (const auto& c : r.checkpoints)
+    checkpoints.push_back({{"t_s", c.t_s}, {"collected", c.collected}, {"per_robot", c.per_robot}});
+  return {{"scenario", r.scenario},
+          {"robots", r.robots},
+          {"seed", r.seed},
+          {"duration_s", r.duration_s},
+          {"simulated_s", r.simulated_s},
+          {"cancelled", r.cancelled},
+          {"glands", r.gland_names},
+          {"checkpoints", checkpoints},
+          {"metrics", r.metrics()},
+          {"wall_s", r.wall_s},
+          {"real_time_factor", r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0}};
+}
+
+}  // namespace endoswarm::sim

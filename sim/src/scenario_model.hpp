@@ -1,0 +1,166 @@
+// The validated, immutable scenario every run of it shares (schema in
+// docs/scenarios.md). Built only by load_scenario().
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "endoswarm/sim/scenario.hpp"
+#include "geometry.hpp"
+
+namespace endoswarm::sim {
+
+enum class CrashPolicy { disable, stall_and_recover };
+
+struct BinSpec {
+  Vec2 center;
+  double size_m = 2.0;            // outer side of the square, metres
+  double wall_thickness_m = 0.1;  // metres
+  std::vector<Shape> walls;       // derived: wall rectangles with the opening left out
+  Vec2 zone_min, zone_max;        // derived: the inner square (drop zone)
+};
+
+struct ChargerSpec {
+  Vec2 center;
+  double radius_m = 0.5;
+};
+
+struct RobotSpec {
+  double length_m = 0.45, width_m = 0.38;
+  double wheel_base_m = 0.33;
+  double max_wheel_speed_mps = 0.5;
+  double max_speed_mps = 0.5;
+  double max_turn_rate_radps = M_PI / 2;
+  double max_linear_accel_mps2 = 1.0;
+  double max_angular_accel_radps2 = M_PI;
+  double density_kg_per_m2 = 50.0;
+  double gripper_reach_m = 0.3;   // beyond the front edge, metres
+  double gripper_width_m = 0.38;  // across the front, metres
+  double dock_margin_m = 0.1;     // robot edge to charger edge, metres
+};
+
+struct SonarSpec {
+  std::vector<double> angles_rad;  // left first; positive is counter-clockwise
+  double min_range_m = 0.1, max_range_m = 5.0;
+};
+
+struct CameraSpec {
+  double fov_rad = M_PI / 3;
+  double range_m = 8.0;
+  int max_blobs = 24;
+};
+
+struct BatterySpec {
+  double capacity_j = 6000;
+  double idle_drain_w = 4;
+  double motion_drain_j_per_m = 10;
+  double charge_w = 60;
+  double initial_fraction = 1.0;
+};
+
+struct TimingSpec {
+  double tick_s = 0.1;
+  int substeps = 4;
+  int velocity_iterations = 8;
+  int position_iterations = 3;
+};
+
+/// Static shapes bucketed in a uniform grid, for "is this point free" queries.
+struct ShapeGrid {
+  double cell_m = 2.0;
+  int nx = 0, ny = 0;
+  std::vector<std::vector<int>> cells;  // shape indices per cell, row-major
+  std::vector<Shape> shapes;
+
+  void build(std::vector<Shape> all, double width_m, double height_m, double cell) {
+    shapes = std::move(all);
+    cell_m = cell;
+    nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
+    ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
+    cells.assign(static_cast<std::size_t>(nx) * ny, {});
+    for (int i = 0; i < static_cast<int>(shapes.size()); ++i) {
+      const auto [lo, hi] = bounds(shapes[i]);
+      for_cells(lo, hi, [&](std::vector<int>& c) { c.push_back(i); });
+    }
+  }
+
+  template <class F>
+  void for_cells(Vec2 lo, Vec2 hi, F&& f) {
+    const int x0 = std::clamp(static_cast<int>(std::floor(lo.x / cell_m)), 0, nx - 1);
+    const int x1 = std::clamp(static_cast<int>(std::floor(hi.x / cell_m)), 0, nx - 1);
+    const int y0 = std::clamp(static_cast<int>(std::floor(lo.y / cell_m)), 0, ny - 1);
+    const int y1 = std::clamp(static_cast<int>(std::floor(hi.y / cell_m)), 0, ny - 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) f(cells[static_cast<std::size_t>(y) * nx + x]);
+  }
+
+  /// Whether a disc of radius `r` at `p` keeps clear of every shape.
+  bool clear(Vec2 p, double r) const {
+    const int x0 = std::clamp(static_cast<int>(std::floor((p.x - r) / cell_m)), 0, nx - 1);
+    const int x1 = std::clamp(static_cast<int>(std::floor((p.x + r) / cell_m)), 0, nx - 1);
+    const int y0 = std::clamp(static_cast<int>(std::floor((p.y - r) / cell_m)), 0, ny - 1);
+    const int y1 = std::clamp(static_cast<int>(std::floor((p.y + r) / cell_m)), 0, ny - 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (const int i : cells[static_cast<std::size_t>(y) * nx + x])
+          if (distance_to_shape(p, shapes[i]) < r) return false;
+    return true;
+  }
+};
+
+struct Scenario {
+  std::string name;
+  nlohmann::json document;
+  double arena_width_m = 16, arena_height_m = 16;
+  double wall_thickness_m = 0.2;
+  std::vector<Shape> obstacles;
+  std::vector<BinSpec> bins;
+  std::vector<ChargerSpec> chargers;
+  int rubbish_count = 20;
+  double rubbish_clearance_m = 0.3;
+  // Start positions in fill order (lattice points of the start areas).
+  std::vector<Vec2> start_slots;
+  std::vector<std::pair<Vec2, Vec2>> start_areas;  // {min, max} corners
+  double start_heading_rad = 0;
+  bool start_heading_random = true;
+  RobotSpec robot;
+  SonarSpec sonar;
+  CameraSpec camera;
+  BatterySpec battery;
+  CrashPolicy crash_policy = CrashPolicy::disable;
+  double crash_stall_s = 5.0;
+  TimingSpec timing;
+  double coverage_cell_m = 1.0;
+  double metrics_sample_interval_s = 1.0;
+  // Derived: obstacles and bin walls (solid) in a grid.
+  ShapeGrid solid;
+
+  /// Whether a piece of rubbish may lie at `p` when the world is built: clear of
+  /// walls, obstacles, bin walls by the clearance, outside bin zones, chargers and
+  /// start areas.
+  bool rubbish_spot_free(Vec2 p) const {
+    const double c = rubbish_clearance_m;
+    if (p.x < c || p.y < c || p.x > arena_width_m - c || p.y > arena_height_m - c) return false;
+    for (const auto& b : bins)
+      if (p.x > b.zone_min.x - c && p.x < b.zone_max.x + c && p.y > b.zone_min.y - c &&
+          p.y < b.zone_max.y + c)
+        return false;
+    for (const auto& ch : chargers)
+      if (length(p - ch.center) < ch.radius_m + c) return false;
+    for (const auto& [lo, hi] : start_areas)
+      if (p.x > lo.x - c && p.x < hi.x + c && p.y > lo.y - c && p.y < hi.y + c) return false;
+    return solid.clear(p, c);
+  }
+
+  /// Every static shape a robot can hit: obstacles and bin walls (arena walls apart).
+  std::vector<Shape> solid_shapes() const {
+    std::vector<Shape> all = obstacles;
+    for (const auto& b : bins) all.insert(all.end(), b.walls.begin(), b.walls.end());
+    return all;
+  }
+};
+
+}  // namespace endoswarm::sim
