@@ -194,7 +194,13 @@ MotorOutput Controller::run_networks(const Perception& p) {
   std::array<double, max_network_inputs> inputs{};
   std::array<double, network_output_count> outputs{};
   const std::span<const double> concentrations(concentration_.data(), snapshot_.gland_count);
-  MotorOutput sum{};
+  // Wander first, then the taxes in behaviour order: the sum is formed in enum order.
+  double total = 0.0;
+  for (std::size_t g = 0; g < snapshot_.gland_count; ++g) total += concentration_[g];
+  const WheelFractions w = wander(params_->wander, total, wander_turn_, rng_);
+  MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
+  wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
+  MotorOutput sum = wander_out;
   for (std::size_t t = 0; t < taxis_count; ++t) {
     const auto taxis = static_cast<Taxis>(t);
     const TaxisParams& tp = params_->taxes[t];
@@ -207,13 +213,6 @@ MotorOutput Controller::run_networks(const Perception& p) {
     sum.left_mps += out.left_mps;
     sum.right_mps += out.right_mps;
   }
-  double total = 0.0;
-  for (std::size_t g = 0; g < snapshot_.gland_count; ++g) total += concentration_[g];
-  const WheelFractions w = wander(params_->wander, total, wander_turn_, rng_);
-  MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
-  wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
-  sum.left_mps += wander_out.left_mps;
-  sum.right_mps += wander_out.right_mps;
   return sum;
 }
 

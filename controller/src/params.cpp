@@ -156,6 +156,8 @@ class Reader {
   }
 
   static std::string format(double value) {
+    if (std::abs(value) < 1e15 && value == std::floor(value))
+      return std::to_string(static_cast<long long>(value));
     json j = value;
     return j.dump();
   }

@@ -1,0 +1,303 @@
+// Coordination (section 3.2.2) and the fixed action patterns, driven through
+// Controller::tick with hand-made perceptions.
+#include "endoswarm/controller/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "endoswarm/controller/params.hpp"
+
+namespace endoswarm::controller {
+namespace {
+
+using nlohmann::json;
+
+Perception with_blob(Perception p, BlobKind kind, double bearing_rad, double distance_m) {
+  p.blobs[p.blob_count++] = {kind, bearing_rad, distance_m};
+  return p;
+}
+
+std::size_t at(Behaviour b) {
+  return static_cast<std::size_t>(b);
+}
+
+// Default parameters with certain attempts and no wander turn noise.
+std::shared_ptr<const Params> certain_params(double success_probability = 1.0) {
+  const json fap = {{"success_probability", success_probability}};
+  return params_with_overrides({{"faps", {{"pickup", fap}, {"drop", fap}, {"recharge", fap}}},
+                                {"wander", {{"turn_jitter_fraction", 0.0}}}});
+}
+
+TEST(Coordination, MotorCommandIsTheClampedSumOfNetworksAndWander) {
+  Controller c(default_params(), BodyLimits{}, 3);
+  Perception p;
+  p.sonar_left_m = 0.6;
+  p = with_blob(p, BlobKind::robot, -0.4, 0.7);
+  p = with_blob(p, BlobKind::rubbish, 0.3, 2.0);
+  Action a;
+  for (int t = 0; t < 5; ++t) a = c.tick(p);
+  const Snapshot& s = c.snapshot();
+  ASSERT_EQ(s.active_fap, Fap::none);
+  double left = 0.0, right = 0.0;
+  int acting = 0;
+  for (std::size_t b = 0; b < behaviour_count; ++b) {
+    left += s.behaviour_output[b].left_mps;
+    right += s.behaviour_output[b].right_mps;
+    acting += s.behaviour_output[b].left_mps != 0.0 ? 1 : 0;
+  }
+  EXPECT_GE(acting, 5);  // wander, obstacle, separation, cohesion, seek rubbish
+  const double max = BodyLimits{}.max_wheel_speed_mps;
+  EXPECT_DOUBLE_EQ(a.left_wheel_mps, std::clamp(left, -max, max));
+  EXPECT_DOUBLE_EQ(a.right_wheel_mps, std::clamp(right, -max, max));
+}
+
+TEST(Coordination, WheelSpeedsStayWithinTheBodyLimits) {
+  BodyLimits limits;
+  limits.max_wheel_speed_mps = 0.2;
+  Controller c(default_params(), limits, 5);
+  Perception p;
+  p.sonar_left_m = 0.1;
+  p.sonar_right_m = 0.15;
+  p = with_blob(p, BlobKind::robot, 0.1, 0.2);
+  for (int t = 0; t < 50; ++t) {
+    const Action a = c.tick(p);
+    EXPECT_LE(std::abs(a.left_wheel_mps), 0.2);
+    EXPECT_LE(std::abs(a.right_wheel_mps), 0.2);
+  }
+}
+
+TEST(Coordination, ActiveFapInhibitsEveryOtherMotorCommand) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception p;
+  p.sonar_left_m = 0.5;  // obstacle avoid would turn right
+  p = with_blob(p, BlobKind::robot, 0.5, 0.5);
+  p = with_blob(p, BlobKind::rubbish, 0.4, 0.7);  // within pickup trigger, not in reach
+  const Action a = c.tick(p);
+  const Snapshot& s = c.snapshot();
+  ASSERT_EQ(s.active_fap, Fap::pickup);
+  EXPECT_NE(s.behaviour_output[at(Behaviour::obstacle_avoid)].left_mps, 0.0);
+  const MotorOutput fap = s.behaviour_output[at(Behaviour::pickup_rubbish)];
+  EXPECT_DOUBLE_EQ(a.left_wheel_mps, fap.left_mps);
+  EXPECT_DOUBLE_EQ(a.right_wheel_mps, fap.right_mps);
+  EXPECT_GT(a.right_wheel_mps, a.left_wheel_mps);  // turning left towards the rubbish
+}
+
+TEST(Reflex, BeaconIsOnExactlyWhileTheBinIsInSight) {
+  Controller c(default_params(), BodyLimits{}, 1);
+  Perception none;
+  EXPECT_FALSE(c.tick(none).beacon_on);
+  const Perception far_bin = with_blob(none, BlobKind::bin, 0.2, 4.9);
+  const Perception near_bin = with_blob(none, BlobKind::bin, 0.2, 2.0);
+  const Action a = c.tick(far_bin);
+  EXPECT_TRUE(a.beacon_on);
+  EXPECT_TRUE(c.snapshot().beacon_on);
+  EXPECT_TRUE(c.tick(near_bin).beacon_on);
+  EXPECT_FALSE(c.tick(none).beacon_on);
+  EXPECT_FALSE(c.tick(with_blob(none, BlobKind::beacon, 0.2, 2.0)).beacon_on);
+}
+
+TEST(Wander, UnstimulatedRobotExploresAndHormonesDampIt) {
+  Controller calm(default_params(), BodyLimits{}, 9);
+  Perception p;
+  double calm_forward = 0.0;
+  for (int t = 0; t < 20; ++t) {
+    calm.tick(p);
+    const MotorOutput w = calm.snapshot().behaviour_output[at(Behaviour::wander)];
+    calm_forward = w.left_mps + w.right_mps;
+  }
+  EXPECT_NEAR(calm_forward, 2 * 0.5 * 0.5, 1e-12);  // forward_fraction * max speed, both wheels
+  Controller stirred(default_params(), BodyLimits{}, 9);
+  p.sonar_left_m = p.sonar_right_m = 0.2;
+  for (int t = 0; t < 20; ++t) stirred.tick(p);
+  const MotorOutput w = stirred.snapshot().behaviour_output[at(Behaviour::wander)];
+  EXPECT_LT(w.left_mps + w.right_mps, 0.6 * calm_forward);
+}
+
+TEST(Determinism, SameSeedSameActionsDifferentSeedDifferentWander) {
+  Controller a(default_params(), BodyLimits{}, 42), b(default_params(), BodyLimits{}, 42),
+      other(default_params(), BodyLimits{}, 43);
+  Perception p;
+  bool differs = false;
+  for (int t = 0; t < 100; ++t) {
+    const Action x = a.tick(p), y = b.tick(p), z = other.tick(p);
+    EXPECT_EQ(x.left_wheel_mps, y.left_wheel_mps);
+    EXPECT_EQ(x.right_wheel_mps, y.right_wheel_mps);
+    differs = differs || x.left_wheel_mps != z.left_wheel_mps;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Snapshot, ReportsEveryGlandsActivationAndConcentration) {
+  Controller c(default_params(), BodyLimits{}, 1);
+  Perception p;
+  p.sonar_right_m = 0.6;  // obstacle nearness 0.5 over 1.2 m
+  c.tick(p);
+  const Snapshot& s = c.snapshot();
+  EXPECT_EQ(s.gland_count, 6u);
+  EXPECT_DOUBLE_EQ(s.activation[0], 0.5);
+  EXPECT_DOUBLE_EQ(s.concentration[0], 1.0 * 0.5 / (1.0 + 0.0));  // eq. 6 from c = 0
+  c.tick(p);
+  EXPECT_DOUBLE_EQ(c.snapshot().concentration[0], 0.5 * 0.5 + 1.0 * 0.5 / 1.5);
+  static_assert(std::is_trivially_copyable_v<Snapshot>);
+}
+
+TEST(Pickup, ApproachesGripsAndSucceeds) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception p = with_blob({}, BlobKind::rubbish, 0.0, 0.7);
+  Action a = c.tick(p);
+  EXPECT_EQ(c.snapshot().active_fap, Fap::pickup);
+  EXPECT_EQ(a.gripper, GripperCommand::hold);
+  EXPECT_GT(a.left_wheel_mps, 0.0);
+  // The rubbish leaves the camera's view: the pattern continues regardless.
+  a = c.tick(Perception{});
+  EXPECT_EQ(c.snapshot().active_fap, Fap::pickup);
+  // In reach: close the gripper, wheels still.
+  a = c.tick(with_blob({}, BlobKind::rubbish, 0.05, 0.3));
+  EXPECT_EQ(a.gripper, GripperCommand::close);
+  EXPECT_EQ(a.left_wheel_mps, 0.0);
+  Perception after;
+  after.carrying = true;
+  after.last_gripper = AttemptOutcome::succeeded;
+  c.tick(after);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
+  EXPECT_TRUE(c.snapshot().ended_success);
+  EXPECT_EQ(c.snapshot().active_fap, Fap::none);
+  c.tick(after);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::none);
+}
+
+TEST(Pickup, FailedGripEndsAsFailedAndIsRestimulatedAtOnce) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  const Perception reach = with_blob({}, BlobKind::rubbish, 0.0, 0.3);
+  EXPECT_EQ(c.tick(reach).gripper, GripperCommand::close);
+  Perception failed = reach;
+  failed.last_gripper = AttemptOutcome::failed;
+  c.tick(failed);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
+  EXPECT_FALSE(c.snapshot().ended_success);
+  c.tick(reach);
+  EXPECT_EQ(c.snapshot().active_fap, Fap::pickup);
+}
+
+TEST(Pickup, ZeroSuccessProbabilityFailsWithoutClosing) {
+  Controller c(certain_params(0.0), BodyLimits{}, 1);
+  const Action a = c.tick(with_blob({}, BlobKind::rubbish, 0.0, 0.3));
+  EXPECT_EQ(a.gripper, GripperCommand::hold);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
+  EXPECT_FALSE(c.snapshot().ended_success);
+}
+
+TEST(Pickup, SuccessProbabilityIsDrawnFromTheRobotsRng) {
+  int closes = 0;
+  const int attempts = 2000;
+  Controller c(certain_params(0.3), BodyLimits{}, 77);
+  const Perception reach = with_blob({}, BlobKind::rubbish, 0.0, 0.3);
+  Perception failed = reach;
+  failed.last_gripper = AttemptOutcome::failed;
+  for (int i = 0; i < attempts; ++i) {
+    if (c.tick(reach).gripper == GripperCommand::close) {
+      ++closes;
+      c.tick(failed);  // ends the attempt
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(closes) / attempts, 0.3, 0.04);
+}
+
+TEST(Pickup, TimesOutAsFailed) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  // Off to the side and never in reach (the perception does not change).
+  const Perception p = with_blob({}, BlobKind::rubbish, 1.2, 0.6);
+  const double timeout_s = default_params()->pickup.timeout_s;
+  const int ticks = static_cast<int>(std::round(timeout_s / BodyLimits{}.tick_s));
+  for (int t = 0; t < ticks; ++t) {
+    c.tick(p);
+    ASSERT_EQ(c.snapshot().ended_fap, Fap::none) << t;
+  }
+  c.tick(p);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
+  EXPECT_FALSE(c.snapshot().ended_success);
+}
+
+TEST(Drop, ApproachesTheBinOpensAndSucceeds) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception carrying;
+  carrying.carrying = true;
+  Action a = c.tick(with_blob(carrying, BlobKind::bin, -0.2, 1.2));
+  EXPECT_EQ(c.snapshot().active_fap, Fap::drop);
+  EXPECT_TRUE(a.beacon_on);
+  EXPECT_GT(a.left_wheel_mps, a.right_wheel_mps);  // bin to the right
+  a = c.tick(with_blob(carrying, BlobKind::bin, 0.0, 0.6));
+  EXPECT_EQ(a.gripper, GripperCommand::open);
+  Perception after = with_blob({}, BlobKind::bin, 0.0, 0.6);
+  after.last_gripper = AttemptOutcome::succeeded;
+  c.tick(after);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::drop);
+  EXPECT_TRUE(c.snapshot().ended_success);
+  c.tick(with_blob({}, BlobKind::bin, 0.0, 0.6));
+  EXPECT_EQ(c.snapshot().active_fap, Fap::none);  // nothing left to drop
+}
+
+TEST(Drop, FailedDropEndsAsFailed) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception p = with_blob({}, BlobKind::bin, 0.0, 0.6);
+  p.carrying = true;
+  EXPECT_EQ(c.tick(p).gripper, GripperCommand::open);
+  p.last_gripper = AttemptOutcome::failed;
+  c.tick(p);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::drop);
+  EXPECT_FALSE(c.snapshot().ended_success);
+}
+
+TEST(Recharge, DocksChargesUntilFullAndUndocks) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception p = with_blob({}, BlobKind::charger, 0.1, 1.2);
+  p.battery_fraction = 0.2;
+  c.tick(p);
+  EXPECT_EQ(c.snapshot().active_fap, Fap::recharge);
+  p.blobs[0].distance_m = 0.4;
+  Action a = c.tick(p);
+  EXPECT_TRUE(a.dock);
+  p.last_dock = AttemptOutcome::succeeded;
+  p.docked = true;
+  for (double battery = 0.2; battery < 0.94; battery += 0.01) {
+    p.battery_fraction = battery;
+    a = c.tick(p);
+    p.last_dock = AttemptOutcome::none;
+    ASSERT_EQ(c.snapshot().active_fap, Fap::recharge) << battery;
+    EXPECT_EQ(a.left_wheel_mps, 0.0);
+    EXPECT_EQ(a.right_wheel_mps, 0.0);
+    EXPECT_FALSE(a.undock);
+  }
+  // Charging is not subject to the approach timeout.
+  for (int t = 0; t < 500; ++t) c.tick(p);
+  EXPECT_EQ(c.snapshot().active_fap, Fap::recharge);
+  p.battery_fraction = 0.96;
+  a = c.tick(p);
+  EXPECT_TRUE(a.undock);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::recharge);
+  EXPECT_TRUE(c.snapshot().ended_success);
+}
+
+TEST(Recharge, FailedDockEndsAsFailed) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception p = with_blob({}, BlobKind::charger, 0.0, 0.4);
+  p.battery_fraction = 0.1;
+  EXPECT_TRUE(c.tick(p).dock);
+  p.last_dock = AttemptOutcome::failed;
+  c.tick(p);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::recharge);
+  EXPECT_FALSE(c.snapshot().ended_success);
+}
+
+TEST(Recharge, NotStimulatedWithAHealthyBattery) {
+  Controller c(certain_params(), BodyLimits{}, 1);
+  Perception p = with_blob({}, BlobKind::charger, 0.0, 0.4);
+  p.battery_fraction = 0.8;
+  EXPECT_FALSE(c.tick(p).dock);
+  EXPECT_EQ(c.snapshot().active_fap, Fap::none);
+}
+
+}  // namespace
+}  // namespace endoswarm::controller
