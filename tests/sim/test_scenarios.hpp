@@ -1,0 +1,40 @@
+// Small scenarios for sim tests: world1's settings with a chosen layout.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "endoswarm/embedded.hpp"
+#include "endoswarm/sim/scenario.hpp"
+
+namespace endoswarm::sim::test {
+
+/// world1's document (settings and layout) as a starting point.
+inline nlohmann::json world1_document() {
+  return scenario_document(*find_builtin_scenario("world1"));
+}
+
+/// A 10 m x 10 m room: a 1 m square obstacle at (5, 5), a bin in the north-west
+/// corner (opening south), one charger at (8.5, 8.5), no rubbish, a start area
+/// in the south-west corner, crash policy `disable`.
+inline nlohmann::json room_document() {
+  auto d = world1_document();
+  d["name"] = "room";
+  d["arena"] = {{"width_m", 10.0}, {"height_m", 10.0}, {"wall_thickness_m", 0.2}};
+  d["obstacles"] = nlohmann::json::array(
+      {{{"shape", "rectangle"}, {"center_m", {5.0, 5.0}}, {"size_m", {1.0, 1.0}}}});
+  d["bins"] = nlohmann::json::array({{{"center_m", {1.5, 8.5}},
+                                      {"size_m", 2.2},
+                                      {"wall_thickness_m", 0.1},
+                                      {"opening_side", "south"},
+                                      {"opening_width_m", 1.2}}});
+  d["chargers"] = nlohmann::json::array({{{"center_m", {8.5, 8.5}}, {"radius_m", 0.5}}});
+  d["rubbish"] = {{"count", 0}, {"clearance_m", 0.3}};
+  d["start"] = {
+      {"areas", nlohmann::json::array({{{"center_m", {2.0, 2.0}}, {"size_m", {3.0, 3.0}}}})},
+      {"spacing_m", 0.7},
+      {"heading_deg", 0}};
+  return d;
+}
+
+}  // namespace endoswarm::sim::test

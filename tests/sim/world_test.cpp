@@ -1,0 +1,322 @@
+// The world's sensors, actuators, battery and crashes against known geometry.
+#include "endoswarm/sim/world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "test_scenarios.hpp"
+
+namespace endoswarm::sim {
+namespace {
+
+using controller::Action;
+using controller::AttemptOutcome;
+using controller::BlobKind;
+using controller::GripperCommand;
+
+constexpr double pi = std::numbers::pi;
+constexpr double sonar_angle_rad = 12 * pi / 180;
+
+std::shared_ptr<const Scenario> room(nlohmann::json patch = nlohmann::json::object()) {
+  auto d = test::room_document();
+  d.merge_patch(patch);
+  return load_scenario(d);
+}
+
+// Steps the world `ticks` times with the same action for every robot.
+std::vector<Event> run_ticks(World& w, int ticks, const Action& a = {}) {
+  std::vector<Event> events;
+  const std::vector<Action> actions(w.robot_count(), a);
+  for (int i = 0; i < ticks; ++i) w.step(actions, events);
+  return events;
+}
+
+int count(const std::vector<Event>& events, EventKind kind, bool success) {
+  int n = 0;
+  for (const auto& e : events) n += e.kind == kind && e.success == success;
+  return n;
+}
+
+TEST(Sonar, RangeToAnObstacleFace) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 2.0, 5.0, 0.0);
+  const auto p = w.sense(0);
+  // Sonar origin at the front edge (x = 2.225); the obstacle's west face is at x = 4.5.
+  const double expected_m = (4.5 - 2.225) / std::cos(sonar_angle_rad);
+  EXPECT_NEAR(p.sonar_left_m, expected_m, 1e-3);
+  EXPECT_NEAR(p.sonar_right_m, expected_m, 1e-3);
+  EXPECT_DOUBLE_EQ(p.sonar_max_m, 5.0);
+}
+
+TEST(Sonar, RangeToTheArenaWallAndNothingInRange) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 5.0, 8.0, pi / 2);
+  const auto p = w.sense(0);
+  EXPECT_NEAR(p.sonar_left_m, (10.0 - 8.225) / std::cos(sonar_angle_rad), 1e-3);
+  EXPECT_NEAR(p.sonar_right_m, (10.0 - 8.225) / std::cos(sonar_angle_rad), 1e-3);
+  w.place_robot(0, 2.0, 2.0, 0.0);  // the east wall is 7.9 m away along the rays
+  EXPECT_DOUBLE_EQ(w.sense(0).sonar_left_m, 5.0);
+  EXPECT_DOUBLE_EQ(w.sense(0).sonar_right_m, 5.0);
+  w.place_robot(0, 9.75, 2.0, 0.0);  // 2.5 cm from the wall: below the minimum range
+  EXPECT_DOUBLE_EQ(w.sense(0).sonar_left_m, 0.1);
+}
+
+TEST(Sonar, SeesAnotherRobot) {
+  World w(room(), 2, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  w.place_robot(1, 2.9, 2.0, 0.0);  // its rear edge at x = 2.675
+  EXPECT_NEAR(w.sense(0).sonar_left_m, 0.45 / std::cos(sonar_angle_rad), 1e-3);
+}
+
+TEST(Camera, SeesWhatIsInRangeAndFieldOfViewNearestFirst) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 2.0, 5.0, 0.0);
+  // In view at 2.01 m; hidden by the obstacle; 90 degrees to the left.
+  w.set_rubbish({{4.0, 5.2}, {7.0, 5.0}, {2.0, 7.0}});
+  const auto p = w.sense(0);
+  ASSERT_EQ(p.blob_count, 2u);
+  EXPECT_EQ(p.blobs[0].kind, BlobKind::rubbish);
+  EXPECT_NEAR(p.blobs[0].distance_m, std::hypot(2.0, 0.2), 1e-5);
+  EXPECT_NEAR(p.blobs[0].bearing_rad, std::atan2(0.2, 2.0), 1e-5);
+  EXPECT_EQ(p.blobs[1].kind, BlobKind::charger);  // (8.5, 8.5): 28 degrees left, 7.38 m
+  EXPECT_NEAR(p.blobs[1].distance_m, std::hypot(6.5, 3.5), 1e-5);
+  EXPECT_GT(p.blobs[1].bearing_rad, 0);
+}
+
+TEST(Camera, RangeLimit) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 0.6, 2.0, 0.0);
+  w.set_rubbish({{8.5, 2.0}, {9.5, 2.3}});  // 7.9 m and 8.9 m away
+  const auto p = w.sense(0);
+  ASSERT_EQ(p.blob_count, 1u);
+  EXPECT_NEAR(p.blobs[0].distance_m, 7.9, 1e-5);
+}
+
+TEST(Camera, BinSeenThroughItsOpeningButHiddenByAnObstacle) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 1.5, 6.0, pi / 2);
+  auto p = w.sense(0);
+  ASSERT_GE(p.blob_count, 1u);
+  EXPECT_EQ(p.blobs[0].kind, BlobKind::bin);
+  EXPECT_NEAR(p.blobs[0].distance_m, 2.5, 1e-5);
+  EXPECT_NEAR(p.blobs[0].bearing_rad, 0.0, 1e-5);
+  // From the far side of the obstacle, looking straight at the bin.
+  w.place_robot(0, 7.0, 3.5, std::atan2(5.0, -5.5));
+  p = w.sense(0);
+  for (std::size_t i = 0; i < p.blob_count; ++i) EXPECT_NE(p.blobs[i].kind, BlobKind::bin);
+}
+
+TEST(Camera, OtherRobotsAndLitBeacons) {
+  World w(room(), 2, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  w.place_robot(1, 4.0, 2.0, 0.0);
+  auto p = w.sense(0);
+  ASSERT_EQ(p.blob_count, 1u);
+  EXPECT_EQ(p.blobs[0].kind, BlobKind::robot);
+  Action beacon;
+  beacon.beacon_on = true;
+  run_ticks(w, 1, beacon);
+  p = w.sense(0);
+  ASSERT_EQ(p.blob_count, 2u);
+  EXPECT_EQ(p.blobs[0].kind, BlobKind::robot);
+  EXPECT_EQ(p.blobs[1].kind, BlobKind::beacon);
+  EXPECT_NEAR(p.blobs[1].distance_m, 2.0, 1e-5);
+}
+
+TEST(Battery, DrainsWithTimeAndDistance) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  run_ticks(w, 100);  // 10 s idle at 2 W
+  EXPECT_NEAR(w.robot(0).battery_j, 4000.0 - 20.0, 1e-9);
+  EXPECT_NEAR(w.robot(0).battery_fraction, 3980.0 / 4000.0, 1e-12);
+  Action forward;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  // 5 s: accelerate at 1 m/s^2 to 0.5 m/s, then cruise.
+  std::vector<Event> events;
+  const std::vector<Action> actions(1, forward);
+  for (int i = 0; i < 50; ++i) w.step(actions, events);
+  const double distance_m = w.robot(0).distance_m;
+  EXPECT_NEAR(distance_m, 0.5 * 5.0 - 0.125, 0.01);
+  EXPECT_NEAR(w.robot(0).x_m, 2.0 + distance_m, 1e-3);
+  EXPECT_NEAR(w.robot(0).y_m, 2.0, 1e-3);  // no drift
+  EXPECT_NEAR(w.robot(0).battery_j, 4000.0 - 2.0 * 20.0 - 10.0 * distance_m, 1e-6);
+}
+
+TEST(Battery, RechargesOnlyWhileDocked) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 5.0, 8.0, 0.0);
+  w.set_battery(0, 1000.0);
+  Action dock;
+  dock.dock = true;
+  auto events = run_ticks(w, 1, dock);  // too far from the charger
+  EXPECT_EQ(count(events, EventKind::dock, false), 1);
+  EXPECT_EQ(w.sense(0).last_dock, AttemptOutcome::failed);
+  EXPECT_FALSE(w.robot(0).docked);
+  w.place_robot(0, 8.5, 7.9, pi / 2);
+  w.set_battery(0, 1000.0);
+  events = run_ticks(w, 1, dock);
+  EXPECT_EQ(count(events, EventKind::dock, true), 1);
+  EXPECT_TRUE(w.robot(0).docked);
+  EXPECT_EQ(w.sense(0).last_dock, AttemptOutcome::succeeded);
+  events = run_ticks(w, 99);  // 100 ticks docked in all: (40 W - 2 W) x 10 s
+  EXPECT_NEAR(w.robot(0).battery_j, 1000.0 + 38.0 * 10.0, 1e-6);
+  EXPECT_TRUE(w.sense(0).docked);
+  Action undock;
+  undock.undock = true;
+  events = run_ticks(w, 1, undock);
+  EXPECT_EQ(count(events, EventKind::undock, true), 1);
+  run_ticks(w, 10);
+  EXPECT_NEAR(w.robot(0).battery_j, 1380.0 - 2.0 * 1.1, 1e-6);
+  EXPECT_EQ(w.robot(0).recharges, 1);
+}
+
+TEST(Battery, EmptyStopsTheRobotForGood) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  w.set_battery(0, 0.1);
+  Action forward;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  auto events = run_ticks(w, 1, forward);
+  EXPECT_EQ(count(events, EventKind::battery_empty, true), 1);
+  EXPECT_TRUE(w.robot(0).battery_empty);
+  const double x = w.robot(0).x_m;
+  events = run_ticks(w, 20, forward);
+  EXPECT_TRUE(events.empty());
+  EXPECT_DOUBLE_EQ(w.robot(0).x_m, x);
+}
+
+TEST(Gripper, PickupAndDropChangeCountsExactlyOnce) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  w.set_rubbish({{2.35, 2.0}});
+  Action close, open;
+  close.gripper = GripperCommand::close;
+  open.gripper = GripperCommand::open;
+  auto events = run_ticks(w, 1, close);
+  EXPECT_EQ(count(events, EventKind::pickup, true), 1);
+  EXPECT_TRUE(w.robot(0).carrying);
+  EXPECT_TRUE(w.free_rubbish().empty());
+  EXPECT_EQ(w.sense(0).last_gripper, AttemptOutcome::succeeded);
+  events = run_ticks(w, 1, close);  // already holding one
+  EXPECT_EQ(count(events, EventKind::pickup, false), 1);
+  // Dropped outside the bin: the piece falls to the floor.
+  events = run_ticks(w, 1, open);
+  EXPECT_EQ(count(events, EventKind::drop, false), 1);
+  EXPECT_FALSE(w.robot(0).carrying);
+  EXPECT_EQ(w.free_rubbish().size(), 1u);
+  EXPECT_EQ(w.collected(), 0);
+  run_ticks(w, 1, close);
+  EXPECT_TRUE(w.robot(0).carrying);
+  // Inside the bin: collected once, by this robot.
+  w.place_robot(0, 1.5, 8.5, 0.0);
+  events = run_ticks(w, 1, open);
+  EXPECT_EQ(count(events, EventKind::drop, true), 1);
+  EXPECT_EQ(w.collected(), 1);
+  EXPECT_EQ(w.robot(0).collected, 1);
+  events = run_ticks(w, 1, open);
+  EXPECT_EQ(count(events, EventKind::drop, false), 1);
+  EXPECT_EQ(w.collected(), 1);
+  EXPECT_TRUE(w.free_rubbish().empty());
+}
+
+TEST(Gripper, NothingWithinReach) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  w.set_rubbish({{2.8, 2.0}, {1.7, 2.0}, {2.3, 2.5}});  // too far, behind, beside
+  Action close;
+  close.gripper = GripperCommand::close;
+  const auto events = run_ticks(w, 1, close);
+  EXPECT_EQ(count(events, EventKind::pickup, false), 1);
+  EXPECT_EQ(w.free_rubbish().size(), 3u);
+}
+
+TEST(Crash, DrivingIntoAnObstacleDisablesTheRobot) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 3.5, 5.0, 0.0);
+  Action forward;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  auto events = run_ticks(w, 40, forward);
+  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_TRUE(w.robot(0).crashed);
+  EXPECT_NEAR(w.robot(0).x_m, 4.5 - 0.225, 0.02);
+  const double x = w.robot(0).x_m;
+  Action back;
+  back.left_wheel_mps = back.right_wheel_mps = -0.5;
+  run_ticks(w, 20, back);
+  EXPECT_DOUBLE_EQ(w.robot(0).x_m, x);
+}
+
+TEST(Crash, TwoRobotsMeetingHeadOnBothCrash) {
+  World w(room(), 2, 1);
+  w.place_robot(0, 1.0, 3.0, 0.0);
+  w.place_robot(1, 3.0, 3.0, pi);
+  Action forward;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  const auto events = run_ticks(w, 40, forward);
+  EXPECT_EQ(count(events, EventKind::crash, true), 2);
+  EXPECT_TRUE(w.robot(0).crashed);
+  EXPECT_TRUE(w.robot(1).crashed);
+}
+
+TEST(Crash, StallAndRecoverPolicy) {
+  World w(room({{"crash", {{"policy", "stall_and_recover"}, {"stall_s", 1.0}}}}), 1, 1);
+  w.place_robot(0, 3.5, 5.0, 0.0);
+  Action forward, back;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  back.left_wheel_mps = back.right_wheel_mps = -0.5;
+  auto events = run_ticks(w, 40, forward);
+  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_FALSE(w.robot(0).crashed);
+  const double x = w.robot(0).x_m;
+  run_ticks(w, 30, back);
+  EXPECT_LT(w.robot(0).x_m, x - 0.5);
+}
+
+TEST(Rubbish, PlacedInFreeSpaceFromTheSeed) {
+  const auto world1 = find_builtin_scenario("world1");
+  World a(world1, 5, 7), b(world1, 5, 7), c(world1, 5, 8);
+  const auto pieces = a.free_rubbish();
+  ASSERT_EQ(pieces.size(), 20u);
+  EXPECT_EQ(pieces, b.free_rubbish());
+  EXPECT_NE(pieces, c.free_rubbish());
+  // Every piece keeps the 0.3 m clearance from walls, the bin and obstacles.
+  const auto& doc = scenario_document(*world1);
+  for (const auto& p : pieces) {
+    EXPECT_GT(p[0], 0.3);
+    EXPECT_LT(p[0], 15.7);
+    EXPECT_GT(p[1], 0.3);
+    EXPECT_LT(p[1], 15.7);
+    // Outside the bin's square, which is solid walls or drop zone.
+    const auto bin = doc["bins"][0]["center_m"];
+    EXPECT_TRUE(std::abs(p[0] - bin[0].get<double>()) > 1.1 ||
+                std::abs(p[1] - bin[1].get<double>()) > 1.1);
+    for (const auto& o : doc["obstacles"]) {
+      if (o["shape"] == "circle") {
+        EXPECT_GE(std::hypot(p[0] - o["center_m"][0].get<double>(),
+                             p[1] - o["center_m"][1].get<double>()),
+                  o["radius_m"].get<double>() + 0.3);
+      } else if (o["shape"] == "rectangle" && !o.contains("angle_deg")) {
+        const double dx =
+            std::abs(p[0] - o["center_m"][0].get<double>()) - o["size_m"][0].get<double>() / 2;
+        const double dy =
+            std::abs(p[1] - o["center_m"][1].get<double>()) - o["size_m"][1].get<double>() / 2;
+        EXPECT_GE(std::hypot(std::max(dx, 0.0), std::max(dy, 0.0)), 0.3 - 1e-9);
+      }
+    }
+  }
+}
+
+TEST(World, RobotsStartByTheBinWithoutTouching) {
+  World w(find_builtin_scenario("world1"), 7, 3);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_LT(std::hypot(w.robot(i).x_m - 8.0, w.robot(i).y_m - 8.0), 4.0);
+    for (int k = 0; k < i; ++k)
+      EXPECT_GE(std::hypot(w.robot(i).x_m - w.robot(k).x_m, w.robot(i).y_m - w.robot(k).y_m), 0.59);
+  }
+  EXPECT_THROW(World(find_builtin_scenario("world1"), 9, 3), ValidationError);
+}
+
+}  // namespace
+}  // namespace endoswarm::sim
