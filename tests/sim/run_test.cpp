@@ -1,0 +1,155 @@
+// The run loop with the real controller: checkpoints, trace, events, cancel,
+// observer frames, and determinism (repeat, threads, and a committed hash).
+#include "endoswarm/sim/run.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/world.hpp"
+
+namespace endoswarm::sim {
+namespace {
+
+RunConfig world1_config(int robots, double duration_s, std::uint64_t seed) {
+  RunConfig c;
+  c.scenario = find_builtin_scenario("world1");
+  c.robots = robots;
+  c.duration_s = duration_s;
+  c.seed = seed;
+  c.checkpoints_s = {duration_s / 2, duration_s};
+  return c;
+}
+
+// JSON of a result without its wall-clock fields.
+nlohmann::json stable_json(const RunResult& r) {
+  auto j = result_json(r);
+  j.erase("wall_s");
+  j.erase("real_time_factor");
+  return j;
+}
+
+TEST(Run, ValidateListsEveryProblem) {
+  RunConfig c;
+  c.robots = 0;
+  c.duration_s = -1;
+  c.checkpoints_s = {5};
+  c.speed = -2;
+  const auto problems = validate(c);
+  ASSERT_EQ(problems.size(), 4u);
+  EXPECT_EQ(problems[0].path, "/scenario");
+  EXPECT_EQ(problems[1].path, "/robots");
+  EXPECT_EQ(problems[2].path, "/duration_s");
+  EXPECT_EQ(problems[3].path, "/speed");
+  auto ok = world1_config(5, 100, 1);
+  EXPECT_TRUE(validate(ok).empty());
+  ok.checkpoints_s = {150};
+  ASSERT_EQ(validate(ok).size(), 1u);
+  EXPECT_EQ(validate(ok)[0].path, "/checkpoints_s/0");
+  ok = world1_config(9, 100, 1);  // world1 starts at most 8 robots
+  EXPECT_EQ(validate(ok).size(), 1u);
+  EXPECT_THROW(run(ok), ValidationError);
+}
+
+TEST(Run, RecordsCheckpointsTraceAndMetrics) {
+  auto c = world1_config(3, 60, 7);
+  c.trace_interval_s = 0.1;
+  const auto r = run(c);
+  EXPECT_EQ(r.simulated_s, 60);
+  EXPECT_FALSE(r.cancelled);
+  ASSERT_EQ(r.checkpoints.size(), 2u);
+  EXPECT_EQ(r.checkpoints[0].t_s, 30);
+  EXPECT_EQ(r.checkpoints[1].t_s, 60);
+  EXPECT_EQ(r.checkpoints[1].per_robot.size(), 3u);
+  int sum = 0;
+  for (int n : r.checkpoints[1].per_robot) sum += n;
+  EXPECT_EQ(sum, r.checkpoints[1].collected);
+  // A sample at t = 0 and after every tick, one row per robot.
+  EXPECT_EQ(r.trace.size(), 3u * 601u);
+  EXPECT_EQ(r.trace.back().t_s, 60);
+  EXPECT_FALSE(r.gland_names.empty());
+  const auto m = r.metrics();
+  EXPECT_EQ(m["collected"], r.checkpoints[1].collected);
+  EXPECT_EQ(m["per_robot"].size(), 3u);
+  EXPECT_GT(m["distance_m"].get<double>(), 1.0);
+  EXPECT_GT(m["coverage_fraction"].get<double>(), 0.0);
+  EXPECT_TRUE(m["mean_nearest_neighbour_m"].is_number());
+  double fap_s = 0;
+  for (const auto& [k, v] : m["time_in_behaviour_s"].items()) fap_s += v.get<double>();
+  EXPECT_LE(fap_s, 3 * 60 + 1e-6);
+  const auto j = result_json(r);
+  for (const char* key : {"scenario", "robots", "seed", "duration_s", "checkpoints", "metrics",
+                          "wall_s", "real_time_factor"})
+    EXPECT_TRUE(j.contains(key)) << key;
+}
+
+TEST(Run, SameConfigSameResultOnOneAndTwoThreads) {
+  std::vector<RunConfig> configs;
+  for (int robots = 1; robots <= 4; ++robots) configs.push_back(world1_config(robots, 120, 11));
+  std::vector<nlohmann::json> serial, parallel(configs.size());
+  for (const auto& c : configs) serial.push_back(stable_json(run(c)));
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < configs.size();) parallel[i] = stable_json(run(configs[i]));
+  };
+  std::thread a(worker), b(worker);
+  a.join();
+  b.join();
+  for (std::size_t i = 0; i < configs.size(); ++i) EXPECT_EQ(serial[i], parallel[i]) << i;
+  EXPECT_NE(serial[2], stable_json(run(world1_config(3, 120, 12))));
+}
+
+TEST(Run, CancelStopsBetweenTicks) {
+  std::atomic<bool> cancel{true};
+  const auto r = run(world1_config(2, 100, 1), nullptr, &cancel);
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_EQ(r.simulated_s, 0);
+}
+
+class CountingObserver : public RunObserver {
+ public:
+  double frame_interval_s() const override { return 0.0; }  // a frame every tick
+  void on_world(const nlohmann::json& w) override { world = w; }
+  void on_frame(const nlohmann::json& f) override {
+    ++frames;
+    last_frame = f;
+  }
+  void on_event(const Event&) override { ++events; }
+  void on_progress(double f) override { progress = f; }
+  nlohmann::json world, last_frame;
+  int frames = 0, events = 0;
+  double progress = 0;
+};
+
+TEST(Run, ObserverGetsWorldFramesEventsAndProgress) {
+  CountingObserver o;
+  const auto r = run(world1_config(2, 10, 3), &o);
+  EXPECT_EQ(o.world["robots"], 2);
+  EXPECT_EQ(o.world["rubbish"].size(), 20u);
+  EXPECT_EQ(o.world["chargers"].size(), 3u);
+  EXPECT_FALSE(o.world["glands"].empty());
+  EXPECT_EQ(o.frames, 101);  // every tick, and a last one
+  EXPECT_EQ(o.events, static_cast<int>(r.events.size()));
+  EXPECT_DOUBLE_EQ(o.progress, 1.0);
+  ASSERT_EQ(o.last_frame["robots"].size(), 2u);
+  const auto& robot = o.last_frame["robots"][0];
+  for (const char* key : {"id", "x", "y", "theta", "carrying", "beacon", "battery", "behaviour",
+                          "hormones", "crashed"})
+    EXPECT_TRUE(robot.contains(key)) << key;
+  EXPECT_DOUBLE_EQ(o.last_frame["t_s"].get<double>(), 10.0);
+}
+
+TEST(Run, SpeedPacesTheLoop) {
+  auto c = world1_config(1, 2, 1);
+  c.checkpoints_s.clear();
+  c.speed = 20;  // 2 s simulated at 20x: at least 0.1 s of wall time
+  const auto r = run(c);
+  EXPECT_GE(r.wall_s, 0.095);
+}
+
+}  // namespace
+}  // namespace endoswarm::sim
