@@ -230,7 +230,7 @@ void LiveHub::run_finished(std::int64_t run_id, std::int64_t experiment_id,
   if (channel) {
     std::lock_guard lock(channel->mutex);
     deliver_to_all(channel->subscribers,
-                   [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+                   [&](LiveSubscriber& subscriber) { subscriber.deliver_final(run_id, message); });
     channel->subscribers.clear();
     channel->watchers.store(0);
   }

@@ -33,6 +33,8 @@ class LiveSubscriber {
   virtual void deliver_frame(std::int64_t run_id, SharedMessage message) = 0;
   /// World, event and status messages are queued in order, with a small cap.
   virtual void deliver_message(SharedMessage message) = 0;
+  /// A run's last message: sent after that run's pending frame, then nothing more.
+  virtual void deliver_final(std::int64_t run_id, SharedMessage message) = 0;
 };
 
 /// Hub settings.

@@ -140,6 +140,17 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
     schedule_flush();
   }
 
+  void deliver_final(std::int64_t run_id, SharedMessage message) override {
+    {
+      std::lock_guard lock(mutex_);
+      if (auto frame = pending_frames_.find(run_id); frame != pending_frames_.end()) {
+        queue_.push_back(std::move(frame->second));
+        pending_frames_.erase(frame);
+      }
+    }
+    deliver_message(std::move(message));
+  }
+
   void deliver_message(SharedMessage message) override {
     {
       std::lock_guard lock(mutex_);

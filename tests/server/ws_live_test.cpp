@@ -1,0 +1,256 @@
+// The live WebSocket: subscribe → world then frames in order, a client that never
+// reads does not hold up the producer, Origin and bearer-token checks, and a
+// finished run answered with its final state.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+
+#include "ws_test_support.hpp"
+
+namespace endoswarm::service {
+namespace {
+
+using testing::LiveTestClient;
+using testing::LiveTestServer;
+using Clock = std::chrono::steady_clock;
+
+nlohmann::json small_world() {
+  return {{"arena", {{"width_m", 10.0}, {"height_m", 8.0}}},
+          {"obstacles", nlohmann::json::array()},
+          {"bins", {{{"x", 1.0}, {"y", 1.0}, {"radius_m", 0.5}}}},
+          {"chargers", nlohmann::json::array()},
+          {"rubbish", {{2.0, 3.0}, {4.0, 5.0}}},
+          {"robots", 2},
+          {"glands", {"boredom", "hunger"}}};
+}
+
+// A frame of `robots` robots at simulated time t_s.
+nlohmann::json frame_at(double t_s, int robots) {
+  nlohmann::json list = nlohmann::json::array();
+  for (int id = 0; id < robots; ++id) {
+    list.push_back({{"id", id},
+                    {"x", 1.0 + 0.01 * id + t_s},
+                    {"y", 2.0},
+                    {"theta", 0.5},
+                    {"carrying", false},
+                    {"beacon", id % 2 == 0},
+                    {"battery", 0.9},
+                    {"behaviour", "wander"},
+                    {"hormones", {{"boredom", 0.25}, {"hunger", 0.5}}},
+                    {"crashed", false}});
+  }
+  return {{"t_s", t_s}, {"collected", static_cast<int>(t_s)}, {"robots", list}};
+}
+
+LiveHubOptions fast_hub_options() {
+  LiveHubOptions options;
+  options.frame_interval_s = 0.0;  // every frame published: the tests count them
+  options.progress_interval_s = 0.0;
+  return options;
+}
+
+TEST(LiveWebSocket, SubscribeGetsWorldThenFramesInOrderThenFinished) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveTestServer server(hub, {});
+  LiveTestClient client;
+  ASSERT_EQ(client.connect(server.port()), 101);
+  client.send({{"type", "subscribe"}, {"run", 41}});
+  ASSERT_TRUE(client.read_until("subscribed"));
+  auto queued = client.read_until("status");
+  ASSERT_TRUE(queued);
+  EXPECT_EQ((*queued)["status"], "queued");
+  EXPECT_TRUE(hub->run_watched(41));
+
+  // The worker side, on its own thread, paced a little like a live run.
+  std::thread worker([&] {
+    auto observer = hub->run_started(41, 7);
+    observer->on_world(small_world());
+    for (int tick = 1; tick <= 40; ++tick) {
+      observer->on_event({0.1 * tick, 0, sim::EventKind::pickup, true});
+      observer->on_frame(frame_at(0.1 * tick, 2));
+      observer->on_progress(tick / 40.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    hub->run_finished(41, 7, {{"status", "succeeded"}, {"collected", 3}});
+  });
+
+  bool world_seen = false;
+  double last_t_s = -1.0;
+  int frames = 0, events = 0;
+  std::optional<nlohmann::json> finished;
+  while (auto message = client.read()) {
+    const auto type = (*message)["type"].get<std::string>();
+    if (type == "world") {
+      EXPECT_EQ(frames, 0) << "world must come before every frame";
+      EXPECT_EQ((*message)["run"], 41);
+      EXPECT_EQ((*message)["robots"], 2);
+      EXPECT_EQ((*message)["glands"].size(), 2u);
+      world_seen = true;
+    } else if (type == "frame") {
+      EXPECT_TRUE(world_seen);
+      const double t_s = (*message)["t_s"];
+      EXPECT_GT(t_s, last_t_s);
+      last_t_s = t_s;
+      ASSERT_EQ((*message)["robots"].size(), 2u);
+      EXPECT_DOUBLE_EQ((*message)["robots"][1]["hormones"]["hunger"], 0.5);
+      ++frames;
+    } else if (type == "event") {
+      EXPECT_EQ((*message)["kind"], "pickup");
+      ++events;
+    } else if (type == "status" && (*message)["finished"] == true) {
+      finished = message;
+      break;
+    }
+  }
+  worker.join();
+  ASSERT_TRUE(finished);
+  EXPECT_EQ((*finished)["status"], "succeeded");
+  EXPECT_EQ((*finished)["result"]["collected"], 3);
+  EXPECT_TRUE(world_seen);
+  EXPECT_GE(frames, 5);  // frames may be coalesced, never reordered
+  EXPECT_EQ(events, 40);
+  EXPECT_FALSE(hub->run_watched(41));
+}
+
+TEST(LiveWebSocket, ClientThatNeverReadsDoesNotDelayTheWorker) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveTestServer server(hub, {});
+  LiveTestClient stuck, reader;
+  ASSERT_EQ(stuck.connect(server.port()), 101);
+  ASSERT_EQ(reader.connect(server.port()), 101);
+  for (auto* client : {&stuck, &reader}) {
+    client->send({{"type", "subscribe"}, {"run", 5}});
+    ASSERT_TRUE(client->read_until("status"));
+  }
+
+  // About 30 MB of frames: far more than the socket buffers of the stuck client.
+  constexpr int frame_count = 150;
+  const auto big_frame_robots = 1000;
+  std::vector<nlohmann::json> frames;
+  for (int i = 1; i <= frame_count; ++i) frames.push_back(frame_at(0.1 * i, big_frame_robots));
+
+  auto observer = hub->run_started(5, 1);
+  observer->on_world(small_world());
+  double slowest_call_s = 0.0;
+  const auto start = Clock::now();
+  for (const auto& frame : frames) {
+    const auto before = Clock::now();
+    observer->on_frame(frame);
+    slowest_call_s =
+        std::max(slowest_call_s, std::chrono::duration<double>(Clock::now() - before).count());
+  }
+  const double producing_s = std::chrono::duration<double>(Clock::now() - start).count();
+  hub->run_finished(5, 1, {{"status", "succeeded"}});
+
+  // The reading client is not held up by the stuck one: it sees the end.
+  auto finished = reader.read_until("status");
+  while (finished && (*finished)["finished"] != true) finished = reader.read_until("status");
+  ASSERT_TRUE(finished);
+
+  // Each on_frame is a serialisation plus pointer swaps: bounded, never a wait.
+  EXPECT_LT(slowest_call_s, 0.25) << "an on_frame call blocked";
+  EXPECT_LT(producing_s, 30.0);
+
+  // The stuck client, reading at last, gets a few frames and the newest one, not
+  // all 300 (stale frames were replaced, not queued).
+  int received_frames = 0;
+  double last_t_s = 0.0;
+  while (auto message = stuck.read(std::chrono::seconds(10))) {
+    if ((*message)["type"] == "frame") {
+      ++received_frames;
+      last_t_s = (*message)["t_s"];
+    }
+    if ((*message)["type"] == "status" && (*message)["finished"] == true) break;
+  }
+  EXPECT_GE(received_frames, 1);
+  EXPECT_LT(received_frames, frame_count / 2);
+  EXPECT_DOUBLE_EQ(last_t_s, 0.1 * frame_count);
+}
+
+TEST(LiveWebSocket, ForeignOriginIsRefusedWith403) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveSessionOptions options;
+  options.allowed_origins = {"http://lab.example:3000"};
+  LiveTestServer server(hub, options);
+  const auto own = "http://127.0.0.1:" + std::to_string(server.port());
+
+  LiveTestClient foreign, same, listed, no_origin;
+  EXPECT_EQ(foreign.connect(server.port(), "/ws", "http://evil.example"), 403);
+  EXPECT_EQ(same.connect(server.port(), "/ws", own), 101);
+  EXPECT_EQ(listed.connect(server.port(), "/ws", "http://lab.example:3000"), 101);
+  EXPECT_EQ(no_origin.connect(server.port(), "/ws"), 101);
+}
+
+TEST(LiveWebSocket, TokenIsEnforcedWhenSet) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveSessionOptions options;
+  options.token = "s3cret-token";
+  LiveTestServer server(hub, options);
+
+  LiveTestClient none, wrong, header, query;
+  EXPECT_EQ(none.connect(server.port()), 401);
+  EXPECT_EQ(wrong.connect(server.port(), "/ws", "", "Bearer nope"), 403);
+  EXPECT_EQ(header.connect(server.port(), "/ws", "", "Bearer s3cret-token"), 101);
+  EXPECT_EQ(query.connect(server.port(), "/ws?token=s3cret-token"), 101);
+  query.send({{"type", "subscribe"}, {"lifecycle", true}});
+  EXPECT_TRUE(query.read_until("subscribed"));
+}
+
+TEST(LiveWebSocket, FinishedRunIsAnsweredWithItsFinalState) {
+  auto options = fast_hub_options();
+  options.find_run = [](std::int64_t run_id) -> std::optional<nlohmann::json> {
+    if (run_id != 9) return std::nullopt;
+    return nlohmann::json{{"id", 9}, {"status", "succeeded"}, {"collected", 12}};
+  };
+  auto hub = std::make_shared<LiveHub>(options);
+  LiveTestServer server(hub, {});
+  LiveTestClient client;
+  ASSERT_EQ(client.connect(server.port()), 101);
+  client.send({{"type", "subscribe"}, {"run", 9}});
+  auto status = client.read_until("status");
+  ASSERT_TRUE(status);
+  EXPECT_EQ((*status)["finished"], true);
+  EXPECT_EQ((*status)["result"]["collected"], 12);
+
+  client.send({{"type", "subscribe"}, {"run", 10}});
+  auto error = client.read_until("error");
+  ASSERT_TRUE(error);
+  EXPECT_NE((*error)["message"].get<std::string>().find("10"), std::string::npos);
+
+  client.send({{"type", "subscribe"}});
+  EXPECT_TRUE(client.read_until("error"));
+}
+
+TEST(LiveWebSocket, LifecycleAndExperimentSubscribersSeeChanges) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveTestServer server(hub, {});
+  LiveTestClient lifecycle, experiment;
+  ASSERT_EQ(lifecycle.connect(server.port()), 101);
+  ASSERT_EQ(experiment.connect(server.port()), 101);
+  lifecycle.send({{"type", "subscribe"}, {"lifecycle", true}});
+  ASSERT_TRUE(lifecycle.read_until("subscribed"));
+  experiment.send({{"type", "subscribe"}, {"experiment", 3}});
+  ASSERT_TRUE(experiment.read_until("subscribed"));
+
+  { auto observer = hub->run_started(30, 3); }
+  hub->run_finished(30, 3, {{"status", "succeeded"}});
+  hub->experiment_changed(3, {{"status", "succeeded"}, {"progress", {{"runs_done", 1}}}});
+
+  auto started = lifecycle.read_until("status");
+  ASSERT_TRUE(started);
+  EXPECT_EQ((*started)["run"], 30);
+  EXPECT_EQ((*started)["status"], "running");
+  auto ended = lifecycle.read_until("status");
+  ASSERT_TRUE(ended);
+  EXPECT_EQ((*ended)["finished"], true);
+  auto progress = experiment.read_until("status");
+  ASSERT_TRUE(progress);
+  EXPECT_EQ((*progress)["experiment"], 3);
+  EXPECT_EQ((*progress)["finished"], true);
+  EXPECT_EQ((*progress)["progress"]["runs_done"], 1);
+}
+
+}  // namespace
+}  // namespace endoswarm::service
