@@ -202,7 +202,8 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
     if (observer) {
       const auto now = Clock::now();
       if (now >= next_frame) {
-        observer->on_frame(frame_json(world, controllers, result.gland_names));
+        if (observer->frames_wanted())
+          observer->on_frame(frame_json(world, controllers, result.gland_names));
         observer->on_progress(static_cast<double>(done) / static_cast<double>(total_ticks));
         next_frame = now + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(frame_interval_s));
@@ -221,7 +222,8 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
   result.metrics_document =
       std::make_shared<const nlohmann::json>(metrics.finish(world, result.events));
   if (observer) {
-    observer->on_frame(frame_json(world, controllers, result.gland_names));
+    if (observer->frames_wanted())
+      observer->on_frame(frame_json(world, controllers, result.gland_names));
     observer->on_progress(result.cancelled ? static_cast<double>(tick) / total_ticks : 1.0);
   }
   result.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();

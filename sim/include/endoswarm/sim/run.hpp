@@ -102,6 +102,9 @@ class RunObserver {
   virtual ~RunObserver() = default;
   /// Wall-clock seconds between frames; a frame is built only when one is due.
   virtual double frame_interval_s() const { return 0.05; }
+  /// Whether a frame should be built now (checked whenever one is due; a hub
+  /// answers false while nobody watches, so unwatched runs build no frames).
+  virtual bool frames_wanted() const { return true; }
   /// The world, once, before the first tick (geometry, rubbish, robot count, glands).
   virtual void on_world(const nlohmann::json& world) = 0;
   /// A frame as a JSON object (t_s, collected, robots[...]).
