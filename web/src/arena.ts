@@ -1,0 +1,253 @@
+// Draws the arena to scale on a canvas: walls, obstacles, bin, chargers, rubbish
+// and robots (heading, beacon glow, carried rubbish, battery, crashed marked).
+// Robots are batched into a few paths per colour so 1000 of them stay cheap.
+import type { FrameMessage, Point, RobotFrame, WorldMessage } from "./api";
+
+export interface View {
+  /** Robot to follow (centre and zoom on), or null for the whole arena. */
+  followRobot: number | null;
+  /** Robot highlighted (the one whose hormones are charted). */
+  selectedRobot: number | null;
+  zoom: number;
+}
+
+const colours = {
+  floor: "#f7f5ef",
+  wall: "#333",
+  obstacle: "#8d8a80",
+  bin: "#2f6f3e",
+  binFill: "rgba(47,111,62,0.12)",
+  charger: "#e0a100",
+  rubbish: "#7a4b22",
+  robot: "#2561b8",
+  robotCarrying: "#7a2fb8",
+  heading: "#fff",
+  beacon: "rgba(255,196,0,0.35)",
+  crashed: "#d11",
+  selected: "#ff2d8a",
+  batteryLow: "#d11",
+  batteryOk: "#2a9d3a",
+};
+
+export class ArenaRenderer {
+  private readonly context: CanvasRenderingContext2D;
+  private scale = 1;
+  private offsetX = 0;
+  private offsetY = 0;
+
+  constructor(private readonly canvas: HTMLCanvasElement) {
+    const context = canvas.getContext("2d", { alpha: false });
+    if (!context) throw new Error("no 2D canvas");
+    this.context = context;
+  }
+
+  /** Converts a canvas pixel to arena metres (for picking a robot by clicking). */
+  toArena(pixelX: number, pixelY: number): Point {
+    return [(pixelX - this.offsetX) / this.scale, (this.offsetY - pixelY) / this.scale];
+  }
+
+  /** The robot nearest a canvas pixel within a few pixels, or null. */
+  pick(frame: FrameMessage | null, pixelX: number, pixelY: number): number | null {
+    if (!frame) return null;
+    const [x, y] = this.toArena(pixelX, pixelY);
+    let best: RobotFrame | null = null;
+    let bestDistance = 12 / this.scale;
+    for (const robot of frame.robots) {
+      const distance = Math.hypot(robot.x - x, robot.y - y);
+      if (distance < bestDistance) {
+        best = robot;
+        bestDistance = distance;
+      }
+    }
+    return best ? best.id : null;
+  }
+
+  draw(world: WorldMessage, frame: FrameMessage | null, view: View): void {
+    const { canvas, context: g } = this;
+    const width = canvas.width;
+    const height = canvas.height;
+    const arenaW = world.arena.width_m;
+    const arenaH = world.arena.height_m;
+    const fit = Math.min(width / arenaW, height / arenaH) * 0.96;
+    const followed =
+      view.followRobot !== null ? frame?.robots.find((r) => r.id === view.followRobot) : undefined;
+    if (followed) {
+      this.scale = fit * view.zoom;
+      this.offsetX = width / 2 - followed.x * this.scale;
+      this.offsetY = height / 2 + followed.y * this.scale;
+    } else {
+      this.scale = fit;
+      this.offsetX = (width - arenaW * fit) / 2;
+      this.offsetY = height - (height - arenaH * fit) / 2;
+    }
+    const s = this.scale;
+    const px = (x: number) => this.offsetX + x * s;
+    const py = (y: number) => this.offsetY - y * s;
+
+    g.fillStyle = "#ddd";
+    g.fillRect(0, 0, width, height);
+    g.fillStyle = colours.floor;
+    g.fillRect(px(0), py(arenaH), arenaW * s, arenaH * s);
+    g.strokeStyle = colours.wall;
+    g.lineWidth = Math.max(2, 0.2 * s);
+    g.strokeRect(px(0), py(arenaH), arenaW * s, arenaH * s);
+
+    // Obstacles.
+    g.fillStyle = colours.obstacle;
+    g.beginPath();
+    for (const obstacle of world.obstacles) {
+      if (obstacle.shape === "circle") {
+        g.moveTo(px(obstacle.center_m[0]) + obstacle.radius_m * s, py(obstacle.center_m[1]));
+        g.arc(px(obstacle.center_m[0]), py(obstacle.center_m[1]), obstacle.radius_m * s, 0, 2 * Math.PI);
+      } else {
+        polygon(g, obstacle.vertices_m, px, py);
+      }
+    }
+    g.fill();
+
+    // Bins: the drop zone and its walls.
+    const bins = world.bins ?? (world.bin ? [world.bin] : []);
+    for (const bin of bins) {
+      const half = bin.size_m / 2;
+      g.fillStyle = colours.binFill;
+      g.fillRect(px(bin.center_m[0] - half), py(bin.center_m[1] + half), bin.size_m * s, bin.size_m * s);
+      g.fillStyle = colours.bin;
+      g.beginPath();
+      for (const wall of bin.walls_m ?? []) polygon(g, wall, px, py);
+      g.fill();
+    }
+
+    // Chargers.
+    g.strokeStyle = colours.charger;
+    g.fillStyle = "rgba(224,161,0,0.2)";
+    g.lineWidth = 2;
+    for (const charger of world.chargers) {
+      g.beginPath();
+      g.arc(px(charger.center_m[0]), py(charger.center_m[1]), charger.radius_m * s, 0, 2 * Math.PI);
+      g.fill();
+      g.stroke();
+    }
+
+    // Rubbish still on the floor (the frame's list when it has one).
+    const rubbish = frame?.rubbish ?? world.rubbish;
+    const rubbishRadius = Math.max(2, 0.08 * s);
+    g.fillStyle = colours.rubbish;
+    g.beginPath();
+    for (const [x, y] of rubbish) {
+      g.moveTo(px(x) + rubbishRadius, py(y));
+      g.arc(px(x), py(y), rubbishRadius, 0, 2 * Math.PI);
+    }
+    g.fill();
+
+    if (frame) this.drawRobots(world, frame, view, px, py);
+  }
+
+  private drawRobots(
+    world: WorldMessage,
+    frame: FrameMessage,
+    view: View,
+    px: (x: number) => number,
+    py: (y: number) => number,
+  ): void {
+    const g = this.context;
+    const s = this.scale;
+    const radius = Math.max(2.5, ((world.robot_size_m?.[0] ?? 0.45) / 2) * s);
+    const robots = frame.robots;
+
+    // Beacon glow under everything.
+    g.fillStyle = colours.beacon;
+    g.beginPath();
+    for (const r of robots) {
+      if (!r.beacon) continue;
+      g.moveTo(px(r.x) + radius * 2.2, py(r.y));
+      g.arc(px(r.x), py(r.y), radius * 2.2, 0, 2 * Math.PI);
+    }
+    g.fill();
+
+    // Bodies, by colour.
+    for (const carrying of [false, true]) {
+      g.fillStyle = carrying ? colours.robotCarrying : colours.robot;
+      g.beginPath();
+      for (const r of robots) {
+        if (r.carrying !== carrying) continue;
+        g.moveTo(px(r.x) + radius, py(r.y));
+        g.arc(px(r.x), py(r.y), radius, 0, 2 * Math.PI);
+      }
+      g.fill();
+    }
+
+    // Headings.
+    g.strokeStyle = colours.heading;
+    g.lineWidth = Math.max(1, radius / 4);
+    g.beginPath();
+    for (const r of robots) {
+      g.moveTo(px(r.x), py(r.y));
+      g.lineTo(px(r.x + Math.cos(r.theta) * (radius / s)), py(r.y + Math.sin(r.theta) * (radius / s)));
+    }
+    g.stroke();
+
+    // Carried rubbish: a dot at the gripper.
+    g.fillStyle = colours.rubbish;
+    g.beginPath();
+    const dot = Math.max(1.5, radius * 0.35);
+    for (const r of robots) {
+      if (!r.carrying) continue;
+      const gx = px(r.x + Math.cos(r.theta) * ((radius * 1.15) / s));
+      const gy = py(r.y + Math.sin(r.theta) * ((radius * 1.15) / s));
+      g.moveTo(gx + dot, gy);
+      g.arc(gx, gy, dot, 0, 2 * Math.PI);
+    }
+    g.fill();
+
+    // Battery: a bar under each robot when drawn large enough to read.
+    if (radius >= 5) {
+      const barW = radius * 2;
+      const barH = Math.max(2, radius / 4);
+      for (const r of robots) {
+        const x0 = px(r.x) - radius;
+        const y0 = py(r.y) + radius + 2;
+        g.fillStyle = "#0003";
+        g.fillRect(x0, y0, barW, barH);
+        g.fillStyle = r.battery < 0.25 ? colours.batteryLow : colours.batteryOk;
+        g.fillRect(x0, y0, barW * Math.max(0, Math.min(1, r.battery)), barH);
+      }
+    }
+
+    // Crashed robots: a red cross.
+    g.strokeStyle = colours.crashed;
+    g.lineWidth = Math.max(1.5, radius / 3);
+    g.beginPath();
+    for (const r of robots) {
+      if (!r.crashed) continue;
+      const x = px(r.x);
+      const y = py(r.y);
+      g.moveTo(x - radius, y - radius);
+      g.lineTo(x + radius, y + radius);
+      g.moveTo(x + radius, y - radius);
+      g.lineTo(x - radius, y + radius);
+    }
+    g.stroke();
+
+    // The selected robot: a ring.
+    const selected = view.selectedRobot !== null ? robots.find((r) => r.id === view.selectedRobot) : undefined;
+    if (selected) {
+      g.strokeStyle = colours.selected;
+      g.lineWidth = 2;
+      g.beginPath();
+      g.arc(px(selected.x), py(selected.y), radius * 1.8, 0, 2 * Math.PI);
+      g.stroke();
+    }
+  }
+}
+
+function polygon(
+  g: CanvasRenderingContext2D,
+  vertices: Point[],
+  px: (x: number) => number,
+  py: (y: number) => number,
+): void {
+  if (vertices.length === 0) return;
+  g.moveTo(px(vertices[0][0]), py(vertices[0][1]));
+  for (let i = 1; i < vertices.length; ++i) g.lineTo(px(vertices[i][0]), py(vertices[i][1]));
+  g.closePath();
+}

@@ -1,0 +1,75 @@
+// Measures how fast the arena renderer draws a synthetic swarm (1000 robots
+// moving every frame) with requestAnimationFrame: frames per second and the mean
+// time of one draw.
+import type { FrameMessage, WorldMessage } from "./api";
+import { ArenaRenderer } from "./arena";
+
+export interface BenchmarkResult {
+  robots: number;
+  frames: number;
+  seconds: number;
+  fps: number;
+  mean_draw_ms: number;
+}
+
+export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<BenchmarkResult> {
+  const canvas = document.createElement("canvas");
+  canvas.id = "bench-arena";
+  canvas.width = 720;
+  canvas.height = 720;
+  document.body.append(canvas);
+  const side = Math.ceil(Math.sqrt(robots)) * 1.2 + 4;
+  const world: WorldMessage = {
+    arena: { width_m: side, height_m: side },
+    obstacles: [{ shape: "circle", center_m: [side / 4, side / 4], radius_m: 1 }],
+    bins: [{ center_m: [side / 2, side / 2], size_m: 2.2, walls_m: [] }],
+    chargers: [{ center_m: [1, side - 1], radius_m: 0.5 }],
+    rubbish: Array.from({ length: 200 }, (_, i) => [((i * 7.3) % (side - 2)) + 1, ((i * 3.1) % (side - 2)) + 1]),
+    robots,
+    glands: ["boredom", "hunger"],
+  };
+  const frame: FrameMessage = {
+    t_s: 0,
+    collected: 0,
+    robots: Array.from({ length: robots }, (_, id) => ({
+      id,
+      x: 2 + (id % Math.ceil(Math.sqrt(robots))) * 1.2,
+      y: 2 + Math.floor(id / Math.ceil(Math.sqrt(robots))) * 1.2,
+      theta: id,
+      carrying: id % 3 === 0,
+      beacon: id % 5 === 0,
+      battery: (id % 10) / 10,
+      behaviour: "wander",
+      hormones: { boredom: 0.1, hunger: 0.2 },
+      crashed: id % 97 === 0,
+    })),
+  };
+  const renderer = new ArenaRenderer(canvas);
+  return new Promise((resolve) => {
+    let frames = 0;
+    let drawing_ms = 0;
+    const start = performance.now();
+    const step = () => {
+      const now = performance.now();
+      // Every robot moves a little each frame, as in a live stream.
+      frame.t_s += 0.05;
+      for (const robot of frame.robots) {
+        robot.theta += 0.05;
+        robot.x += Math.cos(robot.theta) * 0.02;
+        robot.y += Math.sin(robot.theta) * 0.02;
+      }
+      const before = performance.now();
+      renderer.draw(world, frame, { followRobot: null, selectedRobot: 0, zoom: 3 });
+      drawing_ms += performance.now() - before;
+      ++frames;
+      if (now - start < duration_ms) {
+        requestAnimationFrame(step);
+      } else {
+        const seconds = (performance.now() - start) / 1000;
+        canvas.remove();
+        resolve({ robots, frames, seconds, fps: frames / seconds, mean_draw_ms: drawing_ms / frames });
+      }
+    };
+    requestAnimationFrame(step);
+  });
+}

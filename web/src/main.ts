@@ -1,0 +1,49 @@
+// The dashboard's entry: hash routes to the submit form, the experiments list,
+// a run's live/replay view and an experiment's results.
+import "./style.css";
+import { setToken, token } from "./api";
+import { benchmarkArena } from "./bench";
+import { element } from "./dom";
+import { showExperiments } from "./experiments";
+import { showRun } from "./live";
+import { showResults } from "./results";
+import { showSubmit } from "./submit";
+
+const app = document.getElementById("app")!;
+let current: { close(): void } | null = null;
+
+function route(): void {
+  current?.close();
+  current = null;
+  const [, page = "experiments", id] = (window.location.hash || "#/experiments").split("/");
+  for (const link of document.querySelectorAll<HTMLAnchorElement>("nav a")) {
+    link.classList.toggle("active", link.dataset.route === page);
+  }
+  document.body.dataset.page = page;
+  switch (page) {
+    case "submit":
+      void showSubmit(
+        app,
+        () => (window.location.hash = "#/experiments"),
+        (runId) => (window.location.hash = `#/run/${runId}`),
+      );
+      break;
+    case "run":
+      current = showRun(app, Number(id));
+      break;
+    case "results":
+      showResults(app, Number(id)).catch((error) => app.replaceChildren(element("p", { class: "error" }, String(error))));
+      break;
+    default:
+      current = showExperiments(app);
+  }
+}
+
+const tokenInput = document.getElementById("token") as HTMLInputElement;
+tokenInput.value = token();
+tokenInput.addEventListener("change", () => setToken(tokenInput.value.trim()));
+window.addEventListener("hashchange", route);
+route();
+
+// For the browser tests: the 1000-robot drawing benchmark.
+(window as unknown as { endoswarm: object }).endoswarm = { benchmarkArena };

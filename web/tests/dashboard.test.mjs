@@ -1,0 +1,170 @@
+// Browser tests of the dashboard in real Chromium against a real endoswarm serve:
+// a validation error beside its field; a small experiment submitted through the
+// form and watched to completion; its boxplots (one box per robot count); a live
+// run whose robots move and whose hormone chart gains points, then its replay;
+// and the drawing speed with 1000 robots.
+import { after, before, describe, it } from "node:test";
+import assert from "node:assert/strict";
+import { writeFileSync } from "node:fs";
+import path from "node:path";
+import { launchBrowser, screenshotDir, screenshotPath, startServer } from "./harness.mjs";
+
+let server;
+let browser;
+let page;
+const consoleErrors = [];
+
+before(async () => {
+  server = await startServer();
+  browser = await launchBrowser();
+  page = browser.context.pages()[0] ?? (await browser.context.newPage());
+  page.setDefaultTimeout(30000);
+  page.on("console", (message) => {
+    if (message.type() === "error") consoleErrors.push(message.text());
+  });
+  page.on("pageerror", (error) => consoleErrors.push(String(error)));
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.stop();
+});
+
+async function openSubmitForm() {
+  await page.goto(`${server.url}#/submit`);
+  await page.waitForSelector("#field-scenario option[value=world1]", { state: "attached" });
+}
+
+async function fill(fields) {
+  for (const [name, value] of Object.entries(fields)) {
+    const selector = `#field-${name}`;
+    if (name === "scenario") await page.selectOption(selector, value);
+    else await page.fill(selector, value);
+  }
+}
+
+// A hash of the canvas pixels.
+async function canvasSignature() {
+  return page.evaluate(() => {
+    const canvas = document.querySelector("#arena");
+    const data = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data;
+    let hash = 0;
+    for (let i = 0; i < data.length; i += 7) hash = (hash * 31 + data[i]) | 0;
+    return hash;
+  });
+}
+
+describe("dashboard", () => {
+  it("shows the server's validation errors beside their fields", async () => {
+    await openSubmitForm();
+    await fill({ robot_counts: "0, 2000", duration_s: "100", checkpoints_s: "50, 300" });
+    await page.click("#submit");
+    const robotError = page.locator('[data-field="robot_counts"] .field-error');
+    await robotError.filter({ hasText: /\S/ }).waitFor();
+    assert.match(await robotError.textContent(), /1.*1000/);
+    const checkpointError = await page.locator('[data-field="checkpoints_s"] .field-error').textContent();
+    assert.match(checkpointError, /within the duration/);
+    assert.equal(await page.locator('[data-field="runs_per_count"] .field-error').textContent(), "");
+    assert.ok(await page.locator('[data-field="robot_counts"]').evaluate((n) => n.classList.contains("invalid")));
+    await page.screenshot({ path: screenshotPath("01-validation-error"), fullPage: true });
+  });
+
+  let experimentId;
+  it("submits a small experiment through the form and watches it complete", async () => {
+    await openSubmitForm();
+    await fill({
+      name: "browser test sweep",
+      scenario: "world1",
+      robot_counts: "2, 4",
+      runs_per_count: "3",
+      duration_s: "60",
+      checkpoints_s: "30, 60",
+      trace_interval_s: "0",
+      speed: "0",
+    });
+    await page.click("#submit");
+    await page.waitForURL(/#\/experiments$/);
+    const row = page.locator("tr[data-experiment]", { hasText: "browser test sweep" });
+    await row.waitFor();
+    experimentId = Number(await row.getAttribute("data-experiment"));
+    await page.waitForSelector(`tr[data-experiment="${experimentId}"][data-status="succeeded"]`, { timeout: 90000 });
+    assert.equal(await row.locator("progress").getAttribute("value"), "1");
+    assert.match(await row.textContent(), /6\/6/);
+    await page.screenshot({ path: screenshotPath("02-experiments"), fullPage: true });
+  });
+
+  it("shows one box per robot count at every checkpoint, with a table under each", async () => {
+    assert.ok(experimentId, "needs the experiment of the previous test");
+    await page.click(`tr[data-experiment="${experimentId}"] a.action-results`);
+    await page.waitForSelector('section[data-figure="collected_per_robot"] .boxplot svg');
+    for (const figure of ["collected", "collected_per_robot"]) {
+      const plots = page.locator(`section[data-figure="${figure}"] .boxplot`);
+      assert.equal(await plots.count(), 2, "one boxplot per checkpoint");
+      for (let i = 0; i < 2; ++i) {
+        const plot = plots.nth(i);
+        // Observable Plot's box mark draws the interquartile bar as one rect per box.
+        assert.equal(await plot.locator('g[aria-label="bar"] rect').count(), 2, `${figure}: one box per robot count`);
+        assert.equal(await plot.locator("table.stats tr[data-robots]").count(), 2);
+      }
+    }
+    await page.screenshot({ path: screenshotPath("03-results"), fullPage: true });
+  });
+
+  it("watches a live run: robots move and the hormone chart gains points, then replays it", async () => {
+    await openSubmitForm();
+    await fill({ scenario: "world1", robot_counts: "6", duration_s: "60", checkpoints_s: "60", trace_interval_s: "0.5" });
+    await page.fill("#watch-speed", "6");
+    await page.click("#watch");
+    await page.waitForURL(/#\/run\/\d+$/);
+    await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 0);
+    assert.equal(await page.locator("main").getAttribute("data-mode"), "live");
+    const firstTime = Number(await page.locator("#frame-time").getAttribute("data-t"));
+    const firstPixels = await canvasSignature();
+    const firstPoints = Number(await page.locator("#hormones-mean").getAttribute("data-points"));
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 3, firstTime);
+    const laterTime = Number(await page.locator("#frame-time").getAttribute("data-t"));
+    assert.ok(laterTime > firstTime, "frame time advances");
+    assert.notEqual(await canvasSignature(), firstPixels, "canvas pixels change as robots move");
+    const laterPoints = Number(await page.locator("#hormones-mean").getAttribute("data-points"));
+    assert.ok(laterPoints > firstPoints, `hormone chart gains points (${firstPoints} → ${laterPoints})`);
+    assert.ok(Number(await page.locator("#hormones-robot").getAttribute("data-points")) > 0);
+    await page.screenshot({ path: screenshotPath("04-live"), fullPage: true });
+
+    // When it finishes the view switches to the stored trace, with a time slider.
+    await page.waitForSelector('main[data-mode="replay"]', { timeout: 60000 });
+    const slider = page.locator("#time-slider");
+    assert.equal(Number(await slider.getAttribute("max")), 60);
+    await page.click("#play"); // pause the replay so seeking decides the frame shown
+    const framesDrawn = () => page.locator("#arena").getAttribute("data-frames").then(Number);
+    const waitForDraw = (count) =>
+      page.waitForFunction((n) => Number(document.querySelector("#arena").dataset.frames) > n, count);
+    let drawn = await framesDrawn();
+    await slider.evaluate((input) => {
+      input.value = "20";
+      input.dispatchEvent(new Event("input"));
+    });
+    assert.equal(Number(await page.locator("#frame-time").getAttribute("data-t")), 20);
+    await waitForDraw(drawn);
+    const at20 = await canvasSignature();
+    drawn = await framesDrawn();
+    await slider.evaluate((input) => {
+      input.value = "45";
+      input.dispatchEvent(new Event("input"));
+    });
+    await page.waitForFunction(() => Number(document.querySelector("#frame-time").dataset.t) === 45);
+    await waitForDraw(drawn);
+    assert.notEqual(await canvasSignature(), at20, "seeking shows another moment of the run");
+    await page.screenshot({ path: screenshotPath("05-replay"), fullPage: true });
+  });
+
+  it("draws 1000 robots smoothly", async () => {
+    const result = await page.evaluate(() => window.endoswarm.benchmarkArena(1000, 3000));
+    writeFileSync(path.join(screenshotDir, "fps-1000-robots.json"), JSON.stringify(result, null, 2));
+    console.log(`1000 robots: ${result.fps.toFixed(1)} frames/s, ${result.mean_draw_ms.toFixed(2)} ms per draw`);
+    assert.ok(result.fps >= 20, `at least 20 frames/s with 1000 robots (got ${result.fps.toFixed(1)})`);
+  });
+
+  it("logged no errors in the page", () => {
+    assert.deepEqual(consoleErrors.filter((e) => !/favicon|closed before the connection is established/.test(e)), []);
+  });
+});
