@@ -11,7 +11,8 @@ file(GLOB migration_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/migrations/*.s
 if(store_sources)
   add_library(endoswarm_store STATIC ${store_sources})
   add_library(endoswarm::store ALIAS endoswarm_store)
-  target_include_directories(endoswarm_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(endoswarm_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                             PRIVATE ${PROJECT_SOURCE_DIR}/controller/include)
   target_link_libraries(endoswarm_store
     PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json
     PRIVATE endoswarm::options)
@@ -25,6 +26,8 @@ if(service_sources)
   target_link_libraries(endoswarm_service
     PUBLIC endoswarm::store endoswarm::sim Boost::headers spdlog::spdlog Threads::Threads
     PRIVATE endoswarm::options)
+  endoswarm_embed(endoswarm_service NAMESPACE endoswarm::service::data
+    FILES ${CMAKE_CURRENT_SOURCE_DIR}/service/openapi.json)
 endif()
 
 list(FILTER cli_sources EXCLUDE REGEX ".*/main\\.cpp$")

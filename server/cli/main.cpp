@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   add_migrate_command(app, context);
   add_health_command(app, context);
   add_train_command(app, context);
+  add_run_command(app, context);
+  add_sweep_command(app, context);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,125 @@
+// `endoswarm serve`: the REST API, the durable queue and the worker pool.
+// SIGINT/SIGTERM stop it gracefully (see Service::shutdown); exit status 0.
+#include <pthread.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "cli/commands.hpp"
+#include "service/service.hpp"
+
+namespace endoswarm::cli {
+namespace {
+
+struct ServeFlags {
+  std::string bind = "127.0.0.1";
+  int port = 8080;
+  std::string db = "data/endoswarm.sqlite";
+  int workers = 0;
+  int http_threads = 2;
+  std::string web_root = "web/dist";
+  std::string token_file;
+  std::string cors_origin;
+  std::vector<std::string> allow_origins;
+  double grace_s = 10;
+};
+
+std::string read_token(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("--token-file: cannot read '" + path + "'");
+  std::string token;
+  std::getline(in, token);
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
+  if (token.empty()) throw UsageError("--token-file: '" + path + "' holds no token");
+  return token;
+}
+
+void configure_logging() {
+  // One line per event: time, level, then key=value pairs.
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
+  if (const char* level = std::getenv("ENDOSWARM_LOG_LEVEL"))
+    spdlog::set_level(spdlog::level::from_str(level));
+}
+
+int serve(const ServeFlags& flags) {
+  configure_logging();
+  service::ServiceOptions options;
+  options.database_path = flags.db;
+  options.workers =
+      flags.workers > 0 ? flags.workers : std::max(1, int(std::thread::hardware_concurrency()));
+  options.http.bind_address = flags.bind;
+  options.http.port = static_cast<unsigned short>(flags.port);
+  options.http.threads = flags.http_threads;
+  options.api.cors_origin = flags.cors_origin;
+  // WebSocket origins besides the server's own (the CORS origin is one too).
+  options.live.allowed_origins = flags.allow_origins;
+  if (!flags.cors_origin.empty()) options.live.allowed_origins.push_back(flags.cors_origin);
+  options.grace = std::chrono::milliseconds(static_cast<long long>(flags.grace_s * 1000));
+  if (!flags.token_file.empty())
+    options.api.token = read_token(flags.token_file);
+  else if (const char* token = std::getenv("ENDOSWARM_TOKEN"); token && *token)
+    options.api.token = token;
+  if (!flags.web_root.empty() && std::filesystem::is_directory(flags.web_root))
+    options.api.web_root = flags.web_root;
+  else if (!flags.web_root.empty())
+    spdlog::warn("event=web_root_missing path={} note=\"the dashboard is not served\"",
+                 flags.web_root);
+  if (const auto parent = std::filesystem::path(flags.db).parent_path(); !parent.empty())
+    std::filesystem::create_directories(parent);
+
+  // Block the stop signals in every thread; this one waits for them.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  service::Service service(options);
+  service.start();
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  spdlog::info("event=signal_received signal={}", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
+  service.shutdown();
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_serve_command(CLI::App& app, Context& context) {
+  auto flags = std::make_shared<ServeFlags>();
+  auto* command = app.add_subcommand(
+      "serve", "Serve the REST API and dashboard, queue experiments and run them on workers");
+  command->add_option("--bind", flags->bind, "Address to listen on")->capture_default_str();
+  command->add_option("--port", flags->port, "TCP port (0 picks a free one; the log says which)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  command->add_option("--db", flags->db, "SQLite database file (created and migrated)")
+      ->capture_default_str();
+  command->add_option("--workers", flags->workers, "Worker threads (default: number of cores)")
+      ->check(CLI::Range(1, 1024));
+  command->add_option("--http-threads", flags->http_threads, "Network threads")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  command->add_option("--web-root", flags->web_root, "Dashboard files to serve at /")
+      ->capture_default_str();
+  command->add_option("--token-file", flags->token_file,
+                      "File holding the bearer token mutating requests need (or ENDOSWARM_TOKEN)");
+  command->add_option("--cors-origin", flags->cors_origin,
+                      "Send CORS headers allowing this origin (default: none)");
+  command->add_option("--allow-origin", flags->allow_origins,
+                      "Also accept live WebSocket (/ws) connections from this origin (repeatable; "
+                      "default: only the server's own)");
+  command
+      ->add_option("--grace-s", flags->grace_s,
+                   "Seconds running runs may take to finish at shutdown before being requeued")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  command->callback([flags, &context] { context.exit_code = serve(*flags); });
+}
+
+}  // namespace endoswarm::cli

@@ -1,0 +1,792 @@
+#include "service/api.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include "endoswarm/controller/params.hpp"
+#include "endoswarm/embedded.hpp"
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/stats.hpp"
+#include "service/csv.hpp"
+#include "service/experiment_config.hpp"
+#include "service/problem.hpp"
+#include "store/migrator.hpp"
+
+ENDOSWARM_DECLARE_EMBEDDED(endoswarm::service::data)
+
+namespace endoswarm::service {
+namespace {
+
+using nlohmann::json;
+
+// --- small helpers -------------------------------------------------------------------------
+
+std::string iso_time(double unix_s) {
+  const auto seconds = static_cast<std::time_t>(std::floor(unix_s));
+  const int millis = static_cast<int>((unix_s - std::floor(unix_s)) * 1000.0);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[40];
+  const auto n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  std::snprintf(text + n, sizeof text - n, ".%03dZ", std::min(millis, 999));
+  return text;
+}
+
+json optional_time(const std::optional<double>& unix_s) {
+  return unix_s ? json(iso_time(*unix_s)) : json(nullptr);
+}
+
+json optional_number(const std::optional<double>& value) {
+  return value ? json(*value) : json(nullptr);
+}
+
+bool is_terminal(std::string_view status) {
+  return status == store::status_succeeded || status == store::status_failed ||
+         status == store::status_cancelled;
+}
+
+struct Target {
+  std::string path;
+  std::vector<std::string> segments;
+  std::map<std::string, std::string> query;
+};
+
+Target parse_target(std::string_view target) {
+  Target parsed;
+  const auto question = target.find('?');
+  parsed.path = std::string(target.substr(0, question));
+  if (question != std::string_view::npos) {
+    std::string_view rest = target.substr(question + 1);
+    while (!rest.empty()) {
+      const auto amp = rest.find('&');
+      std::string_view pair = rest.substr(0, amp);
+      rest = amp == std::string_view::npos ? std::string_view() : rest.substr(amp + 1);
+      if (pair.empty()) continue;
+      const auto eq = pair.find('=');
+      std::string key(pair.substr(0, eq));
+      std::string value(eq == std::string_view::npos ? "" : pair.substr(eq + 1));
+      for (auto* s : {&key, &value})
+        for (auto& c : *s)
+          if (c == '+') c = ' ';
+      const auto k = percent_decode(key), v = percent_decode(value);
+      if (!k || !v)
+        throw HttpError(http::status::bad_request, "malformed percent-escape in the query");
+      parsed.query[*k] = *v;
+    }
+  }
+  std::string_view path = parsed.path;
+  while (!path.empty()) {
+    if (path.front() == '/') {
+      path.remove_prefix(1);
+      continue;
+    }
+    const auto slash = path.find('/');
+    parsed.segments.emplace_back(path.substr(0, slash));
+    path = slash == std::string_view::npos ? std::string_view() : path.substr(slash);
+  }
+  return parsed;
+}
+
+std::optional<std::int64_t> parse_id(std::string_view text) {
+  std::int64_t id = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+  if (ec != std::errc{} || end != text.data() + text.size() || id <= 0) return std::nullopt;
+  return id;
+}
+
+std::optional<double> parse_double(std::string_view text) {
+  double value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() ||
+      !std::isfinite(value))
+    return std::nullopt;
+  return value;
+}
+
+[[noreturn]] void not_found(const std::string& what) {
+  throw HttpError(http::status::not_found, what + " does not exist");
+}
+
+Response json_response(const Request& request, http::status status, std::string body,
+                       std::string_view content_type = "application/json") {
+  Response response(status, request.version());
+  response.set(http::field::content_type, content_type);
+  response.body() = std::move(body);
+  response.keep_alive(request.keep_alive());
+  response.prepare_payload();
+  return response;
+}
+
+Response json_response(const Request& request, const json& body,
+                       http::status status = http::status::ok) {
+  return json_response(request, status, body.dump());
+}
+
+bool equal_constant_time(std::string_view a, std::string_view b) {
+  unsigned char difference = a.size() == b.size() ? 0 : 1;
+  const std::size_t n = std::max(a.size(), b.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    difference |= static_cast<unsigned char>(x ^ y);
+  }
+  return difference == 0;
+}
+
+bool is_json_media_type(std::string_view content_type) {
+  const auto semicolon = content_type.find(';');
+  std::string media(content_type.substr(0, semicolon));
+  while (!media.empty() && media.back() == ' ') media.pop_back();
+  for (auto& c : media) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return media == "application/json";
+}
+
+// --- rendering -----------------------------------------------------------------------------
+
+json run_summary(const store::RunRow& run, WorkerPool& workers) {
+  double progress = run.progress;
+  if (run.status == store::status_running) progress = workers.progress(run.id).value_or(0.0);
+  const std::string self = "/api/runs/" + std::to_string(run.id);
+  return json{
+      {"id", run.id},
+      {"experiment_id", run.experiment_id},
+      {"status", run.status},
+      {"progress", progress},
+      {"robots", run.robots},
+      {"repetition", run.repetition},
+      {"seed", run.seed},
+      {"attempts", run.attempts},
+      {"timings",
+       {{"queued_at", iso_time(run.queued_at)},
+        {"started_at", optional_time(run.started_at)},
+        {"finished_at", optional_time(run.finished_at)},
+        {"wall_s", optional_number(run.wall_s)},
+        {"simulated_s", optional_number(run.simulated_s)}}},
+      {"error", run.error ? json(*run.error) : json(nullptr)},
+      {"links",
+       {{"self", self},
+        {"events", self + "/events"},
+        {"trace", self + "/trace"},
+        {"experiment", "/api/experiments/" + std::to_string(run.experiment_id)}}},
+  };
+}
+
+}  // namespace
+
+// The route handlers, with access to the Api's members.
+class Routes {
+ public:
+  Routes(Api& api, const Request& request, const Target& target)
+      : api_(api), request_(request), target_(target) {}
+
+  Response dispatch();
+
+ private:
+  using Handler = Response (Routes::*)();
+  [[noreturn]] void method_not_allowed(std::string allow);
+  Response on(std::initializer_list<std::pair<http::verb, Handler>> methods);
+  void require_token();
+  json request_json();
+  std::int64_t id_at(std::size_t segment, const std::string& what);
+  json experiment_json(const store::ExperimentRow& row, bool with_statistics);
+
+  Response list_experiments();
+  Response create_experiment();
+  Response get_experiment();
+  Response delete_experiment();
+  Response cancel_experiment();
+  Response experiment_runs();
+  Response results_csv();
+  Response get_run();
+  Response run_events();
+  Response run_trace();
+  Response run_world();
+  Response list_scenarios();
+  Response get_scenario();
+  Response default_params();
+  Response health();
+  Response openapi();
+
+  Api& api_;
+  const Request& request_;
+  const Target& target_;
+};
+
+void Routes::method_not_allowed(std::string allow) {
+  HttpError error(http::status::method_not_allowed,
+                  "method " + std::string(request_.method_string()) + " is not allowed on " +
+                      target_.path + " (allowed: " + allow + ")");
+  error.headers.emplace_back("Allow", std::move(allow));
+  throw error;
+}
+
+Response Routes::on(std::initializer_list<std::pair<http::verb, Handler>> methods) {
+  auto method = request_.method();
+  if (method == http::verb::head) method = http::verb::get;
+  std::string allow;
+  for (const auto& [verb, handler] : methods) {
+    if (verb == method) {
+      if (verb != http::verb::get) require_token();
+      return (this->*handler)();
+    }
+    if (!allow.empty()) allow += ", ";
+    allow += std::string_view(http::to_string(verb));
+    if (verb == http::verb::get) allow += ", HEAD";
+  }
+  method_not_allowed(allow);
+}
+
+void Routes::require_token() {
+  const auto& token = api_.options_.token;
+  if (token.empty()) return;
+  const auto header = request_[http::field::authorization];
+  constexpr std::string_view scheme = "Bearer ";
+  if (header.size() <= scheme.size() || !boost::beast::iequals(header.substr(0, 7), scheme)) {
+    HttpError error(http::status::unauthorized,
+                    "this request changes data and needs an 'Authorization: Bearer <token>' "
+                    "header");
+    error.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"endoswarm\"");
+    throw error;
+  }
+  const std::string_view given(header.data() + scheme.size(), header.size() - scheme.size());
+  if (!equal_constant_time(given, token))
+    throw HttpError(http::status::forbidden, "the bearer token is not valid");
+}
+
+json Routes::request_json() {
+  if (request_.body().size() > max_body_bytes)
+    throw HttpError(http::status::payload_too_large,
+                    "the request body is larger than " + std::to_string(max_body_bytes) + " bytes");
+  const auto content_type = request_[http::field::content_type];
+  if (!is_json_media_type(content_type))
+    throw HttpError(http::status::unsupported_media_type,
+                    "the request body must be JSON (Content-Type: application/json), not '" +
+                        std::string(content_type) + "'");
+  try {
+    return json::parse(request_.body());
+  } catch (const json::parse_error& e) {
+    HttpError error(http::status::bad_request,
+                    "malformed JSON at byte " + std::to_string(e.byte) + ": " + e.what(),
+                    {{"", "malformed JSON at byte " + std::to_string(e.byte)}});
+    error.extra["position"] = e.byte;
+    throw error;
+  }
+}
+
+std::int64_t Routes::id_at(std::size_t segment, const std::string& what) {
+  const auto id = parse_id(target_.segments.at(segment));
+  if (!id) not_found(what + " '" + target_.segments.at(segment) + "'");
+  return *id;
+}
+
+Response Routes::dispatch() {
+  const auto& s = target_.segments;
+  if (s.empty() || s[0] != "api") {
+    if (request_.method() != http::verb::get && request_.method() != http::verb::head)
+      method_not_allowed("GET, HEAD");
+    if (auto file = api_.static_files_.serve(request_, target_.path)) return std::move(*file);
+    not_found("the page '" + target_.path + "'");
+  }
+  const std::size_t n = s.size();
+  if (n == 2 && s[1] == "experiments")
+    return on({{http::verb::get, &Routes::list_experiments},
+               {http::verb::post, &Routes::create_experiment}});
+  if (n == 3 && s[1] == "experiments")
+    return on({{http::verb::get, &Routes::get_experiment},
+               {http::verb::delete_, &Routes::delete_experiment}});
+  if (n == 4 && s[1] == "experiments" && s[3] == "cancel")
+    return on({{http::verb::post, &Routes::cancel_experiment}});
+  if (n == 4 && s[1] == "experiments" && s[3] == "runs")
+    return on({{http::verb::get, &Routes::experiment_runs}});
+  if (n == 4 && s[1] == "experiments" && s[3] == "results.csv")
+    return on({{http::verb::get, &Routes::results_csv}});
+  if (n == 3 && s[1] == "runs") return on({{http::verb::get, &Routes::get_run}});
+  if (n == 4 && s[1] == "runs" && s[3] == "events")
+    return on({{http::verb::get, &Routes::run_events}});
+  if (n == 4 && s[1] == "runs" && s[3] == "trace")
+    return on({{http::verb::get, &Routes::run_trace}});
+  if (n == 4 && s[1] == "runs" && s[3] == "world")
+    return on({{http::verb::get, &Routes::run_world}});
+  if (n == 2 && s[1] == "scenarios") return on({{http::verb::get, &Routes::list_scenarios}});
+  if (n == 3 && s[1] == "scenarios") return on({{http::verb::get, &Routes::get_scenario}});
+  if (n == 3 && s[1] == "params" && s[2] == "default")
+    return on({{http::verb::get, &Routes::default_params}});
+  if (n == 2 && s[1] == "health") return on({{http::verb::get, &Routes::health}});
+  if (n == 2 && s[1] == "openapi.json") return on({{http::verb::get, &Routes::openapi}});
+  not_found("the endpoint '" + target_.path + "'");
+}
+
+json Routes::experiment_json(const store::ExperimentRow& row, bool with_statistics) {
+  const int done = row.runs_succeeded + row.runs_failed + row.runs_cancelled;
+  const double running = row.runs_running > 0 ? api_.workers_.running_progress(row.id) : 0.0;
+  const double fraction =
+      row.runs_total > 0 ? std::min(1.0, (done + running) / row.runs_total) : 1.0;
+  json eta = nullptr;
+  if (is_terminal(row.status)) {
+    eta = 0.0;
+  } else if (row.mean_run_wall_s) {
+    const double remaining_runs = row.runs_queued + row.runs_running - running;
+    eta = remaining_runs * *row.mean_run_wall_s / std::max(1, api_.workers_.size());
+  }
+  const std::string self = "/api/experiments/" + std::to_string(row.id);
+  json body = {
+      {"id", row.id},
+      {"name", row.name},
+      {"status", row.status},
+      {"cancel_requested", row.cancel_requested},
+      {"config", json::parse(row.config_json)},
+      {"created_at", iso_time(row.created_at)},
+      {"started_at", optional_time(row.started_at)},
+      {"finished_at", optional_time(row.finished_at)},
+      {"progress",
+       {{"runs_total", row.runs_total},
+        {"runs_done", done},
+        {"runs_queued", row.runs_queued},
+        {"runs_running", row.runs_running},
+        {"runs_succeeded", row.runs_succeeded},
+        {"runs_failed", row.runs_failed},
+        {"runs_cancelled", row.runs_cancelled},
+        {"fraction", fraction},
+        {"eta_s", eta}}},
+      {"links",
+       {{"self", self},
+        {"runs", self + "/runs"},
+        {"results_csv", self + "/results.csv"},
+        {"cancel", self + "/cancel"}}},
+  };
+  if (with_statistics) {
+    // Boxplots per robot count x checkpoint, over the succeeded runs.
+    std::map<std::pair<int, double>, std::pair<std::vector<double>, std::vector<double>>> groups;
+    for (const auto& row_checkpoint : api_.store_.experiment_checkpoints(row.id)) {
+      auto& [total, per_robot] = groups[{row_checkpoint.robots, row_checkpoint.checkpoint.t_s}];
+      total.push_back(row_checkpoint.checkpoint.collected);
+      per_robot.push_back(double(row_checkpoint.checkpoint.collected) / row_checkpoint.robots);
+    }
+    auto& statistics = body["statistics"] = json::array();
+    for (const auto& [key, samples] : groups)
+      statistics.push_back({{"robots", key.first},
+                            {"t_s", key.second},
+                            {"collected", sim::to_json(sim::box_stats(samples.first))},
+                            {"collected_per_robot", sim::to_json(sim::box_stats(samples.second))}});
+  }
+  return body;
+}
+
+Response Routes::list_experiments() {
+  int limit = 50;
+  std::optional<std::int64_t> cursor;
+  std::optional<std::string> status;
+  std::vector<Problem> problems;
+  if (const auto it = target_.query.find("limit"); it != target_.query.end()) {
+    const auto v = parse_id(it->second);
+    if (!v || *v > 500)
+      problems.push_back({"limit", "must be a whole number from 1 to 500"});
+    else
+      limit = int(*v);
+  }
+  if (const auto it = target_.query.find("cursor"); it != target_.query.end()) {
+    cursor = parse_id(it->second);
+    if (!cursor) problems.push_back({"cursor", "must be a cursor from a previous next_cursor"});
+  }
+  if (const auto it = target_.query.find("status"); it != target_.query.end()) {
+    status = it->second;
+    if (!(*status == "queued" || *status == "running" || is_terminal(*status)))
+      problems.push_back(
+          {"status", "must be one of queued, running, succeeded, failed, cancelled"});
+  }
+  if (!problems.empty())
+    throw HttpError(http::status::bad_request, "invalid query parameters", problems);
+  // One extra row tells whether there is a next page.
+  auto rows = api_.store_.list_experiments(limit + 1, cursor, status);
+  json next = nullptr;
+  if (rows.size() > std::size_t(limit)) {
+    rows.pop_back();
+    next = std::to_string(rows.back().id);
+  }
+  json list = json::array();
+  for (const auto& row : rows) list.push_back(experiment_json(row, false));
+  return json_response(request_, json{{"experiments", list}, {"next_cursor", next}});
+}
+
+Response Routes::create_experiment() {
+  const json body = request_json();
+  ExperimentConfig config;
+  try {
+    config = parse_experiment_request(body);
+  } catch (const ValidationError& e) {
+    throw HttpError(http::status::unprocessable_entity,
+                    "the experiment has " + std::to_string(e.problems().size()) +
+                        (e.problems().size() == 1 ? " invalid field" : " invalid fields"),
+                    e.problems());
+  }
+  const auto runs = expand_runs(config);
+  const auto id =
+      api_.store_.create_experiment(config.name, to_json(config).dump(), runs, store::unix_now());
+  api_.workers_.notify();
+  spdlog::info("event=experiment_created experiment={} runs={} scenario={}", id, runs.size(),
+               config.scenario);
+  const auto row = api_.store_.experiment(id);
+  auto response = json_response(request_, experiment_json(*row, false), http::status::created);
+  response.set(http::field::location, "/api/experiments/" + std::to_string(id));
+  return response;
+}
+
+Response Routes::get_experiment() {
+  const auto id = id_at(2, "experiment");
+  {
+    std::shared_lock lock(api_.cache_mutex_);
+    if (const auto it = api_.finished_experiment_cache_.find(id);
+        it != api_.finished_experiment_cache_.end())
+      return json_response(request_, http::status::ok, it->second);
+  }
+  const auto row = api_.store_.experiment(id);
+  if (!row) not_found("experiment " + std::to_string(id));
+  std::string body = experiment_json(*row, true).dump();
+  if (is_terminal(row->status)) {
+    std::unique_lock lock(api_.cache_mutex_);
+    if (api_.finished_experiment_cache_.size() >= 1024) api_.finished_experiment_cache_.clear();
+    api_.finished_experiment_cache_[id] = body;
+  }
+  return json_response(request_, http::status::ok, std::move(body));
+}
+
+Response Routes::delete_experiment() {
+  const auto id = id_at(2, "experiment");
+  switch (api_.store_.delete_experiment(id)) {
+    case store::DeleteOutcome::not_found:
+      not_found("experiment " + std::to_string(id));
+    case store::DeleteOutcome::still_running:
+      throw HttpError(http::status::conflict,
+                      "experiment " + std::to_string(id) +
+                          " has running runs; cancel it first and delete it once it stopped");
+    case store::DeleteOutcome::deleted:
+      break;
+  }
+  {
+    std::unique_lock lock(api_.cache_mutex_);
+    api_.finished_experiment_cache_.erase(id);
+  }
+  spdlog::info("event=experiment_deleted experiment={}", id);
+  Response response(http::status::no_content, request_.version());
+  response.keep_alive(request_.keep_alive());
+  response.prepare_payload();
+  return response;
+}
+
+Response Routes::cancel_experiment() {
+  const auto id = id_at(2, "experiment");
+  const auto result = api_.store_.cancel_experiment(id, store::unix_now());
+  if (result.outcome == store::CancelOutcome::not_found)
+    not_found("experiment " + std::to_string(id));
+  if (result.outcome == store::CancelOutcome::already_finished) {
+    HttpError error(http::status::conflict, "experiment " + std::to_string(id) +
+                                                " already finished (" + result.status + ")");
+    error.extra["experiment_status"] = result.status;
+    throw error;
+  }
+  api_.workers_.cancel_runs(result.running_run_ids);
+  spdlog::info("event=experiment_cancelled experiment={} running_runs={}", id,
+               result.running_run_ids.size());
+  const auto row = api_.store_.experiment(id);
+  return json_response(request_, experiment_json(*row, false), http::status::accepted);
+}
+
+Response Routes::experiment_runs() {
+  const auto id = id_at(2, "experiment");
+  if (!api_.store_.experiment(id)) not_found("experiment " + std::to_string(id));
+  json runs = json::array();
+  for (const auto& run : api_.store_.runs_of(id)) runs.push_back(run_summary(run, api_.workers_));
+  return json_response(request_, json{{"experiment_id", id}, {"runs", runs}});
+}
+
+Response Routes::results_csv() {
+  const auto id = id_at(2, "experiment");
+  if (!api_.store_.experiment(id)) not_found("experiment " + std::to_string(id));
+  std::string csv =
+      "experiment_id,run_id,robots,repetition,seed,t_s,collected,collected_per_robot,per_robot\n";
+  for (const auto& row : api_.store_.experiment_checkpoints(id)) {
+    append_number(csv, static_cast<long long>(id));
+    csv.push_back(',');
+    append_number(csv, static_cast<long long>(row.run_id));
+    csv.push_back(',');
+    append_number(csv, static_cast<long long>(row.robots));
+    csv.push_back(',');
+    append_number(csv, static_cast<long long>(row.repetition));
+    csv.push_back(',');
+    csv += std::to_string(row.seed);
+    csv.push_back(',');
+    append_number(csv, row.checkpoint.t_s);
+    csv.push_back(',');
+    append_number(csv, static_cast<long long>(row.checkpoint.collected));
+    csv.push_back(',');
+    append_number(csv, double(row.checkpoint.collected) / row.robots);
+    csv.push_back(',');
+    bool first = true;
+    for (const auto& v : json::parse(row.checkpoint.per_robot_json)) {
+      if (!first) csv.push_back(';');
+      first = false;
+      append_number(csv, v.get<long long>());
+    }
+    csv.push_back('\n');
+  }
+  auto response =
+      json_response(request_, http::status::ok, std::move(csv), "text/csv; charset=utf-8");
+  response.set(http::field::content_disposition,
+               "attachment; filename=\"experiment-" + std::to_string(id) + "-results.csv\"");
+  return response;
+}
+
+Response Routes::get_run() {
+  const auto id = id_at(2, "run");
+  const auto run = api_.store_.run(id);
+  if (!run) not_found("run " + std::to_string(id));
+  json body = run_summary(*run, api_.workers_);
+  json checkpoints = json::array();
+  for (const auto& c : api_.store_.checkpoints(id))
+    checkpoints.push_back(
+        {{"t_s", c.t_s}, {"collected", c.collected}, {"per_robot", json::parse(c.per_robot_json)}});
+  body["checkpoints"] = std::move(checkpoints);
+  body["metrics"] = run->metrics_json ? json::parse(*run->metrics_json) : json(nullptr);
+  body["gland_names"] = run->gland_names_json ? json::parse(*run->gland_names_json) : json::array();
+  return json_response(request_, body);
+}
+
+Response Routes::run_events() {
+  const auto id = id_at(2, "run");
+  if (!api_.store_.run(id)) not_found("run " + std::to_string(id));
+  json events = json::array();
+  for (const auto& e : api_.store_.events(id))
+    events.push_back(
+        {{"t_s", e.t_s}, {"robot", e.robot}, {"kind", e.kind}, {"success", e.success}});
+  return json_response(request_, json{{"run_id", id}, {"events", events}});
+}
+
+Response Routes::run_trace() {
+  const auto id = id_at(2, "run");
+  const auto run = api_.store_.run(id);
+  if (!run) not_found("run " + std::to_string(id));
+  const auto gland_names = run->gland_names_json
+                               ? json::parse(*run->gland_names_json).get<std::vector<std::string>>()
+                               : std::vector<std::string>{};
+  const auto columns = trace_columns(gland_names);
+
+  store::TraceQuery query;
+  std::vector<Problem> problems;
+  std::vector<std::size_t> chosen;
+  bool csv = false;
+  const auto& q = target_.query;
+  if (const auto it = q.find("robot"); it != q.end()) {
+    const auto v = parse_double(it->second);
+    if (!v || *v < 0 || std::floor(*v) != *v || *v >= run->robots)
+      problems.push_back(
+          {"robot", "must be a robot index from 0 to " + std::to_string(run->robots - 1)});
+    else
+      query.robot = int(*v);
+  }
+  for (const char* bound : {"from_s", "to_s"})
+    if (const auto it = q.find(bound); it != q.end()) {
+      const auto v = parse_double(it->second);
+      if (!v)
+        problems.push_back({bound, "must be a number of seconds"});
+      else
+        (std::string_view(bound) == "from_s" ? query.from_s : query.to_s) = *v;
+    }
+  if (const auto it = q.find("format"); it != q.end()) {
+    if (it->second == "csv")
+      csv = true;
+    else if (it->second != "json")
+      problems.push_back({"format", "must be json or csv"});
+  }
+  if (const auto it = q.find("fields"); it != q.end() && !it->second.empty()) {
+    chosen = {0, 1};  // t_s and robot always lead
+    std::string_view rest = it->second;
+    while (!rest.empty()) {
+      const auto comma = rest.find(',');
+      const std::string field(rest.substr(0, comma));
+      rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+      const auto found = std::find(columns.begin(), columns.end(), field);
+      if (found == columns.end())
+        problems.push_back({"fields", "unknown trace field '" + field + "'"});
+      else if (const auto index = std::size_t(found - columns.begin());
+               std::find(chosen.begin(), chosen.end(), index) == chosen.end())
+        chosen.push_back(index);
+    }
+  } else {
+    for (std::size_t i = 0; i < columns.size(); ++i) chosen.push_back(i);
+  }
+  if (!problems.empty())
+    throw HttpError(http::status::bad_request, "invalid trace query parameters", problems);
+
+  const std::size_t glands = gland_names.size();
+  std::string out;
+  if (csv) {
+    for (std::size_t i = 0; i < chosen.size(); ++i) {
+      if (i) out.push_back(',');
+      out += columns[chosen[i]];
+    }
+    out.push_back('\n');
+    api_.store_.for_each_trace(id, query, [&](const store::TraceRowData& row) {
+      append_trace_csv_row(out, row, chosen, glands);
+    });
+    return json_response(request_, http::status::ok, std::move(out), "text/csv; charset=utf-8");
+  }
+  json header = {{"run_id", id}, {"gland_names", gland_names}, {"columns", json::array()}};
+  for (const auto index : chosen) header["columns"].push_back(columns[index]);
+  // Rows are arrays aligned with "columns", written directly for speed.
+  out = header.dump();
+  out.pop_back();
+  out += ",\"rows\":[";
+  bool first = true;
+  std::string line;
+  api_.store_.for_each_trace(id, query, [&](const store::TraceRowData& row) {
+    line.clear();
+    append_trace_csv_row(line, row, chosen, glands);
+    line.pop_back();
+    out += first ? "[" : ",[";
+    first = false;
+    // The CSV row is valid JSON except the behaviour, which needs quotes.
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < chosen.size(); ++i) {
+      const auto end = std::min(line.find(',', start), line.size());
+      if (i) out.push_back(',');
+      const auto value = std::string_view(line).substr(start, end - start);
+      if (chosen[i] == 7)
+        out += json(value).dump();
+      else if (chosen[i] == 6)
+        out += value == "1" ? "true" : "false";
+      else
+        out += value.empty() ? "null" : value;
+      start = end + 1;
+    }
+    out.push_back(']');
+  });
+  out += "]}";
+  return json_response(request_, http::status::ok, std::move(out));
+}
+
+Response Routes::run_world() {
+  const auto id = id_at(2, "run");
+  if (!api_.store_.run(id)) not_found("run " + std::to_string(id));
+  const auto world = api_.store_.run_world(id);
+  if (!world) not_found("the world of run " + std::to_string(id) + " (it has not run yet)");
+  return json_response(request_, http::status::ok, *world);
+}
+
+Response Routes::list_scenarios() {
+  json list = json::array();
+  for (const auto& name : sim::builtin_scenario_names()) {
+    json entry = {{"name", name}, {"link", "/api/scenarios/" + name}};
+    if (const auto scenario = sim::find_builtin_scenario(name)) {
+      const auto& document = sim::scenario_document(*scenario);
+      if (document.contains("description")) entry["description"] = document["description"];
+    }
+    list.push_back(std::move(entry));
+  }
+  return json_response(request_, json{{"scenarios", list}});
+}
+
+Response Routes::get_scenario() {
+  const auto& name = target_.segments[2];
+  const auto scenario = sim::find_builtin_scenario(name);
+  if (!scenario) not_found("scenario '" + name + "'");
+  json body = sim::scenario_document(*scenario);
+  if (body.is_object() && !body.contains("name")) body["name"] = name;
+  return json_response(request_, body);
+}
+
+Response Routes::default_params() {
+  return json_response(request_, controller::default_params_json());
+}
+
+Response Routes::health() {
+  const bool database_ok = api_.store_.ping();
+  json body = {{"status", database_ok ? "ok" : "unhealthy"},
+               {"database", database_ok ? "ok" : "failing"},
+               {"schema_version", store::latest_schema_version()},
+               {"workers", api_.workers_.size()},
+               {"busy_workers", api_.workers_.busy()}};
+  if (database_ok) {
+    try {
+      const auto stats = api_.store_.queue_stats();
+      body["queue_depth"] = stats.queued;
+      body["runs_running"] = stats.running;
+    } catch (const std::exception&) {
+      body["status"] = "unhealthy";
+      body["database"] = "failing";
+    }
+  }
+  return json_response(
+      request_, body,
+      body["status"] == "ok" ? http::status::ok : http::status::service_unavailable);
+}
+
+Response Routes::openapi() {
+  const auto document = find_embedded(data::embedded_files(), "openapi.json");
+  if (!document) not_found("the OpenAPI document");
+  return json_response(request_, http::status::ok, std::string(*document));
+}
+
+// --- Api -----------------------------------------------------------------------------------
+
+Api::Api(store::Store& store, WorkerPool& workers, ApiOptions options)
+    : store_(store),
+      workers_(workers),
+      options_(std::move(options)),
+      static_files_(options_.web_root) {}
+
+Response Api::route(const Request& request) {
+  try {
+    if (!options_.cors_origin.empty() && request.method() == http::verb::options) {
+      Response response(http::status::no_content, request.version());
+      response.set(http::field::access_control_allow_methods, "GET, HEAD, POST, DELETE");
+      response.set(http::field::access_control_allow_headers, "Authorization, Content-Type");
+      response.set(http::field::access_control_max_age, "600");
+      response.keep_alive(request.keep_alive());
+      response.prepare_payload();
+      return response;
+    }
+    if (request.body().size() > max_body_bytes)
+      throw HttpError(
+          http::status::payload_too_large,
+          "the request body is larger than " + std::to_string(max_body_bytes) + " bytes");
+    const Target target = parse_target(request.target());
+    return Routes(*this, request, target).dispatch();
+  } catch (const HttpError& error) {
+    return problem_response(request, error);
+  } catch (const store::StoreError& error) {
+    spdlog::error("event=store_error target={} error=\"{}\"", std::string(request.target()),
+                  error.what());
+    return problem_response(request, HttpError(http::status::service_unavailable,
+                                               std::string("database error: ") + error.what()));
+  } catch (const std::exception& error) {
+    spdlog::error("event=handler_error target={} error=\"{}\"", std::string(request.target()),
+                  error.what());
+    return problem_response(request, HttpError(http::status::internal_server_error, error.what()));
+  }
+}
+
+Response Api::handle(const Request& request) {
+  const auto start = std::chrono::steady_clock::now();
+  Response response = route(request);
+  if (!options_.cors_origin.empty())
+    response.set(http::field::access_control_allow_origin, options_.cors_origin);
+  if (request.method() == http::verb::head && !response.body().empty()) {
+    const auto size = response.body().size();
+    response.body().clear();
+    response.content_length(size);
+  }
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const auto target = request.target();
+  spdlog::info("event=request method={} path={} status={} ms={:.3f}",
+               std::string_view(request.method_string()),
+               std::string_view(target.data(), std::min(target.size(), target.find('?'))),
+               response.result_int(), ms);
+  return response;
+}
+
+}  // namespace endoswarm::service

@@ -1,0 +1,72 @@
+#include "service/csv.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace endoswarm::service {
+
+void append_number(std::string& out, double value) {
+  char buffer[32];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out.append(buffer, ec == std::errc{} ? end : buffer);
+}
+
+void append_number(std::string& out, long long value) {
+  char buffer[24];
+  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out.append(buffer, ec == std::errc{} ? end : buffer);
+}
+
+std::vector<std::string> trace_columns(std::span<const std::string> gland_names) {
+  std::vector<std::string> columns = {"t_s",       "robot",   "x_m",      "y_m",
+                                      "theta_rad", "battery", "carrying", "behaviour"};
+  for (const auto& name : gland_names) columns.push_back("a_" + name);
+  for (const auto& name : gland_names) columns.push_back("c_" + name);
+  return columns;
+}
+
+void append_trace_csv_row(std::string& out, const store::TraceRowData& row,
+                          std::span<const std::size_t> columns, std::size_t gland_count) {
+  bool first = true;
+  for (const std::size_t column : columns) {
+    if (!first) out.push_back(',');
+    first = false;
+    switch (column) {
+      case 0:
+        append_number(out, row.t_s);
+        break;
+      case 1:
+        append_number(out, static_cast<long long>(row.robot));
+        break;
+      case 2:
+        append_number(out, row.x_m);
+        break;
+      case 3:
+        append_number(out, row.y_m);
+        break;
+      case 4:
+        append_number(out, row.theta_rad);
+        break;
+      case 5:
+        append_number(out, row.battery);
+        break;
+      case 6:
+        out.push_back(row.carrying ? '1' : '0');
+        break;
+      case 7:
+        out.append(row.behaviour);
+        break;
+      default: {
+        const std::size_t gland = column - 8;
+        if (gland < gland_count) {
+          if (gland < row.activation.size()) append_number(out, row.activation[gland]);
+        } else if (gland - gland_count < row.concentration.size()) {
+          append_number(out, row.concentration[gland - gland_count]);
+        }
+      }
+    }
+  }
+  out.push_back('\n');
+}
+
+}  // namespace endoswarm::service

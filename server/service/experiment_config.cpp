@@ -1,0 +1,285 @@
+#include "service/experiment_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/seeds.hpp"
+
+namespace endoswarm::service {
+namespace {
+
+using nlohmann::json;
+
+// Largest integer a JSON number keeps exactly in every client (2^53).
+constexpr std::uint64_t max_json_integer = 9007199254740992ULL;
+
+std::string format_number(double value) {
+  json j = value;
+  return j.dump();
+}
+
+class Checker {
+ public:
+  explicit Checker(std::vector<Problem>& problems) : problems_(problems) {}
+
+  void add(std::string path, std::string message) {
+    problems_.push_back({std::move(path), std::move(message)});
+  }
+
+  std::optional<double> number(const json& value, const std::string& path, double min, double max) {
+    if (!value.is_number()) {
+      add(path, "must be a number");
+      return std::nullopt;
+    }
+    const double v = value.get<double>();
+    if (!std::isfinite(v) || v < min || v > max) {
+      add(path, "must be from " + format_number(min) + " to " + format_number(max));
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  std::optional<std::int64_t> integer(const json& value, const std::string& path, std::int64_t min,
+                                      std::int64_t max) {
+    if (!is_integer(value)) {
+      add(path, "must be a whole number");
+      return std::nullopt;
+    }
+    const double v = value.get<double>();
+    if (v < double(min) || v > double(max)) {
+      add(path, "must be from " + std::to_string(min) + " to " + std::to_string(max));
+      return std::nullopt;
+    }
+    return static_cast<std::int64_t>(v);
+  }
+
+  static bool is_integer(const json& value) {
+    if (value.is_number_integer()) return true;
+    if (!value.is_number_float()) return false;
+    const double v = value.get<double>();
+    return std::isfinite(v) && std::floor(v) == v;
+  }
+
+ private:
+  std::vector<Problem>& problems_;
+};
+
+const std::set<std::string>& known_fields() {
+  static const std::set<std::string> fields = {
+      "name",          "scenario", "robot_counts",     "runs_per_count", "duration_s",
+      "checkpoints_s", "seed",     "trace_interval_s", "speed",          "params"};
+  return fields;
+}
+
+}  // namespace
+
+ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimits& limits) {
+  std::vector<Problem> problems;
+  Checker check(problems);
+  ExperimentConfig config;
+  if (!body.is_object()) {
+    check.add("", "the request body must be a JSON object");
+    throw ValidationError("experiment request", problems);
+  }
+  for (const auto& [key, value] : body.items())
+    if (!known_fields().contains(key)) check.add("/" + key, "is not a field of an experiment");
+
+  if (const auto name = body.find("name"); name != body.end() && !name->is_null()) {
+    if (!name->is_string())
+      check.add("/name", "must be a string");
+    else if (name->get_ref<const std::string&>().size() > 200)
+      check.add("/name", "must be at most 200 characters");
+    else if (!name->get_ref<const std::string&>().empty())
+      config.name = name->get<std::string>();
+  }
+
+  if (const auto scenario = body.find("scenario"); scenario == body.end()) {
+    check.add("/scenario", "is required");
+  } else if (!scenario->is_string()) {
+    check.add("/scenario", "must be a string");
+  } else {
+    config.scenario = scenario->get<std::string>();
+    if (!sim::find_builtin_scenario(config.scenario)) {
+      std::string known;
+      for (const auto& n : sim::builtin_scenario_names()) {
+        if (!known.empty()) known += ", ";
+        known += n;
+      }
+      check.add("/scenario", "unknown scenario '" + config.scenario + "' (known: " + known + ")");
+    }
+  }
+
+  bool counts_ok = false;
+  if (const auto counts = body.find("robot_counts"); counts == body.end()) {
+    check.add("/robot_counts", "is required");
+  } else if (!counts->is_array() || counts->empty()) {
+    check.add("/robot_counts", "must be a non-empty array of robot counts");
+  } else if (counts->size() > std::size_t(limits.max_robots)) {
+    check.add("/robot_counts",
+              "must list at most " + std::to_string(limits.max_robots) + " counts");
+  } else {
+    counts_ok = true;
+    for (std::size_t i = 0; i < counts->size(); ++i) {
+      const auto v =
+          check.integer((*counts)[i], "/robot_counts/" + std::to_string(i), 1, limits.max_robots);
+      if (v)
+        config.robot_counts.push_back(int(*v));
+      else
+        counts_ok = false;
+    }
+    std::sort(config.robot_counts.begin(), config.robot_counts.end());
+    if (std::adjacent_find(config.robot_counts.begin(), config.robot_counts.end()) !=
+        config.robot_counts.end()) {
+      check.add("/robot_counts", "must not repeat a robot count");
+      counts_ok = false;
+    }
+  }
+
+  bool runs_ok = false;
+  if (const auto runs = body.find("runs_per_count"); runs == body.end()) {
+    check.add("/runs_per_count", "is required");
+  } else if (const auto v = check.integer(*runs, "/runs_per_count", 1, limits.max_runs_per_count)) {
+    config.runs_per_count = int(*v);
+    runs_ok = true;
+  }
+
+  bool duration_ok = false;
+  if (const auto duration = body.find("duration_s"); duration == body.end()) {
+    check.add("/duration_s", "is required");
+  } else if (const auto v = check.number(*duration, "/duration_s", limits.min_duration_s,
+                                         limits.max_duration_s)) {
+    config.duration_s = *v;
+    duration_ok = true;
+  }
+
+  if (const auto checkpoints = body.find("checkpoints_s"); checkpoints == body.end()) {
+    check.add("/checkpoints_s", "is required");
+  } else if (!checkpoints->is_array() || checkpoints->empty() || checkpoints->size() > 1000) {
+    check.add("/checkpoints_s", "must be an array of 1 to 1000 times in seconds");
+  } else {
+    for (std::size_t i = 0; i < checkpoints->size(); ++i) {
+      const std::string path = "/checkpoints_s/" + std::to_string(i);
+      const auto& value = (*checkpoints)[i];
+      if (!value.is_number() || !std::isfinite(value.get<double>())) {
+        check.add(path, "must be a number");
+        continue;
+      }
+      const double t = value.get<double>();
+      if (t <= 0)
+        check.add(path, "must be after the start (> 0 s)");
+      else if (duration_ok && t > config.duration_s)
+        check.add(path, "must be within the duration (" + format_number(config.duration_s) + " s)");
+      else
+        config.checkpoints_s.push_back(t);
+    }
+    std::sort(config.checkpoints_s.begin(), config.checkpoints_s.end());
+    config.checkpoints_s.erase(
+        std::unique(config.checkpoints_s.begin(), config.checkpoints_s.end()),
+        config.checkpoints_s.end());
+  }
+
+  if (const auto seed = body.find("seed"); seed != body.end() && !seed->is_null()) {
+    if (const auto v = check.integer(*seed, "/seed", 0, std::int64_t(max_json_integer)))
+      config.seed = std::uint64_t(*v);
+  }
+
+  if (const auto interval = body.find("trace_interval_s");
+      interval != body.end() && !interval->is_null()) {
+    if (const auto v = check.number(*interval, "/trace_interval_s", 0, limits.max_duration_s)) {
+      if (*v > 0 && *v < 0.1)
+        check.add("/trace_interval_s", "must be 0 (no trace) or at least 0.1 (one control tick)");
+      else
+        config.trace_interval_s = *v;
+    }
+  }
+
+  if (const auto speed = body.find("speed"); speed != body.end() && !speed->is_null()) {
+    if (const auto v = check.number(*speed, "/speed", 0, limits.max_speed)) config.speed = *v;
+  }
+
+  if (const auto params = body.find("params"); params != body.end() && !params->is_null()) {
+    if (!params->is_object()) {
+      check.add("/params", "must be an object of overrides of the default parameters");
+    } else {
+      try {
+        controller::params_with_overrides(*params);
+        config.params = *params;
+      } catch (const ValidationError& e) {
+        for (const auto& p : e.problems()) check.add("/params" + p.path, p.message);
+      }
+    }
+  }
+
+  // Whole-experiment budgets, once the parts they need are valid.
+  if (counts_ok && runs_ok) {
+    const double runs = double(config.robot_counts.size()) * config.runs_per_count;
+    if (runs > limits.max_runs)
+      check.add("/runs_per_count", "the experiment would have " + format_number(runs) +
+                                       " runs; at most " + std::to_string(limits.max_runs) +
+                                       " are allowed");
+    if (duration_ok) {
+      double robot_sum = 0;
+      for (int n : config.robot_counts) robot_sum += n;
+      const double robot_seconds = robot_sum * config.runs_per_count * config.duration_s;
+      if (robot_seconds > limits.max_robot_seconds)
+        check.add("/duration_s", "the experiment would simulate " + format_number(robot_seconds) +
+                                     " robot-seconds; at most " +
+                                     format_number(limits.max_robot_seconds) + " are allowed");
+      if (config.trace_interval_s > 0) {
+        const double rows = robot_seconds / config.trace_interval_s;
+        if (rows > limits.max_trace_rows)
+          check.add("/trace_interval_s", "the experiment would store " + format_number(rows) +
+                                             " trace rows; at most " +
+                                             format_number(limits.max_trace_rows) +
+                                             " are allowed (use a longer interval)");
+      }
+    }
+  }
+
+  if (!problems.empty()) throw ValidationError("experiment request", std::move(problems));
+  return config;
+}
+
+json to_json(const ExperimentConfig& config) {
+  return json{{"name", config.name},
+              {"scenario", config.scenario},
+              {"robot_counts", config.robot_counts},
+              {"runs_per_count", config.runs_per_count},
+              {"duration_s", config.duration_s},
+              {"checkpoints_s", config.checkpoints_s},
+              {"seed", config.seed},
+              {"trace_interval_s", config.trace_interval_s},
+              {"speed", config.speed},
+              {"params", config.params}};
+}
+
+ExperimentConfig config_from_json(const json& stored) {
+  ExperimentConfig config;
+  config.name = stored.value("name", config.name);
+  config.scenario = stored.at("scenario").get<std::string>();
+  config.robot_counts = stored.at("robot_counts").get<std::vector<int>>();
+  config.runs_per_count = stored.at("runs_per_count").get<int>();
+  config.duration_s = stored.at("duration_s").get<double>();
+  config.checkpoints_s = stored.at("checkpoints_s").get<std::vector<double>>();
+  config.seed = stored.value("seed", std::uint64_t{1});
+  config.trace_interval_s = stored.value("trace_interval_s", 0.0);
+  config.speed = stored.value("speed", 0.0);
+  config.params = stored.contains("params") ? stored.at("params") : json(nullptr);
+  return config;
+}
+
+std::vector<store::NewRun> expand_runs(const ExperimentConfig& config) {
+  std::vector<store::NewRun> runs;
+  runs.reserve(config.run_count());
+  for (int robots : config.robot_counts)
+    for (int repetition = 0; repetition < config.runs_per_count; ++repetition)
+      runs.push_back(
+          {robots, repetition,
+           sim::run_seed(config.seed, std::uint32_t(robots), std::uint32_t(repetition))});
+  return runs;
+}
+
+}  // namespace endoswarm::service

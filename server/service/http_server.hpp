@@ -1,0 +1,69 @@
+// The HTTP server on Boost.Beast: an acceptor, and a session per connection on
+// its own strand. Every read gets a fresh parser with a body limit and a
+// timeout; keep-alive; up to `max_pipelined` responses queued per connection.
+// Requests are answered by a plain function (Api::handle); WebSocket upgrades
+// on /ws are handed to an upgrade handler when one is installed.
+#pragma once
+
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/tcp_stream.hpp>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "service/http_types.hpp"
+
+namespace endoswarm::service {
+
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+/// Answers one request (runs on a network thread; must not simulate).
+using RequestHandler = std::function<Response(const Request&)>;
+
+/// Takes over a connection whose request is a WebSocket upgrade to /ws (issue 6:
+/// the hub accepts it with websocket::stream::async_accept(request)).
+using UpgradeHandler = std::function<void(boost::beast::tcp_stream stream, Request request)>;
+
+struct HttpServerOptions {
+  std::string bind_address = "127.0.0.1";
+  /// 0 picks an ephemeral port (see port()).
+  unsigned short port = 8080;
+  int threads = 2;
+  std::chrono::seconds read_timeout{30};
+  std::size_t max_pipelined = 8;
+};
+
+class HttpServer {
+ public:
+  HttpServer(HttpServerOptions options, RequestHandler handler, UpgradeHandler upgrade = {});
+  ~HttpServer();
+  HttpServer(const HttpServer&) = delete;
+  HttpServer& operator=(const HttpServer&) = delete;
+
+  /// Binds and listens (throws on failure), then runs the network threads.
+  void start();
+  /// The port actually bound.
+  unsigned short port() const { return port_; }
+  /// Stops accepting new connections; open ones are still served.
+  void stop_accepting();
+  /// Stops everything and joins the network threads.
+  void stop();
+  net::io_context& io_context() { return io_context_; }
+
+ private:
+  HttpServerOptions options_;
+  RequestHandler handler_;
+  UpgradeHandler upgrade_;
+  net::io_context io_context_;
+  tcp::acceptor acceptor_;
+  std::vector<std::thread> threads_;
+  unsigned short port_ = 0;
+  std::atomic<bool> stopped_{false};
+};
+
+}  // namespace endoswarm::service

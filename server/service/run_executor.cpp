@@ -1,0 +1,118 @@
+#include "service/run_executor.hpp"
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/scenario.hpp"
+#include "service/experiment_config.hpp"
+
+namespace endoswarm::service {
+namespace {
+
+// Keeps the world description for replay and the progress for the API, and
+// forwards everything to the live observer when there is one.
+class RecordingObserver final : public sim::RunObserver {
+ public:
+  RecordingObserver(RunControl& control, std::shared_ptr<sim::RunObserver> live)
+      : control_(control), live_(std::move(live)) {}
+
+  double frame_interval_s() const override {
+    // Without a live observer no frame is ever due, so none is built.
+    return live_ ? live_->frame_interval_s() : 1e12;
+  }
+  bool frames_wanted() const override { return live_ && live_->frames_wanted(); }
+  void on_world(const nlohmann::json& world) override {
+    world_json_ = world.dump();
+    if (live_) live_->on_world(world);
+  }
+  void on_frame(const nlohmann::json& frame) override {
+    if (live_) live_->on_frame(frame);
+  }
+  void on_event(const sim::Event& event) override {
+    if (live_) live_->on_event(event);
+  }
+  void on_progress(double fraction) override {
+    control_.progress.store(fraction, std::memory_order_relaxed);
+    if (live_) live_->on_progress(fraction);
+  }
+
+  std::optional<std::string> world_json() const { return world_json_; }
+
+ private:
+  RunControl& control_;
+  std::shared_ptr<sim::RunObserver> live_;
+  std::optional<std::string> world_json_;
+};
+
+}  // namespace
+
+sim::RunConfig run_config(const store::ClaimedRun& claimed) {
+  const auto config = config_from_json(nlohmann::json::parse(claimed.experiment_config_json));
+  sim::RunConfig run;
+  run.scenario = sim::find_builtin_scenario(config.scenario);
+  if (!run.scenario) throw std::runtime_error("unknown scenario " + config.scenario);
+  run.robots = claimed.run.robots;
+  run.duration_s = config.duration_s;
+  run.seed = claimed.run.seed;
+  run.checkpoints_s = config.checkpoints_s;
+  run.trace_interval_s = config.trace_interval_s;
+  run.speed = config.speed;
+  if (!config.params.is_null()) run.params = controller::params_with_overrides(config.params);
+  return run;
+}
+
+ExecutedRun executed_run(const sim::RunResult& result, std::optional<std::string> world_json) {
+  ExecutedRun executed;
+  executed.status =
+      result.cancelled ? ExecutedRun::Status::cancelled : ExecutedRun::Status::succeeded;
+  auto& output = executed.output;
+  for (const auto& checkpoint : result.checkpoints)
+    output.checkpoints.push_back(
+        {checkpoint.t_s, checkpoint.collected, nlohmann::json(checkpoint.per_robot).dump()});
+  for (const auto& event : result.events)
+    output.events.push_back(
+        {event.t_s, event.robot, std::string(sim::event_kind_name(event.kind)), event.success});
+  output.metrics_json = result.metrics().dump();
+  output.result_json = sim::result_json(result).dump();
+  output.gland_names_json = nlohmann::json(result.gland_names).dump();
+  output.world_json = std::move(world_json);
+  output.wall_s = result.wall_s;
+  output.simulated_s = result.simulated_s;
+  const std::size_t glands = std::min(result.gland_names.size(), controller::max_glands);
+  executed.traces.reserve(result.trace.size());
+  for (const auto& row : result.trace) {
+    store::TraceRowData data;
+    data.t_s = row.t_s;
+    data.robot = row.robot;
+    data.x_m = row.x_m;
+    data.y_m = row.y_m;
+    data.theta_rad = row.theta_rad;
+    data.speed_mps = row.speed_mps;
+    data.battery = row.battery;
+    data.carrying = row.carrying;
+    data.behaviour = std::string(controller::fap_name(row.behaviour));
+    data.activation.assign(row.activation.begin(), row.activation.begin() + long(glands));
+    data.concentration.assign(row.concentration.begin(), row.concentration.begin() + long(glands));
+    executed.traces.push_back(std::move(data));
+  }
+  return executed;
+}
+
+RunExecutor simulation_executor(ObserverFactory observers) {
+  return [observers = std::move(observers)](const store::ClaimedRun& claimed, RunControl& control) {
+    const auto config = run_config(claimed);
+    RecordingObserver observer(control, observers ? observers(claimed.run) : nullptr);
+    try {
+      const auto result = sim::run(config, &observer, &control.cancel);
+      return executed_run(result, observer.world_json());
+    } catch (const ValidationError& e) {
+      ExecutedRun failed;
+      failed.status = ExecutedRun::Status::failed;
+      failed.error = e.what();
+      return failed;
+    }
+  };
+}
+
+}  // namespace endoswarm::service

@@ -1,0 +1,573 @@
+#include "store/store.hpp"
+
+#include <chrono>
+#include <cstring>
+
+#include "store/migrator.hpp"
+
+namespace endoswarm::store {
+namespace {
+
+constexpr const char* experiment_columns = R"(
+  SELECT e.id, e.name, e.config_json, e.status, e.cancel_requested, e.runs_total, e.created_at,
+         e.started_at, e.finished_at,
+         coalesce(sum(r.status = 'queued'), 0), coalesce(sum(r.status = 'running'), 0),
+         coalesce(sum(r.status = 'succeeded'), 0), coalesce(sum(r.status = 'failed'), 0),
+         coalesce(sum(r.status = 'cancelled'), 0),
+         avg(CASE WHEN r.status = 'succeeded' THEN r.wall_s END)
+  FROM experiments e LEFT JOIN runs r ON r.experiment_id = e.id )";
+
+constexpr const char* run_columns = R"(
+  SELECT id, experiment_id, robots, repetition, seed, status, progress, attempts, queued_at,
+         started_at, finished_at, wall_s, simulated_s, error, metrics_json, result_json,
+         gland_names_json FROM runs )";
+
+ExperimentRow read_experiment(Statement& s) {
+  ExperimentRow row;
+  row.id = s.int64(0);
+  row.name = s.text(1);
+  row.config_json = s.text(2);
+  row.status = s.text(3);
+  row.cancel_requested = s.int64(4) != 0;
+  row.runs_total = static_cast<int>(s.int64(5));
+  row.created_at = s.real(6);
+  row.started_at = s.optional_real(7);
+  row.finished_at = s.optional_real(8);
+  row.runs_queued = static_cast<int>(s.int64(9));
+  row.runs_running = static_cast<int>(s.int64(10));
+  row.runs_succeeded = static_cast<int>(s.int64(11));
+  row.runs_failed = static_cast<int>(s.int64(12));
+  row.runs_cancelled = static_cast<int>(s.int64(13));
+  row.mean_run_wall_s = s.optional_real(14);
+  return row;
+}
+
+RunRow read_run(Statement& s) {
+  RunRow row;
+  row.id = s.int64(0);
+  row.experiment_id = s.int64(1);
+  row.robots = static_cast<int>(s.int64(2));
+  row.repetition = static_cast<int>(s.int64(3));
+  row.seed = static_cast<std::uint64_t>(s.int64(4));
+  row.status = s.text(5);
+  row.progress = s.real(6);
+  row.attempts = static_cast<int>(s.int64(7));
+  row.queued_at = s.real(8);
+  row.started_at = s.optional_real(9);
+  row.finished_at = s.optional_real(10);
+  row.wall_s = s.optional_real(11);
+  row.simulated_s = s.optional_real(12);
+  row.error = s.optional_text(13);
+  row.metrics_json = s.optional_text(14);
+  row.result_json = s.optional_text(15);
+  row.gland_names_json = s.optional_text(16);
+  return row;
+}
+
+std::vector<double> unpack_doubles(std::string_view bytes) {
+  std::vector<double> values(bytes.size() / sizeof(double));
+  if (!values.empty()) std::memcpy(values.data(), bytes.data(), values.size() * sizeof(double));
+  return values;
+}
+
+void configure(Connection& connection) {
+  connection.exec("PRAGMA foreign_keys = ON");
+  connection.exec("PRAGMA synchronous = NORMAL");
+}
+
+}  // namespace
+
+double unix_now() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+// A reader connection borrowed from the pool, returned when the lease ends.
+class Store::ReaderLease {
+ public:
+  ReaderLease(Store& store, std::unique_ptr<Connection> connection)
+      : store_(store), connection_(std::move(connection)) {}
+  ReaderLease(ReaderLease&& other) noexcept
+      : store_(other.store_), connection_(std::move(other.connection_)) {}
+  ~ReaderLease() {
+    if (!connection_) return;
+    std::lock_guard lock(store_.readers_mutex_);
+    store_.idle_readers_.push_back(std::move(connection_));
+  }
+  Connection* operator->() { return connection_.get(); }
+  Connection& operator*() { return *connection_; }
+
+ private:
+  Store& store_;
+  std::unique_ptr<Connection> connection_;
+};
+
+Store::Store(const std::string& path) : path_(path) {
+  migrate(path);
+  writer_ = std::make_unique<Connection>(path, OpenMode::read_write);
+  configure(*writer_);
+}
+
+Store::~Store() {
+  std::lock_guard readers(readers_mutex_);
+  idle_readers_.clear();
+  std::lock_guard writer(writer_mutex_);
+  // Leave a clean, checkpointed file behind.
+  try {
+    writer_->exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  } catch (const StoreError&) {
+  }
+  writer_.reset();
+}
+
+Store::ReaderLease Store::reader() {
+  {
+    std::lock_guard lock(readers_mutex_);
+    if (!idle_readers_.empty()) {
+      auto connection = std::move(idle_readers_.back());
+      idle_readers_.pop_back();
+      return ReaderLease(*this, std::move(connection));
+    }
+  }
+  auto connection = std::make_unique<Connection>(path_, OpenMode::read_write);
+  configure(*connection);
+  connection->exec("PRAGMA query_only = ON");
+  return ReaderLease(*this, std::move(connection));
+}
+
+std::int64_t Store::create_experiment(const std::string& name, const std::string& config_json,
+                                      std::span<const NewRun> runs, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  {
+    auto insert = writer_->prepare(
+        "INSERT INTO experiments (name, config_json, runs_total, created_at) VALUES (?, ?, ?, ?)");
+    insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size())).bind(4, now);
+    insert->run();
+  }
+  const std::int64_t id = writer_->last_insert_rowid();
+  auto insert_run = writer_->prepare(
+      "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at) VALUES (?,?,?,?,?)");
+  for (const auto& run : runs) {
+    insert_run->bind(1, id).bind(2, run.robots).bind(3, run.repetition);
+    insert_run->bind(4, static_cast<std::int64_t>(run.seed)).bind(5, now);
+    insert_run->run();
+  }
+  transaction.commit();
+  return id;
+}
+
+std::optional<ClaimedRun> Store::claim_next_run(double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  std::optional<ClaimedRun> claimed;
+  {
+    auto claim = writer_->prepare(R"(
+      UPDATE runs SET status = 'running', started_at = ?1, attempts = attempts + 1, progress = 0
+      WHERE id = (SELECT r.id FROM runs r WHERE r.status = 'queued'
+                  ORDER BY r.experiment_id, r.id LIMIT 1)
+      RETURNING id, experiment_id, robots, repetition, seed, status, progress, attempts,
+                queued_at, started_at, finished_at, wall_s, simulated_s, error, metrics_json,
+                result_json, gland_names_json)");
+    claim->bind(1, now);
+    if (!claim->step()) return std::nullopt;
+    claimed.emplace();
+    claimed->run = read_run(*claim);
+    while (claim->step()) {
+    }
+  }
+  {
+    auto config = writer_->prepare("SELECT config_json FROM experiments WHERE id = ?");
+    config->bind(1, claimed->run.experiment_id);
+    if (config->step()) claimed->experiment_config_json = config->text(0);
+  }
+  {
+    auto start = writer_->prepare(
+        "UPDATE experiments SET status = 'running', started_at = coalesce(started_at, ?2) "
+        "WHERE id = ?1 AND status = 'queued'");
+    start->bind(1, claimed->run.experiment_id).bind(2, now);
+    start->run();
+  }
+  transaction.commit();
+  return claimed;
+}
+
+void Store::write_traces(std::int64_t run_id, std::span<const TraceRowData> rows,
+                         std::size_t batch_rows) {
+  std::size_t start = 0;
+  while (start < rows.size()) {
+    const std::size_t end = std::min(rows.size(), start + std::max<std::size_t>(batch_rows, 1));
+    std::lock_guard lock(writer_mutex_);
+    WriteTransaction transaction(*writer_);
+    auto insert = writer_->prepare(
+        "INSERT OR REPLACE INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, "
+        "battery, carrying, behaviour, activation, concentration) "
+        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+    for (std::size_t i = start; i < end; ++i) {
+      const auto& row = rows[i];
+      insert->bind(1, run_id).bind(2, row.t_s).bind(3, row.robot).bind(4, row.x_m);
+      insert->bind(5, row.y_m).bind(6, row.theta_rad).bind(7, row.speed_mps).bind(8, row.battery);
+      insert->bind(9, row.carrying ? 1 : 0).bind(10, row.behaviour);
+      insert->bind_blob(11, row.activation.data(), row.activation.size() * sizeof(double));
+      insert->bind_blob(12, row.concentration.data(), row.concentration.size() * sizeof(double));
+      insert->run();
+    }
+    transaction.commit();
+    start = end;
+  }
+}
+
+void Store::update_experiment_status(std::int64_t experiment_id, double now) {
+  auto update = writer_->prepare(R"(
+    UPDATE experiments SET
+      status = CASE
+        WHEN EXISTS (SELECT 1 FROM runs WHERE experiment_id = ?1 AND status = 'running')
+          THEN 'running'
+        WHEN EXISTS (SELECT 1 FROM runs WHERE experiment_id = ?1 AND status = 'queued')
+          THEN status
+        WHEN cancel_requested THEN 'cancelled'
+        WHEN EXISTS (SELECT 1 FROM runs WHERE experiment_id = ?1 AND status = 'failed')
+          THEN 'failed'
+        WHEN EXISTS (SELECT 1 FROM runs WHERE experiment_id = ?1 AND status = 'cancelled')
+          THEN 'cancelled'
+        ELSE 'succeeded' END,
+      finished_at = CASE
+        WHEN EXISTS (SELECT 1 FROM runs WHERE experiment_id = ?1
+                     AND status IN ('queued', 'running')) THEN NULL
+        ELSE coalesce(finished_at, ?2) END
+    WHERE id = ?1)");
+  update->bind(1, experiment_id).bind(2, now);
+  update->run();
+}
+
+void Store::delete_run_outputs(std::int64_t run_id) {
+  for (const char* sql :
+       {"DELETE FROM checkpoints WHERE run_id = ?", "DELETE FROM events WHERE run_id = ?",
+        "DELETE FROM traces WHERE run_id = ?", "DELETE FROM run_worlds WHERE run_id = ?"}) {
+    auto statement = writer_->prepare(sql);
+    statement->bind(1, run_id);
+    statement->run();
+  }
+}
+
+namespace {
+std::int64_t experiment_of(Connection& connection, std::int64_t run_id) {
+  auto select = connection.prepare("SELECT experiment_id FROM runs WHERE id = ?");
+  select->bind(1, run_id);
+  if (!select->step()) throw StoreError("no run " + std::to_string(run_id));
+  return select->int64(0);
+}
+}  // namespace
+
+void Store::finish_run_succeeded(std::int64_t run_id, const RunOutput& output, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+  {
+    auto insert = writer_->prepare(
+        "INSERT OR REPLACE INTO checkpoints (run_id, t_s, collected, per_robot_json) "
+        "VALUES (?,?,?,?)");
+    for (const auto& checkpoint : output.checkpoints) {
+      insert->bind(1, run_id).bind(2, checkpoint.t_s).bind(3, checkpoint.collected);
+      insert->bind(4, checkpoint.per_robot_json);
+      insert->run();
+    }
+  }
+  {
+    auto clear = writer_->prepare("DELETE FROM events WHERE run_id = ?");
+    clear->bind(1, run_id);
+    clear->run();
+    auto insert = writer_->prepare(
+        "INSERT INTO events (run_id, seq, t_s, robot, kind, success) VALUES (?,?,?,?,?,?)");
+    std::int64_t seq = 0;
+    for (const auto& event : output.events) {
+      insert->bind(1, run_id).bind(2, seq++).bind(3, event.t_s).bind(4, event.robot);
+      insert->bind(5, event.kind).bind(6, event.success ? 1 : 0);
+      insert->run();
+    }
+  }
+  if (output.world_json) {
+    auto insert =
+        writer_->prepare("INSERT OR REPLACE INTO run_worlds (run_id, world_json) VALUES (?, ?)");
+    insert->bind(1, run_id).bind(2, *output.world_json);
+    insert->run();
+  }
+  {
+    auto update = writer_->prepare(R"(
+      UPDATE runs SET status = 'succeeded', progress = 1, finished_at = ?2, wall_s = ?3,
+             simulated_s = ?4, metrics_json = ?5, result_json = ?6, gland_names_json = ?7,
+             error = NULL
+      WHERE id = ?1)");
+    update->bind(1, run_id).bind(2, now).bind(3, output.wall_s).bind(4, output.simulated_s);
+    update->bind(5, output.metrics_json).bind(6, output.result_json);
+    update->bind(7, output.gland_names_json);
+    update->run();
+  }
+  update_experiment_status(experiment_id, now);
+  transaction.commit();
+}
+
+void Store::finish_run_failed(std::int64_t run_id, const std::string& error, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+  delete_run_outputs(run_id);
+  auto update = writer_->prepare(
+      "UPDATE runs SET status = 'failed', finished_at = ?2, error = ?3 WHERE id = ?1");
+  update->bind(1, run_id).bind(2, now).bind(3, error);
+  update->run();
+  update_experiment_status(experiment_id, now);
+  transaction.commit();
+}
+
+void Store::finish_run_cancelled(std::int64_t run_id, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+  delete_run_outputs(run_id);
+  auto update = writer_->prepare(
+      "UPDATE runs SET status = 'cancelled', finished_at = ?2 WHERE id = ?1 "
+      "AND status IN ('queued', 'running')");
+  update->bind(1, run_id).bind(2, now);
+  update->run();
+  update_experiment_status(experiment_id, now);
+  transaction.commit();
+}
+
+void Store::requeue_run(std::int64_t run_id) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  delete_run_outputs(run_id);
+  auto update = writer_->prepare(
+      "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ? "
+      "AND status = 'running'");
+  update->bind(1, run_id);
+  update->run();
+  transaction.commit();
+}
+
+int Store::requeue_abandoned_runs() {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  std::vector<std::int64_t> abandoned;
+  {
+    auto select = writer_->prepare("SELECT id FROM runs WHERE status = 'running'");
+    while (select->step()) abandoned.push_back(select->int64(0));
+  }
+  for (const auto id : abandoned) {
+    delete_run_outputs(id);
+    auto update = writer_->prepare(
+        "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ?");
+    update->bind(1, id);
+    update->run();
+  }
+  transaction.commit();
+  return static_cast<int>(abandoned.size());
+}
+
+CancelResult Store::cancel_experiment(std::int64_t experiment_id, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  CancelResult result;
+  {
+    auto select = writer_->prepare("SELECT status FROM experiments WHERE id = ?");
+    select->bind(1, experiment_id);
+    if (!select->step()) return result;
+    result.status = select->text(0);
+  }
+  if (result.status != status_queued && result.status != status_running) {
+    result.outcome = CancelOutcome::already_finished;
+    return result;
+  }
+  {
+    auto mark = writer_->prepare("UPDATE experiments SET cancel_requested = 1 WHERE id = ?");
+    mark->bind(1, experiment_id);
+    mark->run();
+    auto queued = writer_->prepare(
+        "UPDATE runs SET status = 'cancelled', finished_at = ?2 "
+        "WHERE experiment_id = ?1 AND status = 'queued'");
+    queued->bind(1, experiment_id).bind(2, now);
+    queued->run();
+    auto running =
+        writer_->prepare("SELECT id FROM runs WHERE experiment_id = ? AND status = 'running'");
+    running->bind(1, experiment_id);
+    while (running->step()) result.running_run_ids.push_back(running->int64(0));
+  }
+  update_experiment_status(experiment_id, now);
+  transaction.commit();
+  result.outcome = CancelOutcome::cancelled;
+  result.status = result.running_run_ids.empty() ? status_cancelled : status_running;
+  return result;
+}
+
+DeleteOutcome Store::delete_experiment(std::int64_t experiment_id) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  {
+    auto select = writer_->prepare(
+        "SELECT (SELECT count(*) FROM runs WHERE experiment_id = ?1 AND status = 'running') "
+        "FROM experiments WHERE id = ?1");
+    select->bind(1, experiment_id);
+    if (!select->step()) return DeleteOutcome::not_found;
+    if (select->int64(0) > 0) return DeleteOutcome::still_running;
+  }
+  // ON DELETE CASCADE removes runs, checkpoints, events, traces and worlds.
+  auto remove = writer_->prepare("DELETE FROM experiments WHERE id = ?");
+  remove->bind(1, experiment_id);
+  remove->run();
+  transaction.commit();
+  return DeleteOutcome::deleted;
+}
+
+std::vector<ExperimentRow> Store::list_experiments(int limit, std::optional<std::int64_t> before_id,
+                                                   const std::optional<std::string>& status) {
+  auto connection = reader();
+  auto select = connection->prepare(std::string(experiment_columns) +
+                                    "WHERE (?1 IS NULL OR e.id < ?1) AND (?2 IS NULL OR "
+                                    "e.status = ?2) GROUP BY e.id ORDER BY e.id DESC LIMIT ?3");
+  select->bind(1, before_id).bind(2, status).bind(3, limit);
+  std::vector<ExperimentRow> rows;
+  while (select->step()) rows.push_back(read_experiment(*select));
+  return rows;
+}
+
+std::optional<ExperimentRow> Store::experiment(std::int64_t id) {
+  auto connection = reader();
+  auto select =
+      connection->prepare(std::string(experiment_columns) + "WHERE e.id = ? GROUP BY e.id");
+  select->bind(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_experiment(*select);
+}
+
+std::vector<RunRow> Store::runs_of(std::int64_t experiment_id) {
+  auto connection = reader();
+  auto select = connection->prepare(std::string(run_columns) +
+                                    "WHERE experiment_id = ? ORDER BY robots, repetition");
+  select->bind(1, experiment_id);
+  std::vector<RunRow> rows;
+  while (select->step()) rows.push_back(read_run(*select));
+  return rows;
+}
+
+std::optional<RunRow> Store::run(std::int64_t id) {
+  auto connection = reader();
+  auto select = connection->prepare(std::string(run_columns) + "WHERE id = ?");
+  select->bind(1, id);
+  if (!select->step()) return std::nullopt;
+  return read_run(*select);
+}
+
+std::vector<CheckpointRow> Store::checkpoints(std::int64_t run_id) {
+  auto connection = reader();
+  auto select = connection->prepare(
+      "SELECT t_s, collected, per_robot_json FROM checkpoints WHERE run_id = ? ORDER BY t_s");
+  select->bind(1, run_id);
+  std::vector<CheckpointRow> rows;
+  while (select->step())
+    rows.push_back({select->real(0), static_cast<int>(select->int64(1)), select->text(2)});
+  return rows;
+}
+
+std::vector<ExperimentCheckpointRow> Store::experiment_checkpoints(std::int64_t experiment_id) {
+  auto connection = reader();
+  auto select = connection->prepare(R"(
+    SELECT r.id, r.robots, r.repetition, r.seed, c.t_s, c.collected, c.per_robot_json
+    FROM runs r JOIN checkpoints c ON c.run_id = r.id
+    WHERE r.experiment_id = ? AND r.status = 'succeeded'
+    ORDER BY r.robots, r.repetition, c.t_s)");
+  select->bind(1, experiment_id);
+  std::vector<ExperimentCheckpointRow> rows;
+  while (select->step()) {
+    ExperimentCheckpointRow row;
+    row.run_id = select->int64(0);
+    row.robots = static_cast<int>(select->int64(1));
+    row.repetition = static_cast<int>(select->int64(2));
+    row.seed = static_cast<std::uint64_t>(select->int64(3));
+    row.checkpoint = {select->real(4), static_cast<int>(select->int64(5)), select->text(6)};
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<EventRow> Store::events(std::int64_t run_id) {
+  auto connection = reader();
+  auto select = connection->prepare(
+      "SELECT t_s, robot, kind, success FROM events WHERE run_id = ? ORDER BY seq");
+  select->bind(1, run_id);
+  std::vector<EventRow> rows;
+  while (select->step())
+    rows.push_back({select->real(0), static_cast<int>(select->int64(1)), select->text(2),
+                    select->int64(3) != 0});
+  return rows;
+}
+
+void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
+                           const std::function<void(const TraceRowData&)>& row) {
+  auto connection = reader();
+  auto select = connection->prepare(R"(
+    SELECT t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, carrying, behaviour,
+           activation, concentration
+    FROM traces WHERE run_id = ?1 AND (?2 IS NULL OR robot = ?2)
+      AND (?3 IS NULL OR t_s >= ?3) AND (?4 IS NULL OR t_s <= ?4)
+    ORDER BY t_s, robot)");
+  select->bind(1, run_id).bind(2, query.robot).bind(3, query.from_s).bind(4, query.to_s);
+  TraceRowData data;
+  while (select->step()) {
+    data.t_s = select->real(0);
+    data.robot = static_cast<int>(select->int64(1));
+    data.x_m = select->real(2);
+    data.y_m = select->real(3);
+    data.theta_rad = select->real(4);
+    data.speed_mps = select->real(5);
+    data.battery = select->real(6);
+    data.carrying = select->int64(7) != 0;
+    data.behaviour = select->text(8);
+    data.activation = unpack_doubles(select->blob(9));
+    data.concentration = unpack_doubles(select->blob(10));
+    row(data);
+  }
+}
+
+std::optional<std::string> Store::run_world(std::int64_t run_id) {
+  auto connection = reader();
+  auto select = connection->prepare("SELECT world_json FROM run_worlds WHERE run_id = ?");
+  select->bind(1, run_id);
+  if (!select->step()) return std::nullopt;
+  return select->text(0);
+}
+
+QueueStats Store::queue_stats() {
+  auto connection = reader();
+  auto select = connection->prepare(
+      "SELECT coalesce(sum(status = 'queued'), 0), coalesce(sum(status = 'running'), 0) "
+      "FROM runs WHERE status IN ('queued', 'running')");
+  QueueStats stats;
+  if (select->step()) {
+    stats.queued = static_cast<int>(select->int64(0));
+    stats.running = static_cast<int>(select->int64(1));
+  }
+  return stats;
+}
+
+bool Store::ping() noexcept {
+  try {
+    auto connection = reader();
+    return connection->scalar("SELECT 1") == 1;
+  } catch (...) {
+    return false;
+  }
+}
+
+std::string Store::integrity_check() {
+  auto connection = reader();
+  auto select = connection->prepare("PRAGMA integrity_check");
+  std::string result;
+  while (select->step()) {
+    if (!result.empty()) result.push_back('\n');
+    result.append(select->text(0));
+  }
+  return result;
+}
+
+}  // namespace endoswarm::store

@@ -1,0 +1,96 @@
+// The endoswarm database: experiments, the durable run queue and every run's
+// results. One writer connection behind a mutex (every write is BEGIN
+// IMMEDIATE on it) and a pool of reader connections, all in WAL mode, with
+// prepared statements cached per connection. Thread-safe.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "store/rows.hpp"
+#include "store/sqlite.hpp"
+
+namespace endoswarm::store {
+
+enum class CancelOutcome { not_found, already_finished, cancelled };
+struct CancelResult {
+  CancelOutcome outcome = CancelOutcome::not_found;
+  /// Runs that were running when the cancel arrived (their workers must stop).
+  std::vector<std::int64_t> running_run_ids;
+  std::string status;  // the experiment's status when already finished
+};
+
+enum class DeleteOutcome { not_found, still_running, deleted };
+
+class Store {
+ public:
+  /// Opens `path`, creating and migrating it as needed (see migrate()).
+  explicit Store(const std::string& path);
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // --- writes ---
+
+  /// Inserts an experiment and all its runs (queued) in one transaction.
+  std::int64_t create_experiment(const std::string& name, const std::string& config_json,
+                                 std::span<const NewRun> runs, double now);
+  /// Atomically moves the oldest queued run (oldest experiment first) to running.
+  std::optional<ClaimedRun> claim_next_run(double now);
+  /// Writes trace rows of a running run in transactions of `batch_rows` rows.
+  void write_traces(std::int64_t run_id, std::span<const TraceRowData> rows,
+                    std::size_t batch_rows = 4096);
+  /// Commits a run's results and its succeeded status in one transaction.
+  void finish_run_succeeded(std::int64_t run_id, const RunOutput& output, double now);
+  void finish_run_failed(std::int64_t run_id, const std::string& error, double now);
+  void finish_run_cancelled(std::int64_t run_id, double now);
+  /// Puts a running run back in the queue, discarding what it wrote (shutdown).
+  void requeue_run(std::int64_t run_id);
+  /// At start-up: every run left running goes back to the queue. Returns how many.
+  int requeue_abandoned_runs();
+  CancelResult cancel_experiment(std::int64_t experiment_id, double now);
+  DeleteOutcome delete_experiment(std::int64_t experiment_id);
+
+  // --- reads ---
+
+  /// Newest first; `before_id` is the paging cursor (ids below it).
+  std::vector<ExperimentRow> list_experiments(int limit, std::optional<std::int64_t> before_id,
+                                              const std::optional<std::string>& status);
+  std::optional<ExperimentRow> experiment(std::int64_t id);
+  std::vector<RunRow> runs_of(std::int64_t experiment_id);
+  std::optional<RunRow> run(std::int64_t id);
+  std::vector<CheckpointRow> checkpoints(std::int64_t run_id);
+  std::vector<ExperimentCheckpointRow> experiment_checkpoints(std::int64_t experiment_id);
+  std::vector<EventRow> events(std::int64_t run_id);
+  /// Calls `row` for each matching trace row, in (t_s, robot) order.
+  void for_each_trace(std::int64_t run_id, const TraceQuery& query,
+                      const std::function<void(const TraceRowData&)>& row);
+  std::optional<std::string> run_world(std::int64_t run_id);
+  QueueStats queue_stats();
+  /// A trivial query on a reader connection; false if the database fails.
+  bool ping() noexcept;
+  /// The result of PRAGMA integrity_check ("ok" when sound).
+  std::string integrity_check();
+
+ private:
+  class ReaderLease;
+  ReaderLease reader();
+  void update_experiment_status(std::int64_t experiment_id, double now);
+  void delete_run_outputs(std::int64_t run_id);
+
+  std::string path_;
+  std::mutex writer_mutex_;
+  std::unique_ptr<Connection> writer_;
+  std::mutex readers_mutex_;
+  std::vector<std::unique_ptr<Connection>> idle_readers_;
+};
+
+/// Seconds since the Unix epoch, as stored.
+double unix_now();
+
+}  // namespace endoswarm::store
