@@ -24,6 +24,16 @@ std::vector<std::string> builtin_scenario_names();
 /// A built-in scenario by name, or nullptr when there is none by that name.
 std::shared_ptr<const Scenario> find_builtin_scenario(std::string_view name);
 
+/// A built-in scenario's name or the path of a scenario file (a regular, readable
+/// file of at most 4 MiB); throws ValidationError naming `flag` otherwise.
+std::shared_ptr<const Scenario> resolve_scenario(std::string_view name_or_path,
+                                                 std::string_view flag = "--scenario");
+
+/// Reads and parses a JSON file (a regular file of at most `max_bytes`); throws
+/// ValidationError with `flag` as the problem's path when it cannot.
+nlohmann::json read_json_file(const std::string& path, std::string_view flag,
+                              std::size_t max_bytes = 4u << 20);
+
 /// The scenario's name.
 const std::string& scenario_name(const Scenario& scenario);
 
