@@ -1,0 +1,244 @@
+#include "store/store.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+#include <thread>
+
+#include "store/temp_dir.hpp"
+
+namespace endoswarm::store {
+namespace {
+
+using endoswarm::test::TempDir;
+
+std::vector<NewRun> runs_for(std::initializer_list<int> robot_counts, int repetitions) {
+  std::vector<NewRun> runs;
+  for (int robots : robot_counts)
+    for (int r = 0; r < repetitions; ++r)
+      runs.push_back({robots, r, std::uint64_t(robots * 100 + r)});
+  return runs;
+}
+
+RunOutput output_with(int collected) {
+  RunOutput output;
+  output.checkpoints = {{60.0, collected / 2, "[1,0]"}, {120.0, collected, "[2,1]"}};
+  output.events = {{1.5, 0, "pickup", true}, {3.25, 1, "drop", false}};
+  output.metrics_json = R"({"collected":)" + std::to_string(collected) + "}";
+  output.gland_names_json = R"(["energy","load"])";
+  output.world_json = R"({"arena":{}})";
+  output.wall_s = 0.5;
+  output.simulated_s = 120;
+  return output;
+}
+
+class StoreTest : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::string path = dir.file("endoswarm.sqlite");
+  Store store{path};
+};
+
+TEST_F(StoreTest, CreatesAnExperimentWithAllItsRunsQueued) {
+  const auto id = store.create_experiment("sweep", R"({"scenario":"world1"})",
+                                          runs_for({1, 3}, 2), 1000.0);
+  const auto experiment = store.experiment(id);
+  ASSERT_TRUE(experiment);
+  EXPECT_EQ(experiment->name, "sweep");
+  EXPECT_EQ(experiment->status, "queued");
+  EXPECT_EQ(experiment->runs_total, 4);
+  EXPECT_EQ(experiment->runs_queued, 4);
+  const auto runs = store.runs_of(id);
+  ASSERT_EQ(runs.size(), 4u);
+  EXPECT_EQ(runs[0].robots, 1);
+  EXPECT_EQ(runs[3].robots, 3);
+  EXPECT_EQ(runs[3].seed, 301u);
+  EXPECT_EQ(store.queue_stats().queued, 4);
+  EXPECT_FALSE(store.experiment(id + 1));
+}
+
+TEST_F(StoreTest, ClaimsOldestExperimentFirstAndEachRunOnce) {
+  const auto first = store.create_experiment("a", "{}", runs_for({2}, 2), 1.0);
+  const auto second = store.create_experiment("b", "{}", runs_for({1}, 1), 2.0);
+  const auto r1 = store.claim_next_run(3.0);
+  const auto r2 = store.claim_next_run(3.0);
+  const auto r3 = store.claim_next_run(3.0);
+  ASSERT_TRUE(r1 && r2 && r3);
+  EXPECT_EQ(r1->run.experiment_id, first);
+  EXPECT_EQ(r2->run.experiment_id, first);
+  EXPECT_EQ(r3->run.experiment_id, second);
+  EXPECT_EQ(r1->experiment_config_json, "{}");
+  EXPECT_EQ(r1->run.status, "running");
+  EXPECT_EQ(r1->run.attempts, 1);
+  EXPECT_FALSE(store.claim_next_run(3.0));
+  EXPECT_EQ(store.experiment(first)->status, "running");
+  EXPECT_EQ(store.queue_stats().running, 3);
+}
+
+TEST_F(StoreTest, SucceededRunsCarryAllTheirResultsAndFinishTheExperiment) {
+  const auto id = store.create_experiment("a", "{}", runs_for({2}, 2), 1.0);
+  const auto a = store.claim_next_run(2.0);
+  const auto b = store.claim_next_run(2.0);
+  store.finish_run_succeeded(a->run.id, output_with(6), 3.0);
+  EXPECT_EQ(store.experiment(id)->status, "running");
+  store.finish_run_succeeded(b->run.id, output_with(8), 4.0);
+  const auto experiment = store.experiment(id);
+  EXPECT_EQ(experiment->status, "succeeded");
+  EXPECT_EQ(experiment->runs_succeeded, 2);
+  ASSERT_TRUE(experiment->finished_at);
+  EXPECT_DOUBLE_EQ(*experiment->finished_at, 4.0);
+  EXPECT_DOUBLE_EQ(*experiment->mean_run_wall_s, 0.5);
+
+  const auto run = store.run(b->run.id);
+  EXPECT_EQ(run->status, "succeeded");
+  EXPECT_DOUBLE_EQ(run->progress, 1.0);
+  EXPECT_EQ(*run->metrics_json, R"({"collected":8})");
+  const auto checkpoints = store.checkpoints(b->run.id);
+  ASSERT_EQ(checkpoints.size(), 2u);
+  EXPECT_EQ(checkpoints[1].collected, 8);
+  EXPECT_EQ(checkpoints[1].per_robot_json, "[2,1]");
+  const auto events = store.events(b->run.id);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[1].kind, "drop");
+  EXPECT_FALSE(events[1].success);
+  EXPECT_EQ(*store.run_world(b->run.id), R"({"arena":{}})");
+  const auto all = store.experiment_checkpoints(id);
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[3].checkpoint.collected, 8);
+}
+
+TEST_F(StoreTest, AFailedRunFailsTheExperiment) {
+  const auto id = store.create_experiment("a", "{}", runs_for({1}, 1), 1.0);
+  const auto a = store.claim_next_run(2.0);
+  store.finish_run_failed(a->run.id, "boom", 3.0);
+  EXPECT_EQ(store.experiment(id)->status, "failed");
+  EXPECT_EQ(*store.run(a->run.id)->error, "boom");
+}
+
+TEST_F(StoreTest, TracesAreWrittenInBatchesAndFiltered) {
+  store.create_experiment("a", "{}", runs_for({2}, 1), 1.0);
+  const auto run = store.claim_next_run(2.0);
+  std::vector<TraceRowData> rows;
+  for (int step = 0; step < 50; ++step)
+    for (int robot = 0; robot < 2; ++robot) {
+      TraceRowData row;
+      row.t_s = step * 0.5;
+      row.robot = robot;
+      row.x_m = step + robot * 0.25;
+      row.behaviour = "networks";
+      row.activation = {0.1, 0.2};
+      row.concentration = {1.0 / 3.0, 2.5};
+      rows.push_back(row);
+    }
+  store.write_traces(run->run.id, rows, 7);
+  std::vector<TraceRowData> read;
+  store.for_each_trace(run->run.id, {}, [&](const TraceRowData& row) { read.push_back(row); });
+  ASSERT_EQ(read.size(), 100u);
+  EXPECT_EQ(read[3].robot, 1);
+  EXPECT_DOUBLE_EQ(read[3].t_s, 0.5);
+  EXPECT_EQ(read[3].concentration, (std::vector<double>{1.0 / 3.0, 2.5}));
+  read.clear();
+  store.for_each_trace(run->run.id, {1, 2.0, 3.0},
+                       [&](const TraceRowData& row) { read.push_back(row); });
+  ASSERT_EQ(read.size(), 3u);  // t = 2.0, 2.5, 3.0 for robot 1
+  EXPECT_DOUBLE_EQ(read.front().x_m, 4.25);
+}
+
+TEST_F(StoreTest, CancelStopsQueuedRunsAndReportsRunningOnes) {
+  const auto id = store.create_experiment("a", "{}", runs_for({1}, 3), 1.0);
+  const auto running = store.claim_next_run(2.0);
+  const auto result = store.cancel_experiment(id, 3.0);
+  EXPECT_EQ(result.outcome, CancelOutcome::cancelled);
+  ASSERT_EQ(result.running_run_ids.size(), 1u);
+  EXPECT_EQ(result.running_run_ids[0], running->run.id);
+  EXPECT_EQ(store.experiment(id)->runs_cancelled, 2);
+  EXPECT_EQ(store.experiment(id)->status, "running");
+  EXPECT_FALSE(store.claim_next_run(4.0));
+  store.finish_run_cancelled(running->run.id, 5.0);
+  EXPECT_EQ(store.experiment(id)->status, "cancelled");
+  EXPECT_EQ(store.cancel_experiment(id, 6.0).outcome, CancelOutcome::already_finished);
+  EXPECT_EQ(store.cancel_experiment(id + 10, 6.0).outcome, CancelOutcome::not_found);
+}
+
+TEST_F(StoreTest, DeleteRefusesRunningExperimentsAndRemovesEverythingElse) {
+  const auto id = store.create_experiment("a", "{}", runs_for({1}, 1), 1.0);
+  const auto run = store.claim_next_run(2.0);
+  EXPECT_EQ(store.delete_experiment(id), DeleteOutcome::still_running);
+  store.write_traces(run->run.id, std::vector<TraceRowData>(1));
+  store.finish_run_succeeded(run->run.id, output_with(2), 3.0);
+  EXPECT_EQ(store.delete_experiment(id), DeleteOutcome::deleted);
+  EXPECT_EQ(store.delete_experiment(id), DeleteOutcome::not_found);
+  EXPECT_FALSE(store.run(run->run.id));
+  int traces = 0;
+  store.for_each_trace(run->run.id, {}, [&](const TraceRowData&) { ++traces; });
+  EXPECT_EQ(traces, 0);
+  EXPECT_TRUE(store.checkpoints(run->run.id).empty());
+  // Ids are never reused after a delete.
+  EXPECT_GT(store.create_experiment("b", "{}", runs_for({1}, 1), 4.0), id);
+}
+
+TEST_F(StoreTest, RequeuesRunsLeftRunningAndDropsTheirPartialTraces) {
+  store.create_experiment("a", "{}", runs_for({1}, 2), 1.0);
+  const auto run = store.claim_next_run(2.0);
+  store.write_traces(run->run.id, std::vector<TraceRowData>(3));
+  EXPECT_EQ(store.requeue_abandoned_runs(), 1);
+  const auto again = store.run(run->run.id);
+  EXPECT_EQ(again->status, "queued");
+  int traces = 0;
+  store.for_each_trace(run->run.id, {}, [&](const TraceRowData&) { ++traces; });
+  EXPECT_EQ(traces, 0);
+  const auto reclaimed = store.claim_next_run(3.0);
+  EXPECT_EQ(reclaimed->run.id, run->run.id);
+  EXPECT_EQ(reclaimed->run.attempts, 2);
+}
+
+TEST_F(StoreTest, ListsNewestFirstWithCursorAndStatusFilter) {
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < 5; ++i) ids.push_back(store.create_experiment("e", "{}", runs_for({1}, 1), i));
+  const auto page = store.list_experiments(2, std::nullopt, std::nullopt);
+  ASSERT_EQ(page.size(), 2u);
+  EXPECT_EQ(page[0].id, ids[4]);
+  EXPECT_EQ(page[1].id, ids[3]);
+  const auto next = store.list_experiments(10, page[1].id, std::nullopt);
+  ASSERT_EQ(next.size(), 3u);
+  EXPECT_EQ(next[0].id, ids[2]);
+  store.claim_next_run(9.0);
+  const auto running = store.list_experiments(10, std::nullopt, std::string("running"));
+  ASSERT_EQ(running.size(), 1u);
+  EXPECT_EQ(running[0].id, ids[0]);
+}
+
+TEST_F(StoreTest, ConcurrentClaimsHandOutEveryRunExactlyOnce) {
+  store.create_experiment("a", "{}", runs_for({1, 2, 3, 4}, 25), 1.0);
+  std::mutex mutex;
+  std::vector<std::int64_t> claimed;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      while (const auto run = store.claim_next_run(2.0)) {
+        store.finish_run_succeeded(run->run.id, output_with(1), 3.0);
+        std::lock_guard lock(mutex);
+        claimed.push_back(run->run.id);
+      }
+    });
+  for (auto& thread : threads) thread.join();
+  EXPECT_EQ(claimed.size(), 100u);
+  EXPECT_EQ(std::set<std::int64_t>(claimed.begin(), claimed.end()).size(), 100u);
+  EXPECT_EQ(store.integrity_check(), "ok");
+}
+
+TEST(StoreFile, ReopensWithEverythingKept) {
+  TempDir dir;
+  const auto path = dir.file("db.sqlite");
+  std::int64_t id = 0;
+  {
+    Store store(path);
+    id = store.create_experiment("kept", "{}", runs_for({1}, 1), 1.0);
+  }
+  Store store(path);
+  EXPECT_EQ(store.experiment(id)->name, "kept");
+}
+
+}  // namespace
+}  // namespace endoswarm::store
