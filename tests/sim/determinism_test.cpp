@@ -1,0 +1,98 @@
+// Determinism, as Box2D's own test does it: drive world1 with a fixed scripted
+// controller (independent of the neural-endocrine parameters, so the constant
+// changes only when the simulator does), hash the trace and the final state
+// with FNV-1a over the bytes of doubles in a fixed order, and compare with a
+// committed value. The full run loop's repeatability is checked in run_test.cpp.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/world.hpp"
+
+namespace endoswarm::sim {
+namespace {
+
+using controller::Action;
+using controller::BlobKind;
+using controller::GripperCommand;
+using controller::Perception;
+
+class Fnv1a {
+ public:
+  void add(double v) {
+    unsigned char bytes[sizeof v];
+    std::memcpy(bytes, &v, sizeof v);
+    for (const unsigned char b : bytes) hash_ = (hash_ ^ b) * 0x100000001b3ULL;
+  }
+  std::uint64_t value() const { return hash_; }
+
+ private:
+  std::uint64_t hash_ = 0xcbf29ce484222325ULL;
+};
+
+// Avoid obstacles with the sonars, steer to the nearest rubbish or (carrying) the
+// bin, grab and drop when close; dock when low.
+Action scripted(const Perception& p) {
+  Action a;
+  double forward = 0.4, turn = 0.0;
+  const double near_m = std::min(p.sonar_left_m, p.sonar_right_m);
+  const BlobKind goal = p.carrying ? BlobKind::bin : BlobKind::rubbish;
+  for (std::size_t i = 0; i < p.blob_count; ++i) {
+    if (p.blobs[i].kind != goal) continue;
+    turn = 0.8 * p.blobs[i].bearing_rad;
+    if (goal == BlobKind::rubbish && p.blobs[i].distance_m < 0.4) a.gripper = GripperCommand::close;
+    if (goal == BlobKind::bin && p.blobs[i].distance_m < 0.7) a.gripper = GripperCommand::open;
+    break;
+  }
+  if (near_m < 1.0) {
+    forward = 0.1;
+    turn = p.sonar_left_m < p.sonar_right_m ? -1.2 : 1.2;
+  }
+  a.beacon_on = p.carrying;
+  a.left_wheel_mps = forward - turn * 0.165;
+  a.right_wheel_mps = forward + turn * 0.165;
+  return a;
+}
+
+std::uint64_t scripted_run_hash(int robots, int ticks, std::uint64_t seed) {
+  World world(find_builtin_scenario("world1"), robots, seed);
+  std::vector<Action> actions(robots);
+  std::vector<Event> events;
+  Fnv1a h;
+  for (int t = 0; t < ticks; ++t) {
+    for (int i = 0; i < robots; ++i) actions[i] = scripted(world.sense(i));
+    world.step(actions, events);
+    if (t % 10 != 0) continue;
+    for (int i = 0; i < robots; ++i) {
+      const auto& r = world.robot(i);
+      for (const double v : {r.x_m, r.y_m, r.theta_rad, r.speed_mps, r.battery_j}) h.add(v);
+    }
+  }
+  for (int i = 0; i < robots; ++i) {
+    const auto& r = world.robot(i);
+    for (const double v : {r.x_m, r.y_m, r.theta_rad, r.distance_m, r.battery_j,
+                           static_cast<double>(r.collected), static_cast<double>(r.crashes)})
+      h.add(v);
+  }
+  for (const auto& e : events) {
+    h.add(e.t_s);
+    h.add(e.robot);
+    h.add(static_cast<double>(e.kind));
+    h.add(e.success);
+  }
+  h.add(world.collected());
+  return h.value();
+}
+
+TEST(Determinism, ScriptedWorld1RunMatchesTheCommittedHash) {
+  const std::uint64_t hash = scripted_run_hash(5, 3000, 42);
+  EXPECT_EQ(hash, scripted_run_hash(5, 3000, 42));
+  constexpr std::uint64_t committed = 0xbb4cd6149b2b590aULL;
+  EXPECT_EQ(hash, committed) << "hash 0x" << std::hex << hash;
+}
+
+}  // namespace
+}  // namespace endoswarm::sim
