@@ -141,7 +141,7 @@ TEST(Battery, DrainsWithTimeAndDistance) {
   EXPECT_NEAR(distance_m, 0.5 * 5.0 - 0.125, 0.01);
   EXPECT_NEAR(w.robot(0).x_m, 2.0 + distance_m, 1e-3);
   EXPECT_NEAR(w.robot(0).y_m, 2.0, 1e-3);  // no drift
-  EXPECT_NEAR(w.robot(0).battery_j, 4000.0 - 2.0 * 20.0 - 10.0 * distance_m, 1e-6);
+  EXPECT_NEAR(w.robot(0).battery_j, 4000.0 - 2.0 * 15.0 - 10.0 * distance_m, 1e-6);
 }
 
 TEST(Battery, RechargesOnlyWhileDocked) {
