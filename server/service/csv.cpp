@@ -18,10 +18,12 @@ void append_number(std::string& out, long long value) {
 }
 
 std::vector<std::string> trace_columns(std::span<const std::string> gland_names) {
-  std::vector<std::string> columns = {"t_s",       "robot",   "x_m",      "y_m",
-                                      "theta_rad", "battery", "carrying", "behaviour"};
-  for (const auto& name : gland_names) columns.push_back("a_" + name);
-  for (const auto& name : gland_names) columns.push_back("c_" + name);
+  std::vector<std::string> columns = {"t_s",       "robot",   "x_m",      "y_m",      "theta_rad",
+                                      "speed_mps", "battery", "carrying", "behaviour"};
+  for (const auto& name : gland_names) {
+    columns.push_back("a_" + name);
+    columns.push_back("c_" + name);
+  }
   return columns;
 }
 
@@ -48,21 +50,22 @@ void append_trace_csv_row(std::string& out, const store::TraceRowData& row,
         append_number(out, row.theta_rad);
         break;
       case 5:
-        append_number(out, row.battery);
+        append_number(out, row.speed_mps);
         break;
       case 6:
-        out.push_back(row.carrying ? '1' : '0');
+        append_number(out, row.battery);
         break;
       case 7:
+        out.push_back(row.carrying ? '1' : '0');
+        break;
+      case 8:
         out.append(row.behaviour);
         break;
       default: {
-        const std::size_t gland = column - 8;
-        if (gland < gland_count) {
-          if (gland < row.activation.size()) append_number(out, row.activation[gland]);
-        } else if (gland - gland_count < row.concentration.size()) {
-          append_number(out, row.concentration[gland - gland_count]);
-        }
+        // a_NAME and c_NAME alternate, gland by gland.
+        const std::size_t gland = (column - 9) / 2;
+        const auto& values = (column - 9) % 2 == 0 ? row.activation : row.concentration;
+        if (gland < gland_count && gland < values.size()) append_number(out, values[gland]);
       }
     }
   }

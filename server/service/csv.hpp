@@ -15,8 +15,9 @@ namespace endoswarm::service {
 void append_number(std::string& out, double value);
 void append_number(std::string& out, long long value);
 
-/// Trace columns: t_s, robot, x_m, y_m, theta_rad, battery, carrying, behaviour,
-/// then a_NAME for each gland, then c_NAME for each gland.
+/// Trace columns, as `endoswarm run --trace-csv` writes them: t_s, robot, x_m,
+/// y_m, theta_rad, speed_mps, battery, carrying, behaviour, then a_NAME,c_NAME
+/// for each gland in turn.
 std::vector<std::string> trace_columns(std::span<const std::string> gland_names);
 
 /// Appends one trace row's values for the chosen columns (indices into trace_columns()).
