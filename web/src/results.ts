@@ -47,13 +47,15 @@ export async function showResults(root: HTMLElement, experimentId: number): Prom
     const row = element("div", { class: "figure-row" });
     for (const t_s of checkpoints) {
       const data = samples.filter((s) => s.t_s === t_s);
+      // A domain from 0 that stays readable when every value is 0.
+      const top = Math.max(1, ...data.map((s) => Number(s[column])));
       const chart = Plot.plot({
         title: `at ${formatNumber(t_s)} s`,
         width: 420,
         height: 300,
         marginLeft: 50,
         x: { label: "robots", type: "band" },
-        y: { label: column === "collected" ? "rubbish collected" : "collected per robot", grid: true, zero: true },
+        y: { label: column === "collected" ? "rubbish collected" : "collected per robot", grid: true, domain: [0, top * 1.05] },
         marks: [Plot.boxY(data, { x: "robots", y: column, fill: "#9bb7e0", stroke: "#2561b8" })],
       });
       const stats = statistics

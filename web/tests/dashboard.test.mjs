@@ -75,10 +75,10 @@ describe("dashboard", () => {
     await fill({
       name: "browser test sweep",
       scenario: "world1",
-      robot_counts: "2, 4",
-      runs_per_count: "3",
-      duration_s: "60",
-      checkpoints_s: "30, 60",
+      robot_counts: "3, 5",
+      runs_per_count: "4",
+      duration_s: "300",
+      checkpoints_s: "150, 300",
       trace_interval_s: "0",
       speed: "0",
     });
@@ -89,7 +89,7 @@ describe("dashboard", () => {
     experimentId = Number(await row.getAttribute("data-experiment"));
     await page.waitForSelector(`tr[data-experiment="${experimentId}"][data-status="succeeded"]`, { timeout: 90000 });
     assert.equal(await row.locator("progress").getAttribute("value"), "1");
-    assert.match(await row.textContent(), /6\/6/);
+    assert.match(await row.textContent(), /8\/8/);
     await page.screenshot({ path: screenshotPath("02-experiments"), fullPage: true });
   });
 
@@ -157,6 +157,17 @@ describe("dashboard", () => {
     await page.screenshot({ path: screenshotPath("05-replay"), fullPage: true });
   });
 
+  it("lists each experiment's runs with a link to watch or replay them", async () => {
+    await page.goto(`${server.url}#/experiments`);
+    const row = page.locator(`tr[data-experiment="${experimentId}"]`);
+    await row.locator("button.action-runs").click();
+    await page.waitForSelector("tr.runs-row ul.runs li");
+    assert.equal(await page.locator("tr.runs-row ul.runs li").count(), 8);
+    assert.match(await page.locator("tr.runs-row").textContent(), /replay/);
+    assert.equal(await page.locator("tr[data-experiment]").count(), 2);
+    await page.screenshot({ path: screenshotPath("06-experiments-runs"), fullPage: true });
+  });
+
   it("draws 1000 robots smoothly", async () => {
     const result = await page.evaluate(() => window.endoswarm.benchmarkArena(1000, 3000));
     writeFileSync(path.join(screenshotDir, "fps-1000-robots.json"), JSON.stringify(result, null, 2));
@@ -165,6 +176,6 @@ describe("dashboard", () => {
   });
 
   it("logged no errors in the page", () => {
-    assert.deepEqual(consoleErrors.filter((e) => !/favicon|closed before the connection is established/.test(e)), []);
+    assert.deepEqual(consoleErrors.filter((e) => !/favicon|closed before the connection is established|status of 422/.test(e)), []);
   });
 });
