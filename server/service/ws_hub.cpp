@@ -83,9 +83,10 @@ class ChannelObserver final : public sim::RunObserver {
             std::chrono::duration<double>(options.progress_interval_s))),
         frame_interval_s_(options.frame_interval_s) {}
 
-  // Frames are due at the hub's rate while watched, practically never otherwise.
-  double frame_interval_s() const override {
-    return channel_->watchers.load(std::memory_order_relaxed) > 0 ? frame_interval_s_ : 3600.0;
+  double frame_interval_s() const override { return frame_interval_s_; }
+  // Frames are built only while someone watches.
+  bool frames_wanted() const override {
+    return channel_->watchers.load(std::memory_order_relaxed) > 0;
   }
 
   void on_world(const nlohmann::json& world) override {
@@ -175,6 +176,13 @@ SharedMessage final_run_message(std::int64_t run_id, std::int64_t experiment_id,
 LiveHub::LiveHub(LiveHubOptions options) : options_(std::move(options)) {}
 LiveHub::~LiveHub() = default;
 
+void LiveHub::set_lookups(
+    std::function<std::optional<nlohmann::json>(std::int64_t)> find_run,
+    std::function<std::optional<nlohmann::json>(std::int64_t)> find_experiment) {
+  options_.find_run = std::move(find_run);
+  options_.find_experiment = std::move(find_experiment);
+}
+
 std::shared_ptr<RunChannel> LiveHub::channel_locked(std::int64_t run_id) {
   auto& channel = runs_[run_id];
   if (!channel) {
@@ -205,6 +213,7 @@ std::unique_ptr<sim::RunObserver> LiveHub::run_started(std::int64_t run_id,
     deliver_to_all(channel->subscribers,
                    [&](LiveSubscriber& subscriber) { subscriber.deliver_message(status); });
   }
+  publish_experiment(experiment_id, status);
   body["lifecycle"] = true;
   publish_lifecycle(make_message("status", body));
   return std::make_unique<ChannelObserver>(channel, options_);
@@ -237,8 +246,10 @@ void LiveHub::run_finished(std::int64_t run_id, std::int64_t experiment_id,
   nlohmann::json body = {{"run", run_id},
                          {"experiment", experiment_id},
                          {"status", final_state.value("status", "succeeded")},
-                         {"finished", true},
-                         {"lifecycle", true}};
+                         {"finished", true}};
+  // Experiment subscribers see its runs start and end too (messages with "run").
+  publish_experiment(experiment_id, make_message("status", body));
+  body["lifecycle"] = true;
   publish_lifecycle(make_message("status", body));
 }
 

@@ -62,6 +62,10 @@ class LiveHub {
   LiveHub(const LiveHub&) = delete;
   LiveHub& operator=(const LiveHub&) = delete;
 
+  /// Sets the look-ups of LiveHubOptions (before any session subscribes).
+  void set_lookups(std::function<std::optional<nlohmann::json>(std::int64_t)> find_run,
+                   std::function<std::optional<nlohmann::json>(std::int64_t)> find_experiment);
+
   // ---- Worker side ----
 
   /// Announces that a run starts (publishes a lifecycle/status message) and returns

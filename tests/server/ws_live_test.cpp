@@ -245,8 +245,18 @@ TEST(LiveWebSocket, LifecycleAndExperimentSubscribersSeeChanges) {
   auto ended = lifecycle.read_until("status");
   ASSERT_TRUE(ended);
   EXPECT_EQ((*ended)["finished"], true);
+  // The experiment's subscriber sees its run start and end, then its own change.
+  auto run_started = experiment.read_until("status");
+  ASSERT_TRUE(run_started);
+  EXPECT_EQ((*run_started)["run"], 30);
+  EXPECT_EQ((*run_started)["status"], "running");
+  auto run_ended = experiment.read_until("status");
+  ASSERT_TRUE(run_ended);
+  EXPECT_EQ((*run_ended)["run"], 30);
+  EXPECT_EQ((*run_ended)["finished"], true);
   auto progress = experiment.read_until("status");
   ASSERT_TRUE(progress);
+  EXPECT_FALSE(progress->contains("run"));
   EXPECT_EQ((*progress)["experiment"], 3);
   EXPECT_EQ((*progress)["finished"], true);
   EXPECT_EQ((*progress)["progress"]["runs_done"], 1);
