@@ -62,15 +62,15 @@ WheelFractions target_response(Taxis taxis, std::span<const double> x) noexcept 
       // Turn away from the nearer echo, brake harder the nearer it is; a small
       // bias to the right breaks the tie of a wall straight ahead.
       const double nearest = std::max(x[0], x[1]);
-      const double turn = 0.8 * (x[1] - x[0]) - 0.25 * nearest;
-      const double forward = -0.6 * nearest;
+      const double turn = std::clamp(1.2 * (x[1] - x[0]) - 0.3 * nearest, -0.8, 0.8);
+      const double forward = -0.7 * nearest;
       return {forward - turn, forward + turn};
     }
     case Taxis::separation: {
       // Retreat from the neighbour: the nearer, the faster.
       const double urgency = 1.0 - x[2];
-      const double turn = -0.5 * x[0];
-      const double forward = -0.5 * x[1];
+      const double turn = -0.8 * x[0];
+      const double forward = -0.6 * x[1];
       return {urgency * (forward - turn), urgency * (forward + turn)};
     }
     case Taxis::cohesion:
@@ -96,11 +96,16 @@ WheelFractions wander(const WanderParams& w, double total_concentration, double&
   return {damping * (w.forward_fraction - turn), damping * (w.forward_fraction + turn)};
 }
 
-WheelFractions approach(const ApproachParams& a, double bearing_rad, double distance_m) noexcept {
+WheelFractions approach(const ApproachParams& a, double bearing_rad, double distance_m,
+                        double nearest_sonar_m) noexcept {
   const double turn = std::clamp(a.turn_gain * bearing_rad, -a.speed_fraction, a.speed_fraction);
   const double slow = std::clamp(distance_m / a.slow_m, 0.2, 1.0);
   const double facing = std::max(0.0, std::cos(bearing_rad));
-  const double forward = a.speed_fraction * slow * facing * facing;
+  const double clearance =
+      a.stop_sonar_m > 0.0
+          ? std::clamp((nearest_sonar_m - a.stop_sonar_m) / a.stop_sonar_m, 0.0, 1.0)
+          : 1.0;
+  const double forward = a.speed_fraction * slow * facing * facing * clearance;
   return {forward - turn, forward + turn};
 }
 

@@ -185,7 +185,8 @@ bool Controller::step_fap(const Perception& p, Action& action, MotorOutput& moto
     fap_phase_ = FapPhase::awaiting_outcome;
     return true;
   }
-  const WheelFractions w = approach(params_->approach, fap_bearing_rad_, fap_distance_m_);
+  const WheelFractions w = approach(params_->approach, fap_bearing_rad_, fap_distance_m_,
+                                    std::min(p.sonar_left_m, p.sonar_right_m));
   motor = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
   return true;
 }
@@ -206,7 +207,20 @@ MotorOutput Controller::run_networks(const Perception& p) {
     const TaxisParams& tp = params_->taxes[t];
     MotorOutput& out = snapshot_.behaviour_output[index(taxis_behaviour(taxis))];
     out = {};
-    if (!taxis_inputs(taxis, p, tp.range_m, std::span(inputs).first(tp.network.inputs))) continue;
+    bool stimulated =
+        taxis_inputs(taxis, p, tp.range_m, std::span(inputs).first(tp.network.inputs));
+    if (taxis == Taxis::obstacle_avoid && tp.echo_hold > 0.0) {
+      // Hold each echo for a few ticks: a narrow sonar ray loses an oblique obstacle quickly.
+      for (std::size_t side = 0; side < 2; ++side) {
+        const double now = stimulated ? inputs[side] : 0.0;
+        double held = std::max(now, tp.echo_hold * held_echo_[side]);
+        if (held < 1e-3) held = 0.0;
+        held_echo_[side] = held;
+        inputs[side] = held;
+      }
+      stimulated = held_echo_[0] > 0.0 || held_echo_[1] > 0.0;
+    }
+    if (!stimulated) continue;
     evaluate_network(tp.network, std::span(inputs).first(tp.network.inputs), concentrations,
                      scratch_, outputs);
     out = {outputs[0] * limits_.max_wheel_speed_mps, outputs[1] * limits_.max_wheel_speed_mps};

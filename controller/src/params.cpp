@@ -428,7 +428,12 @@ std::shared_ptr<const Params> load_params(const json& document) {
       const json* taxis = r.object(*t, "/taxes", key.c_str());
       if (!taxis) continue;
       const std::string path = "/taxes/" + key;
-      r.only_keys(*taxis, path, {"range_m", "sensitivity", "network"});
+      if (which == Taxis::obstacle_avoid) {
+        r.only_keys(*taxis, path, {"range_m", "sensitivity", "network", "echo_hold"});
+        params->taxes[i].echo_hold = r.number(*taxis, path, "echo_hold", 0.0, 0.99);
+      } else {
+        r.only_keys(*taxis, path, {"range_m", "sensitivity", "network"});
+      }
       params->taxes[i].range_m = r.number(*taxis, path, "range_m", 1e-6, infinity, 1.0);
       read_network(r, *taxis, path, which, params->glands, params->taxes[i].network);
     }
@@ -438,10 +443,11 @@ std::shared_ptr<const Params> load_params(const json& document) {
   }
 
   if (const json* a = r.object(document, "", "approach")) {
-    r.only_keys(*a, "/approach", {"speed_fraction", "turn_gain", "slow_m"});
+    r.only_keys(*a, "/approach", {"speed_fraction", "turn_gain", "slow_m", "stop_sonar_m"});
     params->approach.speed_fraction = r.number(*a, "/approach", "speed_fraction", 0.0, 1.0);
     params->approach.turn_gain = r.number(*a, "/approach", "turn_gain", 0.0, infinity);
     params->approach.slow_m = r.number(*a, "/approach", "slow_m", 1e-6, infinity);
+    params->approach.stop_sonar_m = r.number(*a, "/approach", "stop_sonar_m", 0.0, infinity);
   }
 
   if (const json* f = r.object(document, "", "faps")) {

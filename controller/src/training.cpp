@@ -187,8 +187,8 @@ nlohmann::json hand_set_document() {
                 {"activation", std::move(activation)}};
   };
   json glands = json::array({
-      gland("obstacle", {{"function", "sonar_proximity"}, {"range_m", 1.2}}, 1.0, 0.5),
-      gland("crowding", {{"function", "robot_proximity"}, {"range_m", 1.0}}, 0.8, 0.6),
+      gland("obstacle", {{"function", "sonar_proximity"}, {"range_m", 1.5}}, 3.0, 0.5),
+      gland("crowding", {{"function", "robot_proximity"}, {"range_m", 1.5}}, 3.0, 0.5),
       gland("sociability", {{"function", "sociability"}, {"baseline", 0.3}, {"beacon", 0.7}}, 0.2,
             0.9),
       gland("hunger", {{"function", "hunger"}, {"baseline", 0.5}, {"ramp_s", 60.0}}, 0.4, 0.8),
@@ -206,16 +206,16 @@ nlohmann::json hand_set_document() {
               {"success_probability", 0.9},
               {"timeout_s", 15.0}};
   json drop = fap;
-  drop["trigger_m"] = 1.5;
-  drop["act_m"] = 0.7;
+  drop["trigger_m"] = 1.0;
+  drop["act_m"] = 0.6;
   drop["success_probability"] = 0.95;
   json recharge = fap;
   recharge["trigger_m"] = 1.5;
   recharge["act_m"] = 0.5;
   recharge["success_probability"] = 0.95;
-  recharge["below_fraction"] = 0.3;
+  recharge["below_fraction"] = 0.5;
   recharge["full_fraction"] = 0.95;
-  return json{
+  json document = json{
       {"version", params_version},
       {"glands", std::move(glands)},
       {"wander",
@@ -224,16 +224,19 @@ nlohmann::json hand_set_document() {
         {"turn_max_fraction", 0.25},
         {"hormone_damping", 1.0}}},
       {"taxes",
-       {{"obstacle_avoid", taxis("obstacle", 1.2, 2)},
-        {"separation", taxis("crowding", 1.0, 3)},
+       {{"obstacle_avoid", taxis("obstacle", 1.5, 2)},
+        {"separation", taxis("crowding", 1.5, 3)},
         {"cohesion", taxis("sociability", 3.0, 3)},
         {"seek_rubbish", taxis("hunger", 3.0, 3)},
         {"seek_power", taxis("energy", 5.0, 3)},
         {"seek_bin", taxis("delivery", 5.0, 3)}}},
-      {"approach", {{"speed_fraction", 0.3}, {"turn_gain", 0.6}, {"slow_m", 0.5}}},
+      {"approach",
+       {{"speed_fraction", 0.3}, {"turn_gain", 0.6}, {"slow_m", 0.5}, {"stop_sonar_m", 0.15}}},
       {"faps", {{"pickup", fap}, {"drop", drop}, {"recharge", recharge}}},
       {"training", {{"seed", 1}, {"epochs", 1500}, {"samples", 256}, {"learning_rate", 0.02}}},
   };
+  document["taxes"]["obstacle_avoid"]["echo_hold"] = 0.8;
+  return document;
 }
 
 nlohmann::json trained_document(std::array<TrainingResult, taxis_count>* results) {

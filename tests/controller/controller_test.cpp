@@ -84,6 +84,23 @@ TEST(Coordination, ActiveFapInhibitsEveryOtherMotorCommand) {
   EXPECT_GT(a.right_wheel_mps, a.left_wheel_mps);  // turning left towards the rubbish
 }
 
+TEST(Coordination, ObstacleEchoIsHeldForAFewTicks) {
+  Controller c(default_params(), BodyLimits{}, 2);
+  Perception p;
+  p.sonar_left_m = 0.5;
+  c.tick(p);
+  const auto at_obstacle = [&] {
+    return c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)];
+  };
+  EXPECT_GT(at_obstacle().left_mps - at_obstacle().right_mps, 0.05);
+  // The ray loses the obstacle: the held echo keeps turning the robot right.
+  c.tick(Perception{});
+  EXPECT_GT(at_obstacle().left_mps - at_obstacle().right_mps, 0.05);
+  for (int t = 0; t < 40; ++t) c.tick(Perception{});
+  EXPECT_EQ(at_obstacle().left_mps, 0.0);
+  EXPECT_EQ(at_obstacle().right_mps, 0.0);
+}
+
 TEST(Reflex, BeaconIsOnExactlyWhileTheBinIsInSight) {
   Controller c(default_params(), BodyLimits{}, 1);
   Perception none;
@@ -132,14 +149,18 @@ TEST(Determinism, SameSeedSameActionsDifferentSeedDifferentWander) {
 TEST(Snapshot, ReportsEveryGlandsActivationAndConcentration) {
   Controller c(default_params(), BodyLimits{}, 1);
   Perception p;
-  p.sonar_right_m = 0.6;  // obstacle nearness 0.5 over 1.2 m
+  p.sonar_right_m = 0.6;  // obstacle nearness 0.6 over 1.5 m
   c.tick(p);
   const Snapshot& s = c.snapshot();
+  const GlandParams& obstacle = default_params()->glands[0];
+  ASSERT_EQ(obstacle.name, "obstacle");
+  const double alpha = obstacle.alpha, beta = obstacle.beta;
   EXPECT_EQ(s.gland_count, 6u);
-  EXPECT_DOUBLE_EQ(s.activation[0], 0.5);
-  EXPECT_DOUBLE_EQ(s.concentration[0], 1.0 * 0.5 / (1.0 + 0.0));  // eq. 6 from c = 0
+  EXPECT_DOUBLE_EQ(s.activation[0], 0.6);
+  const double c1 = alpha * 0.6 / (1.0 + 0.0);  // eq. 6 from c = 0
+  EXPECT_DOUBLE_EQ(s.concentration[0], c1);
   c.tick(p);
-  EXPECT_DOUBLE_EQ(c.snapshot().concentration[0], 0.5 * 0.5 + 1.0 * 0.5 / 1.5);
+  EXPECT_DOUBLE_EQ(c.snapshot().concentration[0], beta * c1 + alpha * 0.6 / (1.0 + c1));
   static_assert(std::is_trivially_copyable_v<Snapshot>);
 }
 
@@ -224,7 +245,7 @@ TEST(Drop, ApproachesTheBinOpensAndSucceeds) {
   Controller c(certain_params(), BodyLimits{}, 1);
   Perception carrying;
   carrying.carrying = true;
-  Action a = c.tick(with_blob(carrying, BlobKind::bin, -0.2, 1.2));
+  Action a = c.tick(with_blob(carrying, BlobKind::bin, -0.2, 0.9));
   EXPECT_EQ(c.snapshot().active_fap, Fap::drop);
   EXPECT_TRUE(a.beacon_on);
   EXPECT_GT(a.left_wheel_mps, a.right_wheel_mps);  // bin to the right

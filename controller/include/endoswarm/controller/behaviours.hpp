@@ -43,8 +43,9 @@ WheelFractions wander(const WanderParams& params, double total_concentration, do
                       std::mt19937_64& rng) noexcept;
 
 /// Fixed-action-pattern approach: turn towards the target's bearing, slowing as
-/// it gets near; faces the target before driving when it is far off to the side.
-WheelFractions approach(const ApproachParams& params, double bearing_rad,
-                        double distance_m) noexcept;
+/// it gets near; faces the target before driving when it is far off to the
+/// side; stops driving forward when the nearer sonar echo is within stop_sonar_m.
+WheelFractions approach(const ApproachParams& params, double bearing_rad, double distance_m,
+                        double nearest_sonar_m) noexcept;
 
 }  // namespace endoswarm::controller

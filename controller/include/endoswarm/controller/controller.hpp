@@ -94,6 +94,8 @@ class Controller {
   std::vector<double> scratch_;
   std::array<double, max_glands> concentration_{};
   double wander_turn_ = 0.0;
+  // Held sonar nearness of obstacle avoid (TaxisParams::echo_hold).
+  std::array<double, 2> held_echo_{};
   double seconds_since_pickup_ = 0.0;
   Fap fap_ = Fap::none;
   FapPhase fap_phase_ = FapPhase::approach;

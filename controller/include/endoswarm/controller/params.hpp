@@ -118,6 +118,10 @@ struct TaxisParams {
   /// Distance normalisation of the taxis inputs, metres: nearness or distance
   /// fraction is clamped to [0, 1] over this range.
   double range_m = 1.0;
+  /// Obstacle avoid only: each sonar's nearness input is held as
+  /// max(now, echo_hold * held last tick), so an echo that a narrow sonar ray
+  /// loses while the robot turns still steers it for a few ticks (0 = no hold).
+  double echo_hold = 0.0;
 };
 
 /// Wander: forward drive and a random-walk turn, both damped by hormones.
@@ -140,6 +144,10 @@ struct ApproachParams {
   double turn_gain = 0.6;
   /// Distance under which forward speed falls linearly to a crawl, metres.
   double slow_m = 0.5;
+  /// Sonar range at which forward motion stops (turning is still allowed), so
+  /// a pattern, which inhibits obstacle avoidance, does not drive into a wall;
+  /// forward speed falls linearly from twice this range, metres.
+  double stop_sonar_m = 0.15;
 };
 
 struct FapParams {
