@@ -215,9 +215,9 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
 
   // Whole-experiment budgets, once the parts they need are valid.
   if (counts_ok && runs_ok) {
-    const double runs = double(config.robot_counts.size()) * config.runs_per_count;
+    const auto runs = std::int64_t(config.robot_counts.size()) * config.runs_per_count;
     if (runs > limits.max_runs)
-      check.add("/runs_per_count", "the experiment would have " + format_number(runs) +
+      check.add("/runs_per_count", "the experiment would have " + std::to_string(runs) +
                                        " runs; at most " + std::to_string(limits.max_runs) +
                                        " are allowed");
     if (duration_ok) {

@@ -41,8 +41,8 @@ class StoreTest : public ::testing::Test {
 };
 
 TEST_F(StoreTest, CreatesAnExperimentWithAllItsRunsQueued) {
-  const auto id = store.create_experiment("sweep", R"({"scenario":"world1"})",
-                                          runs_for({1, 3}, 2), 1000.0);
+  const auto id =
+      store.create_experiment("sweep", R"({"scenario":"world1"})", runs_for({1, 3}, 2), 1000.0);
   const auto experiment = store.experiment(id);
   ASSERT_TRUE(experiment);
   EXPECT_EQ(experiment->name, "sweep");
@@ -195,7 +195,8 @@ TEST_F(StoreTest, RequeuesRunsLeftRunningAndDropsTheirPartialTraces) {
 
 TEST_F(StoreTest, ListsNewestFirstWithCursorAndStatusFilter) {
   std::vector<std::int64_t> ids;
-  for (int i = 0; i < 5; ++i) ids.push_back(store.create_experiment("e", "{}", runs_for({1}, 1), i));
+  for (int i = 0; i < 5; ++i)
+    ids.push_back(store.create_experiment("e", "{}", runs_for({1}, 1), i));
   const auto page = store.list_experiments(2, std::nullopt, std::nullopt);
   ASSERT_EQ(page.size(), 2u);
   EXPECT_EQ(page[0].id, ids[4]);

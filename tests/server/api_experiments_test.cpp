@@ -1,0 +1,278 @@
+// POST/GET/cancel/delete of experiments through Api::handle, every error case
+// with its status code and problem+json fields.
+#include <gmock/gmock.h>
+
+#include "api_test_support.hpp"
+#include "endoswarm/sim/seeds.hpp"
+
+namespace endoswarm::service::testing {
+namespace {
+
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+class Experiments : public ApiFixture {};
+
+std::vector<std::string> error_paths(const json& problem) {
+  std::vector<std::string> paths;
+  for (const auto& e : problem["errors"]) paths.push_back(e["path"].get<std::string>());
+  return paths;
+}
+
+TEST_F(Experiments, CreatesAnExperimentWithItsRunsAndSeeds) {
+  const auto response = post("/api/experiments", valid_request());
+  ASSERT_EQ(response.result_int(), 201) << response.body();
+  const auto body = json_of(response);
+  const auto id = body["id"].get<std::int64_t>();
+  EXPECT_EQ(response[http::field::location], "/api/experiments/" + std::to_string(id));
+  EXPECT_EQ(response[http::field::content_type], "application/json");
+  EXPECT_EQ(body["status"], "queued");
+  EXPECT_EQ(body["progress"]["runs_total"], 4);
+  EXPECT_EQ(body["config"]["robot_counts"], json({1, 2}));
+  const auto runs = json_of(get("/api/experiments/" + std::to_string(id) + "/runs"))["runs"];
+  ASSERT_EQ(runs.size(), 4u);
+  for (const auto& run : runs)
+    EXPECT_EQ(run["seed"].get<std::uint64_t>(),
+              sim::run_seed(7, run["robots"].get<std::uint32_t>(),
+                            run["repetition"].get<std::uint32_t>()));
+}
+
+TEST_F(Experiments, RejectsABodyOverOneMebibyteWith413) {
+  json body = valid_request();
+  body["name"] = std::string(1024 * 1024 + 10, 'x');
+  const auto response = call(http::verb::post, "/api/experiments", body.dump());
+  EXPECT_EQ(response.result_int(), 413);
+  EXPECT_EQ(response[http::field::content_type], "application/problem+json");
+  EXPECT_EQ(json_of(response)["status"], 413);
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
+TEST_F(Experiments, RejectsAWrongContentTypeWith415) {
+  const auto response =
+      call(http::verb::post, "/api/experiments", valid_request().dump(), "text/plain");
+  EXPECT_EQ(response.result_int(), 415);
+  EXPECT_EQ(json_of(response)["title"], "Unsupported Media Type");
+  EXPECT_EQ(call(http::verb::post, "/api/experiments", valid_request().dump(),
+                 "application/json; charset=utf-8")
+                .result_int(),
+            201);
+}
+
+TEST_F(Experiments, RejectsMalformedJsonWith400AndThePosition) {
+  const auto response = call(http::verb::post, "/api/experiments", R"({"scenario": "world1",})");
+  EXPECT_EQ(response.result_int(), 400);
+  const auto problem = json_of(response);
+  EXPECT_EQ(problem["status"], 400);
+  EXPECT_EQ(problem["position"], 23);  // the 23rd byte, "}"
+  EXPECT_THAT(problem["detail"].get<std::string>(), HasSubstr("byte 23"));
+  EXPECT_EQ(problem["instance"], "/api/experiments");
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
+TEST_F(Experiments, ListsEveryInvalidFieldAtOnceWith422) {
+  const json body = {{"scenario", "world9"},      {"robot_counts", {0, 3, 1001}},
+                     {"runs_per_count", 0},       {"duration_s", 0.5},
+                     {"checkpoints_s", {10, -1}}, {"seed", -3},
+                     {"trace_interval_s", 0.01},  {"speed", -1},
+                     {"colour", "blue"}};
+  const auto response = post("/api/experiments", body);
+  ASSERT_EQ(response.result_int(), 422) << response.body();
+  const auto problem = json_of(response);
+  EXPECT_EQ(response[http::field::content_type], "application/problem+json");
+  EXPECT_EQ(problem["title"], "Unprocessable Entity");
+  EXPECT_EQ(problem["detail"], "the experiment has 10 invalid fields");
+  EXPECT_THAT(error_paths(problem),
+              ::testing::UnorderedElementsAre("/scenario", "/robot_counts/0", "/robot_counts/2",
+                                              "/runs_per_count", "/duration_s", "/checkpoints_s/1",
+                                              "/seed", "/trace_interval_s", "/speed", "/colour"));
+  for (const auto& e : problem["errors"]) {
+    if (e["path"] == "/scenario") {
+      EXPECT_THAT(e["message"].get<std::string>(), HasSubstr("unknown scenario 'world9'"));
+    }
+  }
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
+TEST_F(Experiments, RequiresTheMandatoryFields) {
+  const auto response = post("/api/experiments", json::object());
+  ASSERT_EQ(response.result_int(), 422);
+  EXPECT_THAT(error_paths(json_of(response)),
+              ::testing::UnorderedElementsAre("/scenario", "/robot_counts", "/runs_per_count",
+                                              "/duration_s", "/checkpoints_s"));
+  EXPECT_EQ(post("/api/experiments", json::array()).result_int(), 422);
+}
+
+TEST_F(Experiments, CheckpointsMustLieWithinTheDuration) {
+  auto body = valid_request();
+  body["checkpoints_s"] = {30, 61};
+  const auto problem = json_of(post("/api/experiments", body));
+  EXPECT_EQ(problem["status"], 422);
+  EXPECT_THAT(error_paths(problem), ::testing::ElementsAre("/checkpoints_s/1"));
+}
+
+TEST_F(Experiments, RefusesMoreThanTenThousandRuns) {
+  auto body = valid_request();
+  body["robot_counts"] = json::array();
+  for (int n = 1; n <= 11; ++n) body["robot_counts"].push_back(n);
+  body["runs_per_count"] = 1000;
+  body["duration_s"] = 1;
+  body["checkpoints_s"] = {1};
+  body.erase("trace_interval_s");
+  const auto problem = json_of(post("/api/experiments", body));
+  EXPECT_EQ(problem["status"], 422);
+  EXPECT_THAT(error_paths(problem), ::testing::ElementsAre("/runs_per_count"));
+  EXPECT_THAT(problem["errors"][0]["message"].get<std::string>(), HasSubstr("11000 runs"));
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
+TEST_F(Experiments, RefusesMoreThanABillionRobotSeconds) {
+  auto body = valid_request();
+  body["robot_counts"] = {1000};
+  body["runs_per_count"] = 20;
+  body["duration_s"] = 86400;
+  body["checkpoints_s"] = {86400};
+  body.erase("trace_interval_s");
+  const auto problem = json_of(post("/api/experiments", body));
+  EXPECT_EQ(problem["status"], 422);
+  EXPECT_THAT(error_paths(problem), ::testing::ElementsAre("/duration_s"));
+}
+
+TEST_F(Experiments, MapsControllerParameterProblemsUnderParams) {
+  auto body = valid_request();
+  body["params"] = {{"glands", "not a list"}};
+  const auto response = post("/api/experiments", body);
+  ASSERT_EQ(response.result_int(), 422) << response.body();
+  for (const auto& path : error_paths(json_of(response))) EXPECT_EQ(path.rfind("/params", 0), 0u);
+  body["params"] = 3;
+  EXPECT_THAT(error_paths(json_of(post("/api/experiments", body))),
+              ::testing::ElementsAre("/params"));
+}
+
+TEST_F(Experiments, UnknownIdsAnswer404) {
+  for (const char* target :
+       {"/api/experiments/99", "/api/experiments/abc", "/api/experiments/99/runs",
+        "/api/experiments/99/results.csv", "/api/runs/5", "/api/runs/5/events", "/api/runs/5/trace",
+        "/api/scenarios/nowhere", "/api/nothing-here"}) {
+    const auto response = get(target);
+    EXPECT_EQ(response.result_int(), 404) << target;
+    EXPECT_EQ(json_of(response)["status"], 404) << target;
+  }
+  EXPECT_EQ(call(http::verb::post, "/api/experiments/99/cancel").result_int(), 404);
+  EXPECT_EQ(call(http::verb::delete_, "/api/experiments/99").result_int(), 404);
+}
+
+TEST_F(Experiments, WrongMethodsAnswer405WithAllow) {
+  const auto put = call(http::verb::put, "/api/experiments", "{}");
+  EXPECT_EQ(put.result_int(), 405);
+  EXPECT_EQ(put[http::field::allow], "GET, HEAD, POST");
+  const auto cancel = get("/api/experiments/1/cancel");
+  EXPECT_EQ(cancel.result_int(), 405);
+  EXPECT_EQ(cancel[http::field::allow], "POST");
+  EXPECT_EQ(call(http::verb::delete_, "/api/health").result_int(), 405);
+  EXPECT_EQ(call(http::verb::post, "/index.html").result_int(), 405);
+}
+
+TEST_F(Experiments, FinishedExperimentsShowBoxplotStatistics) {
+  const auto id = submit_and_finish();
+  const auto body = json_of(get("/api/experiments/" + std::to_string(id)));
+  EXPECT_EQ(body["status"], "succeeded");
+  EXPECT_EQ(body["progress"]["runs_done"], 4);
+  EXPECT_EQ(body["progress"]["fraction"], 1.0);
+  EXPECT_EQ(body["progress"]["eta_s"], 0.0);
+  ASSERT_EQ(body["statistics"].size(), 4u);  // 2 robot counts x 2 checkpoints
+  const auto& last = body["statistics"][3];
+  EXPECT_EQ(last["robots"], 2);
+  EXPECT_EQ(last["t_s"], 60.0);
+  EXPECT_EQ(last["collected"]["n"], 2);
+  for (const char* key : {"min", "q1", "median", "q3", "max", "outliers"}) {
+    EXPECT_TRUE(last["collected"].contains(key)) << key;
+    EXPECT_TRUE(last["collected_per_robot"].contains(key)) << key;
+  }
+  EXPECT_LE(last["collected"]["min"].get<double>(), last["collected"]["max"].get<double>());
+  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["max"].get<double>(),
+                   last["collected"]["max"].get<double>() / 2);
+  // A second read comes from the cache and is identical.
+  EXPECT_EQ(get("/api/experiments/" + std::to_string(id)).body(),
+            get("/api/experiments/" + std::to_string(id)).body());
+}
+
+TEST_F(Experiments, CancellingAFinishedExperimentAnswers409) {
+  const auto id = submit_and_finish();
+  const auto response =
+      call(http::verb::post, "/api/experiments/" + std::to_string(id) + "/cancel");
+  EXPECT_EQ(response.result_int(), 409);
+  EXPECT_EQ(json_of(response)["experiment_status"], "succeeded");
+}
+
+TEST_F(Experiments, CancelMarksQueuedRunsCancelled) {
+  const auto id = json_of(post("/api/experiments", valid_request()))["id"].get<std::int64_t>();
+  const auto response =
+      call(http::verb::post, "/api/experiments/" + std::to_string(id) + "/cancel");
+  EXPECT_EQ(response.result_int(), 202);
+  EXPECT_EQ(json_of(response)["status"], "cancelled");
+  EXPECT_EQ(json_of(response)["progress"]["runs_cancelled"], 4);
+}
+
+TEST_F(Experiments, DeleteRemovesTheExperimentAndItsRuns) {
+  const auto id = submit_and_finish();
+  const auto target = "/api/experiments/" + std::to_string(id);
+  const auto run_id = store_.runs_of(id).front().id;
+  EXPECT_EQ(get(target).result_int(), 200);
+  EXPECT_EQ(call(http::verb::delete_, target).result_int(), 204);
+  EXPECT_EQ(get(target).result_int(), 404);
+  EXPECT_EQ(get("/api/runs/" + std::to_string(run_id)).result_int(), 404);
+}
+
+TEST_F(Experiments, ListsNewestFirstWithCursorAndStatus) {
+  for (int i = 0; i < 3; ++i) post("/api/experiments", valid_request());
+  const auto page = json_of(get("/api/experiments?limit=2"));
+  ASSERT_EQ(page["experiments"].size(), 2u);
+  EXPECT_EQ(page["experiments"][0]["id"], 3);
+  EXPECT_EQ(page["next_cursor"], "2");
+  const auto rest = json_of(get("/api/experiments?limit=2&cursor=2"));
+  ASSERT_EQ(rest["experiments"].size(), 1u);
+  EXPECT_EQ(rest["experiments"][0]["id"], 1);
+  EXPECT_TRUE(rest["next_cursor"].is_null());
+  EXPECT_EQ(json_of(get("/api/experiments?status=succeeded"))["experiments"].size(), 0u);
+  const auto bad = get("/api/experiments?limit=0&status=done");
+  EXPECT_EQ(bad.result_int(), 400);
+  EXPECT_EQ(json_of(bad)["errors"].size(), 2u);
+}
+
+class Authenticated : public ApiFixture {
+ protected:
+  Authenticated() : ApiFixture(ApiOptions{"s3cret-token", "", {}}) {}
+};
+
+TEST_F(Authenticated, MutatingRequestsNeedTheBearerToken) {
+  const auto missing = post("/api/experiments", valid_request());
+  EXPECT_EQ(missing.result_int(), 401);
+  EXPECT_THAT(std::string(missing[http::field::www_authenticate]), HasSubstr("Bearer"));
+  EXPECT_EQ(post("/api/experiments", valid_request(), "Basic abc").result_int(), 401);
+  EXPECT_EQ(post("/api/experiments", valid_request(), "Bearer s3cret-tokeN").result_int(), 403);
+  EXPECT_EQ(post("/api/experiments", valid_request(), "Bearer s3cret").result_int(), 403);
+  EXPECT_EQ(experiments_stored(), 0);
+  EXPECT_EQ(post("/api/experiments", valid_request(), "Bearer s3cret-token").result_int(), 201);
+  EXPECT_EQ(call(http::verb::delete_, "/api/experiments/1").result_int(), 401);
+  // Reads stay open.
+  EXPECT_EQ(get("/api/experiments/1").result_int(), 200);
+  EXPECT_EQ(get("/api/health").result_int(), 200);
+}
+
+TEST_F(Experiments, NoCorsHeadersUnlessAsked) {
+  EXPECT_EQ(get("/api/health").count(http::field::access_control_allow_origin), 0u);
+  EXPECT_EQ(call(http::verb::options, "/api/experiments").result_int(), 405);
+}
+
+class Cors : public ApiFixture {
+ protected:
+  Cors() : ApiFixture(ApiOptions{"", "http://lab.example", {}}) {}
+};
+
+TEST_F(Cors, AddsTheConfiguredOrigin) {
+  EXPECT_EQ(get("/api/health")[http::field::access_control_allow_origin], "http://lab.example");
+  EXPECT_EQ(call(http::verb::options, "/api/experiments").result_int(), 204);
+}
+
+}  // namespace
+}  // namespace endoswarm::service::testing

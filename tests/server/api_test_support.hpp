@@ -1,0 +1,116 @@
+// A store, a worker pool with a fake executor and the Api, in a temp dir: the
+// handler tests call Api::handle directly, without sockets.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "service/api.hpp"
+#include "service/worker_pool.hpp"
+#include "store/temp_dir.hpp"
+
+namespace endoswarm::service::testing {
+
+/// A quick, deterministic stand-in for the simulation: two checkpoints whose
+/// counts depend on the robots and the seed, and one trace row per robot.
+inline ExecutedRun fake_run(const store::ClaimedRun& claimed, RunControl& control) {
+  ExecutedRun executed;
+  const int collected = claimed.run.robots * 2 + int(claimed.run.seed % 3);
+  executed.output.checkpoints = {{30.0, collected / 2, "[1]"}, {60.0, collected, "[2]"}};
+  executed.output.events = {{1.0, 0, "pickup", true}};
+  executed.output.metrics_json = R"({"collected":)" + std::to_string(collected) + "}";
+  executed.output.gland_names_json = R"(["energy"])";
+  executed.output.wall_s = 0.01;
+  executed.output.simulated_s = 60;
+  for (int robot = 0; robot < claimed.run.robots; ++robot) {
+    store::TraceRowData row;
+    row.t_s = 1.0;
+    row.robot = robot;
+    row.x_m = 0.5 + robot;
+    row.y_m = -1.25;
+    row.theta_rad = 0.1;
+    row.speed_mps = 0.3;
+    row.battery = 0.9;
+    row.carrying = robot % 2 == 1;
+    row.behaviour = "networks";
+    row.activation = {0.25};
+    row.concentration = {1.0 / 3.0};
+    executed.traces.push_back(row);
+  }
+  control.progress = 1.0;
+  return executed;
+}
+
+/// Waits (polling with short waits) until `done` or the deadline; true when done.
+template <class Predicate>
+bool wait_until(Predicate done, std::chrono::milliseconds deadline = std::chrono::seconds(20)) {
+  const auto end = std::chrono::steady_clock::now() + deadline;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+class ApiFixture : public ::testing::Test {
+ protected:
+  explicit ApiFixture(ApiOptions options = {}, RunExecutor executor = fake_run, int workers = 1)
+      : store_(dir_.file("endoswarm.sqlite")),
+        workers_(store_, workers, std::move(executor)),
+        api_(store_, workers_, std::move(options)) {
+    spdlog::set_level(spdlog::level::warn);
+  }
+  ~ApiFixture() override { workers_.stop(std::chrono::milliseconds(0)); }
+
+  Response call(http::verb method, const std::string& target, const std::string& body = "",
+                const std::string& content_type = "application/json",
+                const std::string& authorization = "") {
+    Request request(method, target, 11);
+    if (!body.empty() || method == http::verb::post) {
+      request.body() = body;
+      if (!content_type.empty()) request.set(http::field::content_type, content_type);
+      request.prepare_payload();
+    }
+    if (!authorization.empty()) request.set(http::field::authorization, authorization);
+    return api_.handle(request);
+  }
+  Response get(const std::string& target) { return call(http::verb::get, target); }
+  Response post(const std::string& target, const nlohmann::json& body,
+                const std::string& authorization = "") {
+    return call(http::verb::post, target, body.dump(), "application/json", authorization);
+  }
+  static nlohmann::json json_of(const Response& response) {
+    return nlohmann::json::parse(response.body());
+  }
+  static nlohmann::json valid_request() {
+    return {{"scenario", "world1"}, {"robot_counts", {1, 2}},    {"runs_per_count", 2},
+            {"duration_s", 60},     {"checkpoints_s", {30, 60}}, {"seed", 7},
+            {"trace_interval_s", 1}};
+  }
+  /// Submits valid_request() and waits until every run finished.
+  std::int64_t submit_and_finish(nlohmann::json body = valid_request()) {
+    const auto response = post("/api/experiments", body);
+    EXPECT_EQ(response.result_int(), 201) << response.body();
+    const auto id = json_of(response)["id"].get<std::int64_t>();
+    workers_.start();
+    EXPECT_TRUE(wait_until([&] {
+      const auto row = store_.experiment(id);
+      return row && row->status != "queued" && row->status != "running";
+    }));
+    return id;
+  }
+  int experiments_stored() { return int(store_.list_experiments(500, {}, {}).size()); }
+
+  endoswarm::test::TempDir dir_;
+  store::Store store_;
+  WorkerPool workers_;
+  Api api_;
+};
+
+}  // namespace endoswarm::service::testing
