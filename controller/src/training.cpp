@@ -187,7 +187,7 @@ nlohmann::json hand_set_document() {
                 {"activation", std::move(activation)}};
   };
   json glands = json::array({
-      gland("obstacle", {{"function", "sonar_proximity"}, {"range_m", 1.5}}, 3.0, 0.5),
+      gland("obstacle", {{"function", "sonar_proximity"}, {"range_m", 1.5}}, 1.2, 0.8),
       gland("crowding", {{"function", "robot_proximity"}, {"range_m", 1.5}}, 3.0, 0.5),
       gland("sociability", {{"function", "sociability"}, {"baseline", 0.3}, {"beacon", 0.7}}, 0.2,
             0.9),
@@ -235,7 +235,7 @@ nlohmann::json hand_set_document() {
       {"faps", {{"pickup", fap}, {"drop", drop}, {"recharge", recharge}}},
       {"training", {{"seed", 1}, {"epochs", 1500}, {"samples", 256}, {"learning_rate", 0.02}}},
   };
-  document["taxes"]["obstacle_avoid"]["echo_hold"] = 0.8;
+  document["taxes"]["obstacle_avoid"]["echo_hold"] = 0.9;
   return document;
 }
 

@@ -96,7 +96,7 @@ TEST(Coordination, ObstacleEchoIsHeldForAFewTicks) {
   // The ray loses the obstacle: the held echo keeps turning the robot right.
   c.tick(Perception{});
   EXPECT_GT(at_obstacle().left_mps - at_obstacle().right_mps, 0.05);
-  for (int t = 0; t < 40; ++t) c.tick(Perception{});
+  for (int t = 0; t < 80; ++t) c.tick(Perception{});
   EXPECT_EQ(at_obstacle().left_mps, 0.0);
   EXPECT_EQ(at_obstacle().right_mps, 0.0);
 }
