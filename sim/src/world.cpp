@@ -621,7 +621,7 @@ void World::step(std::span<const controller::Action> actions, std::vector<Event>
 }
 
 void World::step_physics_only() {
-  impl_->physics(false);
+  impl_->physics(true);
   ++impl_->ticks;
   impl_->refresh_robots();
 }

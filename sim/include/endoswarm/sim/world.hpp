@@ -71,7 +71,8 @@ class World {
   /// One control tick: applies each robot's action (gripper, dock, beacon, wheels),
   /// runs the physics substeps, then crashes and batteries; appends events.
   void step(std::span<const controller::Action> actions, std::vector<Event>& events);
-  /// Benchmarks: the bare physics of one tick (substeps only, velocities as they are).
+  /// Benchmarks: the bare physics of one tick: the Box2D substeps with velocity
+  /// control toward the wheel speeds last commanded; no sensing, actions or events.
   void step_physics_only();
 
   /// The world geometry and initial rubbish as the observer's world JSON (without glands).
