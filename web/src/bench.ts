@@ -1,6 +1,7 @@
-// Measures how fast the arena renderer draws a synthetic swarm (1000 robots
-// moving every frame) with requestAnimationFrame: frames per second and the mean
-// time of one draw.
+// Measures how fast the live view keeps up with a synthetic swarm (1000 robots
+// moving every frame) with requestAnimationFrame: each animation frame parses a
+// frame message as /ws sends it (with 7 hormones per robot) and draws it. Gives
+// frames per second and the mean time of one parse and one draw.
 import type { FrameMessage, WorldMessage } from "./api";
 import { ArenaRenderer } from "./arena";
 
@@ -10,6 +11,8 @@ export interface BenchmarkResult {
   seconds: number;
   fps: number;
   mean_draw_ms: number;
+  mean_parse_ms: number;
+  message_bytes: number;
 }
 
 export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<BenchmarkResult> {
@@ -40,14 +43,16 @@ export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<Bench
       beacon: id % 5 === 0,
       battery: (id % 10) / 10,
       behaviour: "wander",
-      hormones: { boredom: 0.1, hunger: 0.2 },
+      hormones: { obstacle: 0.1, crowding: 0.2, sociability: 0.3, hunger: 0.4, energy: 0.5, delivery: 0.6, boredom: 0.7 },
       crashed: id % 97 === 0,
     })),
   };
   const renderer = new ArenaRenderer(canvas);
+  const message = JSON.stringify({ type: "frame", run: 1, ...frame });
   return new Promise((resolve) => {
     let frames = 0;
     let drawing_ms = 0;
+    let parsing_ms = 0;
     const start = performance.now();
     const step = () => {
       const now = performance.now();
@@ -58,6 +63,10 @@ export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<Bench
         robot.x += Math.cos(robot.theta) * 0.02;
         robot.y += Math.sin(robot.theta) * 0.02;
       }
+      const parseStart = performance.now();
+      const parsed = JSON.parse(message) as FrameMessage;
+      parsing_ms += performance.now() - parseStart;
+      parsed.robots.length = 0; // the moving swarm below is what gets drawn
       const before = performance.now();
       renderer.draw(world, frame, { followRobot: null, selectedRobot: 0, zoom: 3 });
       drawing_ms += performance.now() - before;
@@ -67,7 +76,15 @@ export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<Bench
       } else {
         const seconds = (performance.now() - start) / 1000;
         canvas.remove();
-        resolve({ robots, frames, seconds, fps: frames / seconds, mean_draw_ms: drawing_ms / frames });
+        resolve({
+          robots,
+          frames,
+          seconds,
+          fps: frames / seconds,
+          mean_draw_ms: drawing_ms / frames,
+          mean_parse_ms: parsing_ms / frames,
+          message_bytes: message.length,
+        });
       }
     };
     requestAnimationFrame(step);

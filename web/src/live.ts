@@ -1,7 +1,7 @@
 // The run view: live over the WebSocket (docs/live.md) while a run is queued or
 // running, replay from its stored trace once finished. Play, pause, speed, a time
 // slider (replay), follow-a-robot, and the hormone charts.
-import { api, token, type FrameMessage, type RobotFrame, type Trace, type WorldMessage } from "./api";
+import { api, ProblemError, token, type FrameMessage, type RobotFrame, type Trace, type WorldMessage } from "./api";
 import { ArenaRenderer, type View } from "./arena";
 import { HormoneCharts } from "./hormones";
 import { element, formatSeconds } from "./dom";
@@ -146,7 +146,8 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
 
   const startReplay = async () => {
     state.textContent = "loading trace";
-    const [storedWorld, trace] = await Promise.all([api.world(runId), api.trace(runId)]);
+    // A run that just ended may still be committing its results: retry briefly.
+    const [storedWorld, trace] = await retry(() => Promise.all([api.world(runId), api.trace(runId)]));
     if (closed) return;
     storedWorld.glands = storedWorld.glands ?? trace.gland_names;
     setWorld(storedWorld);
@@ -189,7 +190,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
             root.dataset.finished = "true";
             socket?.close();
             // Once stored, the run can be replayed from its trace.
-            setTimeout(() => void startReplay().catch((error) => (state.textContent = String(error))), 300);
+            void startReplay().catch((error) => (state.textContent = String(error)));
           } else if (message.status === "queued") {
             state.textContent = "queued: waiting for a worker";
           } else if (!world) {
@@ -222,6 +223,17 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
       replay?.stop();
     },
   };
+}
+
+async function retry<T>(attempt: () => Promise<T>, tries = 40, delay_ms = 250): Promise<T> {
+  for (let i = 1; ; ++i) {
+    try {
+      return await attempt();
+    } catch (error) {
+      if (i >= tries || !(error instanceof ProblemError) || error.status !== 404) throw error;
+      await new Promise((resolve) => setTimeout(resolve, delay_ms));
+    }
+  }
 }
 
 function describeRobot(robot: RobotFrame): string {

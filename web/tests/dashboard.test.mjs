@@ -171,7 +171,10 @@ describe("dashboard", () => {
   it("draws 1000 robots smoothly", async () => {
     const result = await page.evaluate(() => window.endoswarm.benchmarkArena(1000, 3000));
     writeFileSync(path.join(screenshotDir, "fps-1000-robots.json"), JSON.stringify(result, null, 2));
-    console.log(`1000 robots: ${result.fps.toFixed(1)} frames/s, ${result.mean_draw_ms.toFixed(2)} ms per draw`);
+    console.log(
+      `1000 robots: ${result.fps.toFixed(1)} frames/s, ${result.mean_draw_ms.toFixed(2)} ms per draw, ` +
+        `${result.mean_parse_ms.toFixed(2)} ms to parse a ${(result.message_bytes / 1024).toFixed(0)} KiB frame message`,
+    );
     assert.ok(result.fps >= 20, `at least 20 frames/s with 1000 robots (got ${result.fps.toFixed(1)})`);
   });
 
