@@ -299,8 +299,13 @@ std::optional<std::string> LiveHub::subscribe_run(
     return std::nullopt;
   }
   std::lock_guard lock(channel->mutex);
-  channel->subscribers.push_back(subscriber);
-  channel->watchers.fetch_add(1);
+  const bool already = std::any_of(
+      channel->subscribers.begin(), channel->subscribers.end(),
+      [&](const std::weak_ptr<LiveSubscriber>& weak) { return weak.lock() == subscriber; });
+  if (!already) {
+    channel->subscribers.push_back(subscriber);
+    channel->watchers.fetch_add(1);
+  }
   if (!channel->started) {
     nlohmann::json body = {{"run", run_id},
                            {"status", stored ? stored->value("status", "queued") : "queued"},
