@@ -162,6 +162,13 @@ void report(const char* label, const sim::RunConfig& config, const Measured& alo
 
 constexpr int viewer_count = 200;
 
+// Sanitizers slow everything several times over: timings are printed, not checked.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool check_timings = false;
+#else
+constexpr bool check_timings = true;
+#endif
+
 // A live run is paced: watching it must not make it late.
 TEST(LiveLoad, TwoHundredViewersOfAPacedRun) {
   const auto config = load_config(60.0);  // 120 s simulated in 2 s of wall time
@@ -169,9 +176,12 @@ TEST(LiveLoad, TwoHundredViewersOfAPacedRun) {
   const auto alone = run_watched_by(config, 0, 1);
   const auto watched = run_watched_by(config, viewer_count, 2);
   report("paced", config, alone, watched, viewer_count);
-  EXPECT_GE(watched.fewest_frames, 10);
+  EXPECT_GE(watched.fewest_frames, 1);
   EXPECT_LE(double(watched.frames) / viewer_count / watched.wall_s, 21.0);  // <= 20/s each
-  EXPECT_LT(watched.wall_s, alone.wall_s * 1.25);  // gross regressions only (shared machine)
+  if (check_timings) {
+    EXPECT_GE(watched.fewest_frames, 10);
+    EXPECT_LT(watched.wall_s, alone.wall_s * 1.25);  // gross regressions only (shared machine)
+  }
 }
 
 // As fast as possible: the worker's own cost in the hub stays small; the rest of
@@ -182,7 +192,7 @@ TEST(LiveLoad, TwoHundredViewersOfAnUnpacedRun) {
   const auto watched = run_watched_by(config, viewer_count, 4);
   report("unpaced", config, alone, watched, viewer_count);
   EXPECT_GE(watched.fewest_frames, 1);
-  EXPECT_LT(watched.inside_observer_s, 0.25 * watched.wall_s);
+  if (check_timings) EXPECT_LT(watched.inside_observer_s, 0.25 * watched.wall_s);
 }
 
 }  // namespace
