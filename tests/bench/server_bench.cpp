@@ -1,0 +1,109 @@
+// Service benchmarks: the API handler for GET /api/experiments/{id} (no
+// sockets), trace rows written per second, and experiment submission.
+//   build/release/tests/bench/bench_server
+#include <benchmark/benchmark.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <random>
+
+#include "service/api.hpp"
+#include "service/worker_pool.hpp"
+
+namespace {
+
+using namespace endoswarm;
+
+std::string temp_db() {
+  std::random_device device;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("endoswarm-bench-" + std::to_string(device()) + std::to_string(device()));
+  std::filesystem::create_directories(dir);
+  return (dir / "bench.sqlite").string();
+}
+
+service::ExecutedRun no_run(const store::ClaimedRun&, service::RunControl&) {
+  return {};
+}
+
+// An experiment of 7 robot counts x 10 runs with two checkpoints each, finished.
+std::int64_t finished_experiment(store::Store& store) {
+  std::vector<store::NewRun> runs;
+  for (int robots = 1; robots <= 7; ++robots)
+    for (int r = 0; r < 10; ++r) runs.push_back({robots, r, std::uint64_t(robots * 100 + r)});
+  const auto id = store.create_experiment(
+      "bench",
+      R"({"scenario":"world1","robot_counts":[1,2,3,4,5,6,7],"runs_per_count":10,)"
+      R"("duration_s":1200,"checkpoints_s":[300,1200]})",
+      runs, 1.0);
+  while (const auto claimed = store.claim_next_run(2.0)) {
+    store::RunOutput output;
+    output.checkpoints = {{300, claimed->run.repetition, "[0]"},
+                          {1200, claimed->run.repetition * 2, "[0]"}};
+    store.finish_run_succeeded(claimed->run.id, output, 3.0);
+  }
+  return id;
+}
+
+void BM_GetExperiment(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  service::WorkerPool workers(store, 1, no_run);
+  service::Api api(store, workers, {});
+  const auto id = finished_experiment(store);
+  service::Request request(service::http::verb::get, "/api/experiments/" + std::to_string(id), 11);
+  for (auto _ : state) {
+    auto response = api.handle(request);
+    benchmark::DoNotOptimize(response.body().data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_GetExperiment)->ThreadRange(1, 2)->UseRealTime();
+
+void BM_GetRun(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  service::WorkerPool workers(store, 1, no_run);
+  service::Api api(store, workers, {});
+  const auto id = finished_experiment(store);
+  const auto run_id = store.runs_of(id).front().id;
+  service::Request request(service::http::verb::get, "/api/runs/" + std::to_string(run_id), 11);
+  for (auto _ : state) {
+    auto response = api.handle(request);
+    benchmark::DoNotOptimize(response.body().data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_GetRun);
+
+void BM_WriteTraceRows(benchmark::State& state) {
+  store::Store store(temp_db());
+  std::vector<store::NewRun> runs(1, {10, 0, 1});
+  store.create_experiment("trace", "{}", runs, 1.0);
+  const auto claimed = store.claim_next_run(1.0);
+  std::vector<store::TraceRowData> rows;
+  double t = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    rows.clear();
+    for (int sample = 0; sample < 100; ++sample, t += 0.1)
+      for (int robot = 0; robot < 10; ++robot) {
+        store::TraceRowData row;
+        row.t_s = t;
+        row.robot = robot;
+        row.behaviour = "networks";
+        row.activation.assign(4, 0.5);
+        row.concentration.assign(4, 0.25);
+        rows.push_back(std::move(row));
+      }
+    state.ResumeTiming();
+    store.write_traces(claimed->run.id, rows);
+  }
+  state.SetItemsProcessed(state.iterations() * 1000);
+  state.SetLabel("items = trace rows");
+}
+BENCHMARK(BM_WriteTraceRows)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,310 @@
+// `endoswarm serve` as a real child process on a loopback port with a real
+// SQLite file: results equal `endoswarm run`, crash recovery after kill -9,
+// graceful SIGTERM, many concurrent clients, and the health and migrate commands.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <thread>
+
+#include "cli/run_process.hpp"
+#include "cli/server_process.hpp"
+
+namespace endoswarm::test {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+class TempDirectory {
+ public:
+  TempDirectory() {
+    std::random_device device;
+    path_ = std::filesystem::temp_directory_path() /
+            ("endoswarm-serve-" + std::to_string(device()) + std::to_string(device()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDirectory() {
+    std::error_code error;
+    std::filesystem::remove_all(path_, error);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string number_list(const json& values) {
+  std::string text;
+  for (const auto& v : values) {
+    if (!text.empty()) text.push_back(',');
+    text += v.dump();
+  }
+  return text;
+}
+
+// `endoswarm run` with the run's own seed, as a user would rerun it.
+json rerun(const json& config, const json& run, const std::string& trace_csv = "") {
+  std::vector<std::string> argv = {ENDOSWARM_EXE,   "run",
+                                   "--scenario",    config["scenario"].get<std::string>(),
+                                   "--robots",      run["robots"].dump(),
+                                   "--seed",        run["seed"].dump(),
+                                   "--duration",    config["duration_s"].dump(),
+                                   "--checkpoints", number_list(config["checkpoints_s"])};
+  if (!trace_csv.empty()) {
+    argv.insert(argv.end(),
+                {"--trace-csv", trace_csv, "--trace-interval", config["trace_interval_s"].dump()});
+  }
+  const auto result = run_process(argv);
+  EXPECT_EQ(result.status, 0) << result.err;
+  return json::parse(result.out);
+}
+
+bool finished(const std::string& status) {
+  return status == "succeeded" || status == "failed" || status == "cancelled";
+}
+
+// Polls the experiment until it finished; its final JSON.
+json wait_for_experiment(const ServerProcess& server, std::int64_t id,
+                         std::chrono::milliseconds deadline = 180s) {
+  json experiment;
+  const bool done = eventually(
+      [&] {
+        experiment = server.get("/api/experiments/" + std::to_string(id)).json();
+        return finished(experiment["status"].get<std::string>());
+      },
+      deadline);
+  EXPECT_TRUE(done) << experiment.dump();
+  return experiment;
+}
+
+std::string sqlite_integrity(const std::string& db) {
+  const auto result = run_process({"/usr/bin/sqlite3", db, "PRAGMA integrity_check;"});
+  return result.status == 0 ? result.out : "sqlite3 failed: " + result.err;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Serve, RunsEqualEndoswarmRunWithTheirSeeds) {
+  TempDirectory dir;
+  ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "2"}, dir.file("log"));
+  const json request = {{"name", "compare"},   {"scenario", "world1"}, {"robot_counts", {1, 2}},
+                        {"runs_per_count", 2}, {"duration_s", 60},     {"checkpoints_s", {30, 60}},
+                        {"seed", 11},          {"trace_interval_s", 1}};
+  const auto created = server.post("/api/experiments", request);
+  ASSERT_EQ(created.status, 201) << created.body;
+  const auto id = created.json()["id"].get<std::int64_t>();
+  EXPECT_EQ(created.location, "/api/experiments/" + std::to_string(id));
+
+  const auto experiment = wait_for_experiment(server, id);
+  ASSERT_EQ(experiment["status"], "succeeded") << experiment.dump();
+  EXPECT_EQ(experiment["statistics"].size(), 4u);
+  const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"];
+  ASSERT_EQ(runs.size(), 4u);
+  for (const auto& summary : runs) {
+    const auto run = server.get("/api/runs/" + summary["id"].dump()).json();
+    const auto expected = rerun(experiment["config"], run);
+    EXPECT_EQ(run["checkpoints"], expected["checkpoints"]) << "run " << run["id"];
+    EXPECT_EQ(run["metrics"], expected["metrics"]) << "run " << run["id"];
+  }
+  // The stored trace is byte for byte the trace `endoswarm run --trace-csv` writes.
+  const auto last = server.get("/api/runs/" + runs.back()["id"].dump()).json();
+  rerun(experiment["config"], last, dir.file("trace.csv"));
+  const auto trace = server.get("/api/runs/" + last["id"].dump() + "/trace?format=csv");
+  EXPECT_EQ(trace.status, 200);
+  EXPECT_EQ(trace.body, slurp(dir.file("trace.csv")));
+  const auto csv = server.get("/api/experiments/" + std::to_string(id) + "/results.csv");
+  EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 1 + 4 * 2);
+}
+
+TEST(Serve, RecoversFromKillNineAndFinishesEveryRunOnce) {
+  TempDirectory dir;
+  const auto db = dir.file("db.sqlite");
+  // Paced runs (60 simulated s per wall s) are surely in flight when we kill.
+  const json request = {{"scenario", "world1"}, {"robot_counts", {1, 2}},    {"runs_per_count", 2},
+                        {"duration_s", 90},     {"checkpoints_s", {45, 90}}, {"seed", 5},
+                        {"speed", 60},          {"trace_interval_s", 5}};
+  std::int64_t id = 0;
+  std::vector<std::int64_t> in_flight;
+  {
+    ServerProcess server({"--db", db, "--workers", "2"}, dir.file("log1"));
+    const auto created = server.post("/api/experiments", request);
+    ASSERT_EQ(created.status, 201) << created.body;
+    id = created.json()["id"].get<std::int64_t>();
+    ASSERT_TRUE(eventually(
+        [&] {
+          in_flight.clear();
+          for (const auto& run :
+               server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"])
+            if (run["status"] == "running" && run["progress"].get<double>() > 0.1)
+              in_flight.push_back(run["id"].get<std::int64_t>());
+          return !in_flight.empty();
+        },
+        60s));
+    server.signal(SIGKILL);
+    EXPECT_EQ(server.wait(10s), 128 + SIGKILL);
+  }
+  ServerProcess server({"--db", db, "--workers", "2"}, dir.file("log2"));
+  EXPECT_NE(server.log().find("event=runs_requeued"), std::string::npos) << server.log();
+  const auto experiment = wait_for_experiment(server, id);
+  ASSERT_EQ(experiment["status"], "succeeded") << experiment.dump();
+  EXPECT_EQ(experiment["progress"]["runs_succeeded"], 4);
+  for (const auto& summary :
+       server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"]) {
+    const auto run = server.get("/api/runs/" + summary["id"].dump()).json();
+    EXPECT_EQ(run["status"], "succeeded");
+    ASSERT_EQ(run["checkpoints"].size(), 2u);
+    const bool was_in_flight = std::find(in_flight.begin(), in_flight.end(),
+                                         run["id"].get<std::int64_t>()) != in_flight.end();
+    if (was_in_flight) {
+      EXPECT_EQ(run["attempts"], 2) << run.dump();
+    }
+    const auto expected = rerun(experiment["config"], run);
+    EXPECT_EQ(run["checkpoints"], expected["checkpoints"]) << "run " << run["id"];
+    // Exactly one trace: robots x samples (t = 0, 5, ..., 90), no duplicates.
+    const auto trace = server.get("/api/runs/" + run["id"].dump() + "/trace?fields=x_m").json();
+    std::set<std::pair<double, int>> keys;
+    for (const auto& row : trace["rows"]) keys.insert({row[0].get<double>(), row[1].get<int>()});
+    EXPECT_EQ(keys.size(), trace["rows"].size());
+  }
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(30s), 0);
+  EXPECT_EQ(sqlite_integrity(db), "ok\n");
+}
+
+TEST(Serve, SigtermRequeuesRunsThatOutlastTheGracePeriodAndExitsZero) {
+  TempDirectory dir;
+  const auto db = dir.file("db.sqlite");
+  ServerProcess server({"--db", db, "--workers", "1", "--grace-s", "0.2"}, dir.file("log"));
+  const json request = {{"scenario", "world1"}, {"robot_counts", {1}},    {"runs_per_count", 1},
+                        {"duration_s", 600},    {"checkpoints_s", {600}}, {"speed", 10}};
+  const auto created = server.post("/api/experiments", request);
+  ASSERT_EQ(created.status, 201);
+  ASSERT_TRUE(
+      eventually([&] { return server.get("/api/health").json()["busy_workers"] == 1; }, 30s));
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(30s), 0) << server.log();
+  const auto log = server.log();
+  EXPECT_NE(log.find("event=run_requeued"), std::string::npos) << log;
+  EXPECT_NE(log.find("event=shutdown_done requeued_runs=1"), std::string::npos) << log;
+  EXPECT_EQ(sqlite_integrity(db), "ok\n");
+  // Back in the queue, not lost and not failed.
+  ServerProcess again({"--db", db, "--workers", "1"}, dir.file("log2"));
+  const auto run = again.get("/api/runs/1").json();
+  EXPECT_TRUE(run["status"] == "queued" || run["status"] == "running") << run.dump();
+}
+
+TEST(Serve, ManyConcurrentClientsSubmitAndRead) {
+  TempDirectory dir;
+  ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "2"}, dir.file("log"));
+  const json request = {{"scenario", "world1"},
+                        {"robot_counts", {1}},
+                        {"runs_per_count", 1},
+                        {"duration_s", 5},
+                        {"checkpoints_s", {5}}};
+  constexpr int clients = 8, requests_each = 20;
+  std::atomic<int> created{0}, read_ok{0}, unexpected{0};
+  std::vector<std::thread> threads;
+  for (int c = 0; c < clients; ++c)
+    threads.emplace_back([&, c] {
+      for (int i = 0; i < requests_each; ++i) {
+        try {
+          if ((i + c) % 4 == 0) {
+            const auto reply = server.post("/api/experiments", request);
+            (reply.status == 201 ? created : unexpected)++;
+          } else {
+            const auto reply = server.get(i % 2 ? "/api/experiments?limit=5" : "/api/health");
+            (reply.status == 200 ? read_ok : unexpected)++;
+          }
+        } catch (const std::exception&) {
+          unexpected++;
+        }
+      }
+    });
+  for (auto& thread : threads) thread.join();
+  EXPECT_EQ(unexpected, 0);
+  EXPECT_EQ(created + read_ok, clients * requests_each);
+  int listed = 0;
+  for (std::string cursor;;) {
+    std::string target = "/api/experiments?limit=500";
+    if (!cursor.empty()) target += "&cursor=" + cursor;
+    const auto page = server.get(target).json();
+    listed += int(page["experiments"].size());
+    if (page["next_cursor"].is_null()) break;
+    cursor = page["next_cursor"].get<std::string>();
+  }
+  EXPECT_EQ(listed, created.load());
+  server.signal(SIGINT);
+  EXPECT_EQ(server.wait(60s), 0);
+}
+
+TEST(Serve, TokenProtectsMutationsOverTheWire) {
+  TempDirectory dir;
+  std::ofstream(dir.file("token")) << "t0ken\n";
+  ServerProcess server(
+      {"--db", dir.file("db.sqlite"), "--workers", "1", "--token-file", dir.file("token")},
+      dir.file("log"));
+  const json request = {{"scenario", "world1"},
+                        {"robot_counts", {1}},
+                        {"runs_per_count", 1},
+                        {"duration_s", 5},
+                        {"checkpoints_s", {5}}};
+  EXPECT_EQ(server.post("/api/experiments", request).status, 401);
+  EXPECT_EQ(http_request(server.port(), "POST", "/api/experiments", request.dump(),
+                         "application/json", "Bearer nope")
+                .status,
+            403);
+  EXPECT_EQ(http_request(server.port(), "POST", "/api/experiments", request.dump(),
+                         "application/json", "Bearer t0ken")
+                .status,
+            201);
+  EXPECT_EQ(server.get("/api/experiments").status, 200);
+}
+
+TEST(Serve, OversizedBodiesGet413OverTheWire) {
+  TempDirectory dir;
+  ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
+  const auto reply =
+      http_request(server.port(), "POST", "/api/experiments", std::string(2 << 20, ' '));
+  EXPECT_EQ(reply.status, 413);
+  EXPECT_EQ(reply.content_type, "application/problem+json");
+}
+
+TEST(Health, ExitsZeroOnlyForAHealthyService) {
+  TempDirectory dir;
+  ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
+  const auto url = "http://127.0.0.1:" + std::to_string(server.port());
+  const auto healthy = run_process({ENDOSWARM_EXE, "health", "--url", url});
+  EXPECT_EQ(healthy.status, 0) << healthy.err;
+  server.signal(SIGTERM);
+  ASSERT_EQ(server.wait(30s), 0);
+  EXPECT_EQ(run_process({ENDOSWARM_EXE, "health", "--url", url}).status, 1);
+  EXPECT_EQ(run_process({ENDOSWARM_EXE, "health", "--url", "https://127.0.0.1:1"}).status, 2);
+  EXPECT_EQ(run_process({ENDOSWARM_EXE, "health", "--url", "http://127.0.0.1:1/x"}).status, 2);
+}
+
+TEST(Migrate, CreatesASchemaAndRefusesForeignFilesUntouched) {
+  TempDirectory dir;
+  const auto created = run_process({ENDOSWARM_EXE, "migrate", "--db", dir.file("new.sqlite")});
+  EXPECT_EQ(created.status, 0) << created.err;
+  EXPECT_NE(created.out.find("from schema version 0 to"), std::string::npos) << created.out;
+  std::ofstream(dir.file("notes.txt")) << "not a database";
+  const auto refused = run_process({ENDOSWARM_EXE, "migrate", "--db", dir.file("notes.txt")});
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_NE(refused.err.find("not an SQLite database"), std::string::npos) << refused.err;
+  EXPECT_EQ(slurp(dir.file("notes.txt")), "not a database");
+  const auto serve = run_process(
+      {ENDOSWARM_EXE, "serve", "--port", "0", "--db", dir.file("notes.txt"), "--web-root", ""});
+  EXPECT_EQ(serve.status, 1);
+  EXPECT_EQ(slurp(dir.file("notes.txt")), "not a database");
+}
+
+}  // namespace
+}  // namespace endoswarm::test

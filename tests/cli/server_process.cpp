@@ -1,0 +1,128 @@
+#include "cli/server_process.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <cerrno>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <stdexcept>
+#include <system_error>
+
+extern char** environ;
+
+namespace endoswarm::test {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace net = boost::asio;
+
+HttpReply http_request(unsigned short port, const std::string& method, const std::string& target,
+                       const std::string& body, const std::string& content_type,
+                       const std::string& authorization) {
+  net::io_context io;
+  beast::tcp_stream stream(io);
+  stream.expires_after(std::chrono::seconds(60));
+  stream.connect(net::ip::tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  http::request<http::string_body> request(http::string_to_verb(method), target, 11);
+  request.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  if (!body.empty() || method == "POST") {
+    request.body() = body;
+    if (!content_type.empty()) request.set(http::field::content_type, content_type);
+  }
+  if (!authorization.empty()) request.set(http::field::authorization, authorization);
+  request.prepare_payload();
+  http::write(stream, request);
+  beast::flat_buffer buffer;
+  http::response_parser<http::string_body> parser;
+  parser.body_limit(1ull << 30);
+  http::read(stream, buffer, parser);
+  const auto& response = parser.get();
+  beast::error_code ignored;
+  stream.socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
+  return {static_cast<int>(response.result_int()), response.body(),
+          std::string(response[http::field::content_type]),
+          std::string(response[http::field::location])};
+}
+
+ServerProcess::ServerProcess(const std::vector<std::string>& arguments, std::string log_path,
+                             std::chrono::seconds startup_deadline)
+    : log_path_(std::move(log_path)) {
+  std::vector<std::string> argv = {ENDOSWARM_EXE, "serve", "--bind", "127.0.0.1", "--port", "0"};
+  argv.insert(argv.end(), arguments.begin(), arguments.end());
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND,
+                                   0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::system_error(rc, std::generic_category(), "posix_spawn endoswarm");
+
+  // The start-up line says which port the kernel picked.
+  const std::regex listening(R"(event=listening .*port=(\d+))");
+  const bool started = eventually(
+      [&] {
+        std::smatch match;
+        const auto text = log();
+        if (std::regex_search(text, match, listening)) {
+          port_ = static_cast<unsigned short>(std::stoi(match[1]));
+          return true;
+        }
+        int status = 0;
+        if (waitpid(pid_, &status, WNOHANG) == pid_) {
+          pid_ = -1;
+          throw std::runtime_error("endoswarm serve exited at start-up:\n" + log());
+        }
+        return false;
+      },
+      startup_deadline);
+  if (!started) throw std::runtime_error("endoswarm serve did not start:\n" + log());
+}
+
+ServerProcess::~ServerProcess() {
+  if (pid_ > 0) {
+    kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+  }
+}
+
+void ServerProcess::signal(int signal_number) {
+  if (pid_ > 0) kill(pid_, signal_number);
+}
+
+std::optional<int> ServerProcess::wait(std::chrono::milliseconds deadline) {
+  if (pid_ <= 0) return std::nullopt;
+  int status = 0;
+  std::optional<int> exit_status;
+  eventually(
+      [&] {
+        if (waitpid(pid_, &status, WNOHANG) != pid_) return false;
+        exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        return true;
+      },
+      deadline);
+  if (exit_status) pid_ = -1;
+  return exit_status;
+}
+
+std::string ServerProcess::log() const {
+  std::ifstream in(log_path_, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace endoswarm::test

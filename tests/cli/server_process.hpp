@@ -1,0 +1,74 @@
+// A long-running `endoswarm serve` child for integration tests: started on an
+// ephemeral loopback port (read from its start-up log line), spoken to with a
+// small blocking HTTP client, stopped by a signal of the test's choosing.
+#pragma once
+
+#include <chrono>
+#include <ctime>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace endoswarm::test {
+
+struct HttpReply {
+  int status = 0;
+  std::string body;
+  std::string content_type;
+  std::string location;
+  nlohmann::json json() const { return nlohmann::json::parse(body); }
+};
+
+/// One request on a fresh loopback connection; throws on connection failure.
+HttpReply http_request(unsigned short port, const std::string& method, const std::string& target,
+                       const std::string& body = "",
+                       const std::string& content_type = "application/json",
+                       const std::string& authorization = "");
+
+class ServerProcess {
+ public:
+  /// Starts `endoswarm serve --port 0 --bind 127.0.0.1 <arguments>` with its
+  /// output going to `log_path`, and waits (bounded) for its listening line.
+  ServerProcess(const std::vector<std::string>& arguments, std::string log_path,
+                std::chrono::seconds startup_deadline = std::chrono::seconds(60));
+  /// Kills the child (SIGKILL) if it still runs.
+  ~ServerProcess();
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  unsigned short port() const { return port_; }
+  /// Sends `signal_number` to the child.
+  void signal(int signal_number);
+  /// Waits for the child to exit (bounded); its exit status, 128 + signal, or
+  /// nullopt when it has not exited by the deadline.
+  std::optional<int> wait(std::chrono::milliseconds deadline);
+  /// Everything the child logged so far.
+  std::string log() const;
+
+  HttpReply get(const std::string& target) const { return http_request(port_, "GET", target); }
+  HttpReply post(const std::string& target, const nlohmann::json& body) const {
+    return http_request(port_, "POST", target, body.dump());
+  }
+
+ private:
+  int pid_ = -1;
+  std::string log_path_;
+  unsigned short port_ = 0;
+};
+
+/// Polls `done` with short waits until it holds or `deadline` passes.
+template <class Predicate>
+bool eventually(Predicate done, std::chrono::milliseconds deadline) {
+  const auto end = std::chrono::steady_clock::now() + deadline;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    struct timespec pause {
+      0, 20'000'000
+    };
+    nanosleep(&pause, nullptr);
+  }
+  return true;
+}
+
+}  // namespace endoswarm::test
