@@ -15,7 +15,9 @@ export interface BenchmarkResult {
   message_bytes: number;
 }
 
-export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<BenchmarkResult> {
+/** Draws for `duration_ms`; `keep` leaves the canvas on the page (to look at it). */
+export function benchmarkArena(robots = 1000, duration_ms = 3000, keep = false): Promise<BenchmarkResult> {
+  document.getElementById("bench-arena")?.remove();
   const canvas = document.createElement("canvas");
   canvas.id = "bench-arena";
   canvas.width = 720;
@@ -75,7 +77,7 @@ export function benchmarkArena(robots = 1000, duration_ms = 3000): Promise<Bench
         requestAnimationFrame(step);
       } else {
         const seconds = (performance.now() - start) / 1000;
-        canvas.remove();
+        if (!keep) canvas.remove();
         resolve({
           robots,
           frames,

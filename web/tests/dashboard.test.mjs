@@ -169,6 +169,9 @@ describe("dashboard", () => {
   });
 
   it("draws 1000 robots smoothly", async () => {
+    // A short run left on the page to look at, then the measured one.
+    await page.evaluate(() => window.endoswarm.benchmarkArena(1000, 200, true));
+    await page.locator("#bench-arena").screenshot({ path: screenshotPath("07-1000-robots") });
     const result = await page.evaluate(() => window.endoswarm.benchmarkArena(1000, 3000));
     writeFileSync(path.join(screenshotDir, "fps-1000-robots.json"), JSON.stringify(result, null, 2));
     console.log(
