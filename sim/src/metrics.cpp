@@ -26,13 +26,14 @@ double MetricsRecorder::mean_nearest_neighbour_m(const World& world) const {
   double sum = 0;
   for (int i = 0; i < n; ++i) {
     const auto& a = world.robot(i);
-    double best = 1e300;
+    double best2 = 1e300;
     for (int k = 0; k < n; ++k) {
       if (k == i) continue;
       const auto& b = world.robot(k);
-      best = std::min(best, std::hypot(a.x_m - b.x_m, a.y_m - b.y_m));
+      const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m;
+      best2 = std::min(best2, dx * dx + dy * dy);
     }
-    sum += best;
+    sum += std::sqrt(best2);
   }
   return sum / n;
 }

@@ -227,6 +227,7 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
     observer->on_progress(result.cancelled ? static_cast<double>(tick) / total_ticks : 1.0);
   }
   result.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  result.physics_wall_s = world.physics_wall_s();
   return result;
 }
 

@@ -4,6 +4,7 @@
 #include <box2d/box2d.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -73,22 +74,30 @@ class SonarRay : public b2RayCastCallback {
   int self_;
 };
 
-// Whether anything static (walls, obstacles, bin walls other than `ignored_bin`) lies on a ray.
-class OcclusionRay : public b2RayCastCallback {
- public:
-  explicit OcclusionRay(int ignored_bin) : ignored_bin_(ignored_bin) {}
-  bool hit = false;
-  float ReportFixture(b2Fixture* f, const b2Vec2&, const b2Vec2&, float) override {
-    const auto kind = kind_of(f);
-    if (kind == FixtureKind::robot) return -1.0f;
-    if (kind == FixtureKind::bin_wall && index_of(f) == ignored_bin_) return -1.0f;
-    hit = true;
-    return 0.0f;
+// Whether segment a-b meets a shape: Cyrus-Beck clipping against a convex
+// (counter-clockwise) polygon, or the segment's distance to a circle's centre.
+bool segment_hits(Vec2 a, Vec2 b, const Shape& s) {
+  if (s.kind == Shape::Kind::circle) return distance_to_segment(s.center, a, b) <= s.radius_m;
+  const Vec2 d = b - a;
+  double enter = 0.0, exit = 1.0;
+  const std::size_t n = s.vertices.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 v = s.vertices[i], e = s.vertices[(i + 1) % n] - v;
+    const Vec2 outward{e.y, -e.x};
+    const double num = dot(outward, a - v), den = dot(outward, d);
+    if (den == 0) {
+      if (num > 0) return false;
+      continue;
+    }
+    const double t = -num / den;
+    if (den < 0)
+      enter = std::max(enter, t);
+    else
+      exit = std::min(exit, t);
+    if (enter > exit) return false;
   }
-
- private:
-  int ignored_bin_;
-};
+  return true;
+}
 
 enum class PieceState : std::uint8_t { free, carried, binned };
 
@@ -114,6 +123,15 @@ struct PointGrid {
     return cells[static_cast<std::size_t>(y) * nx + x];
   }
   void insert(Vec2 p, int id) { cell_at(p).push_back(id); }
+  template <class F>
+  void for_each_cell(Vec2 lo, Vec2 hi, F&& f) {
+    const int x0 = std::clamp(static_cast<int>(std::floor(lo.x / cell_m)), 0, nx - 1);
+    const int x1 = std::clamp(static_cast<int>(std::floor(hi.x / cell_m)), 0, nx - 1);
+    const int y0 = std::clamp(static_cast<int>(std::floor(lo.y / cell_m)), 0, ny - 1);
+    const int y1 = std::clamp(static_cast<int>(std::floor(hi.y / cell_m)), 0, ny - 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) f(cells[static_cast<std::size_t>(y) * nx + x]);
+  }
   void erase(Vec2 p, int id) {
     auto& c = cell_at(p);
     c.erase(std::find(c.begin(), c.end(), id));
@@ -144,6 +162,11 @@ struct World::Impl {
   std::shared_ptr<const Scenario> scenario;
   const Scenario& sc;
   b2World world{b2Vec2(0.0f, 0.0f)};
+  // Camera occluders: obstacles and bin walls (with their bin, or -1) in a grid.
+  std::vector<Shape> occluder_shapes;
+  std::vector<std::pair<Vec2, Vec2>> occluder_bounds;
+  std::vector<int> occluder_bin;
+  PointGrid occluder_grid;
   CrashListener crashes;
   std::vector<b2Body*> bodies;
   std::vector<RobotState> robots;
@@ -176,8 +199,13 @@ struct World::Impl {
   }
 
   void add_static_polygon(const std::vector<Vec2>& vertices, FixtureKind kind, int index) {
+    add_static_polygon(world, vertices, kind, index);
+  }
+
+  static void add_static_polygon(b2World& into, const std::vector<Vec2>& vertices, FixtureKind kind,
+                                 int index) {
     b2BodyDef def;
-    b2Body* body = world.CreateBody(&def);
+    b2Body* body = into.CreateBody(&def);
     b2Vec2 points[b2_maxPolygonVertices];
     for (std::size_t i = 0; i < vertices.size(); ++i)
       points[i].Set(static_cast<float>(vertices[i].x), static_cast<float>(vertices[i].y));
@@ -201,19 +229,34 @@ struct World::Impl {
         add_static_polygon(o.vertices, FixtureKind::obstacle, static_cast<int>(i));
         continue;
       }
-      b2BodyDef def;
-      def.position.Set(static_cast<float>(o.center.x), static_cast<float>(o.center.y));
-      b2Body* body = world.CreateBody(&def);
-      b2CircleShape circle;
-      circle.m_radius = static_cast<float>(o.radius_m);
-      b2FixtureDef fd;
-      fd.shape = &circle;
-      fd.userData.pointer = tag(FixtureKind::obstacle, static_cast<int>(i));
-      body->CreateFixture(&fd);
+      for (b2World* into : {&world}) {
+        b2BodyDef def;
+        def.position.Set(static_cast<float>(o.center.x), static_cast<float>(o.center.y));
+        b2Body* body = into->CreateBody(&def);
+        b2CircleShape circle;
+        circle.m_radius = static_cast<float>(o.radius_m);
+        b2FixtureDef fd;
+        fd.shape = &circle;
+        fd.userData.pointer = tag(FixtureKind::obstacle, static_cast<int>(i));
+        body->CreateFixture(&fd);
+      }
     }
     for (std::size_t b = 0; b < sc.bins.size(); ++b)
       for (const auto& wall : sc.bins[b].walls)
         add_static_polygon(wall.vertices, FixtureKind::bin_wall, static_cast<int>(b));
+    // The camera's occluders (arena walls never lie between two points inside the arena).
+    occluder_grid.reset(sc.arena_width_m, sc.arena_height_m, 2.0);
+    auto add_occluder = [&](const Shape& shape, int bin) {
+      const int id = static_cast<int>(occluder_shapes.size());
+      occluder_shapes.push_back(shape);
+      occluder_bounds.push_back(bounds(shape));
+      occluder_bin.push_back(bin);
+      const auto [lo, hi] = occluder_bounds.back();
+      occluder_grid.for_each_cell(lo, hi, [&](std::vector<int>& cell) { cell.push_back(id); });
+    };
+    for (const auto& o : sc.obstacles) add_occluder(o, -1);
+    for (std::size_t b = 0; b < sc.bins.size(); ++b)
+      for (const auto& wall : sc.bins[b].walls) add_occluder(wall, static_cast<int>(b));
   }
 
   // Uniform in free space, at least the clearance from obstacles and from each other.
@@ -297,11 +340,19 @@ struct World::Impl {
     return std::clamp(static_cast<double>(ray.fraction) * max, sc.sonar.min_range_m, max);
   }
 
-  bool occluded(Vec2 from, const Candidate& c) const {
-    OcclusionRay ray(c.kind == BlobKind::bin ? c.index : -1);
-    world.RayCast(&ray, b2Vec2(static_cast<float>(from.x), static_cast<float>(from.y)),
-                  b2Vec2(static_cast<float>(c.target.x), static_cast<float>(c.target.y)));
-    return ray.hit;
+  // Whether the segment from `from` to the candidate crosses an occluder among `nearby`.
+  bool occluded(Vec2 from, const Candidate& c, const std::vector<int>& nearby) const {
+    const Vec2 to = c.target;
+    const Vec2 lo{std::min(from.x, to.x), std::min(from.y, to.y)};
+    const Vec2 hi{std::max(from.x, to.x), std::max(from.y, to.y)};
+    const int ignored_bin = c.kind == BlobKind::bin ? c.index : -1;
+    for (const int id : nearby) {
+      const auto& [slo, shi] = occluder_bounds[id];
+      if (shi.x < lo.x || slo.x > hi.x || shi.y < lo.y || slo.y > hi.y) continue;
+      if (ignored_bin >= 0 && occluder_bin[id] == ignored_bin) continue;
+      if (segment_hits(from, to, occluder_shapes[id])) return true;
+    }
+    return false;
   }
 
   Perception sense(int i) const {
@@ -325,10 +376,20 @@ struct World::Impl {
     const auto& r = robots[i];
     const Vec2 eye{r.x_m, r.y_m};
     const double range = sc.camera.range_m, half_fov = sc.camera.fov_rad / 2;
+    const double cs = std::cos(r.theta_rad), sn = std::sin(r.theta_rad);
+    // A conservative cone test before the exact one (cheap rejection of most candidates).
+    const bool narrow = half_fov < 1.5;
+    const double cone_slope = narrow ? std::tan(half_fov) * 1.001 + 1e-9 : 0.0;
     auto consider = [&](BlobKind kind, int index, Vec2 target) {
       const Vec2 d = target - eye;
-      const double dist = length(d);
-      if (dist > range || dist < 1e-9) return;
+      const double dist2 = dot(d, d);
+      if (dist2 > range * range || dist2 < 1e-18) return;
+      if (narrow) {
+        const double ahead = cs * d.x + sn * d.y, side = cs * d.y - sn * d.x;
+        if (ahead <= 0 || std::abs(side) > cone_slope * ahead) return;
+      }
+      const double dist = std::sqrt(dist2);
+      if (dist > range) return;
       const double bearing = wrap_angle(std::atan2(d.y, d.x) - r.theta_rad);
       if (std::abs(bearing) > half_fov) return;
       candidates.push_back({dist, bearing, kind, index, target});
@@ -351,10 +412,19 @@ struct World::Impl {
       if (a.kind != b.kind) return a.kind < b.kind;
       return a.index < b.index;
     });
+    // Occluders near the robot, each once.
+    thread_local std::vector<int> nearby, seen_stamp;
+    thread_local int stamp = 0;
+    nearby.clear();
+    if (seen_stamp.size() < occluder_shapes.size()) seen_stamp.assign(occluder_shapes.size(), 0);
+    ++stamp;
+    occluder_grid.for_each_near(eye, range, [&](int id) {
+      if (seen_stamp[id] != stamp) seen_stamp[id] = stamp, nearby.push_back(id);
+    });
     const std::size_t limit = std::min<std::size_t>(sc.camera.max_blobs, controller::max_blobs);
     for (const auto& c : candidates) {
       if (p.blob_count == limit) break;
-      if (occluded(eye, c)) continue;
+      if (occluded(eye, c, nearby)) continue;
       p.blobs[p.blob_count++] = {c.kind, c.bearing_rad, c.distance_m};
     }
   }
@@ -465,7 +535,10 @@ struct World::Impl {
   double time_s() const { return static_cast<double>(ticks) * sc.timing.tick_s; }
 
   // Box2D substeps with velocity control under the acceleration limits.
+  double physics_wall_s = 0;
+
   void physics(bool control) {
+    const auto start = std::chrono::steady_clock::now();
     const double dt = sc.timing.tick_s / sc.timing.substeps;
     for (int s = 0; s < sc.timing.substeps; ++s) {
       if (control) {
@@ -486,6 +559,8 @@ struct World::Impl {
       world.Step(static_cast<float>(dt), sc.timing.velocity_iterations,
                  sc.timing.position_iterations);
     }
+    physics_wall_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
   void handle_crashes(std::vector<Event>& events, double t) {
@@ -618,6 +693,10 @@ void World::step(std::span<const controller::Action> actions, std::vector<Event>
   if (actions.size() != impl_->robots.size())
     throw std::invalid_argument("World::step: one action per robot");
   impl_->step(actions, events);
+}
+
+double World::physics_wall_s() const noexcept {
+  return impl_->physics_wall_s;
 }
 
 void World::step_physics_only() {

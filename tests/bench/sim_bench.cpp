@@ -16,7 +16,6 @@
 namespace {
 
 using namespace endoswarm;
-using Clock = std::chrono::steady_clock;
 
 sim::RunConfig config(const char* scenario, int robots, double duration_s, std::uint64_t seed) {
   sim::RunConfig c;
@@ -26,10 +25,6 @@ sim::RunConfig config(const char* scenario, int robots, double duration_s, std::
   c.seed = seed;
   c.checkpoints_s = {duration_s};
   return c;
-}
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 // world1 for 1200 s on one thread, with 1, 5 or 7 robots.
@@ -79,30 +74,21 @@ void BM_Large1000Robots(benchmark::State& state) {
 BENCHMARK(BM_Large1000Robots)->Arg(60)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 // Sensing + controller + recording over the bare Box2D step of the same world:
-// the full run loop for `ticks` ticks against World::step_physics_only for as many.
+// one run (trace every second), its whole tick loop against the wall time spent
+// inside its Box2D substeps (RunResult::physics_wall_s).
 void overhead(benchmark::State& state, const char* scenario, int robots, double duration_s) {
   double full_s = 0, bare_s = 0;
+  std::uint64_t seed = 3;
   for (auto _ : state) {
-    auto c = config(scenario, robots, duration_s, 3);
+    auto c = config(scenario, robots, duration_s, seed++);
     c.trace_interval_s = 1.0;
-    auto start = Clock::now();
-    benchmark::DoNotOptimize(sim::run(c));
-    full_s += seconds_since(start);
-    sim::World world(c.scenario, robots, 3);
-    // Every robot drives a wide circle, so the bodies move as in a run.
-    controller::Action circle;
-    circle.left_wheel_mps = 0.3;
-    circle.right_wheel_mps = 0.35;
-    std::vector<controller::Action> actions(robots, circle);
-    std::vector<sim::Event> events;
-    world.step(actions, events);
-    const auto ticks = static_cast<long long>(duration_s / 0.1);
-    start = Clock::now();
-    for (long long t = 0; t < ticks; ++t) world.step_physics_only();
-    bare_s += seconds_since(start);
+    const auto r = sim::run(c);
+    full_s += r.wall_s;
+    bare_s += r.physics_wall_s;
   }
-  state.counters["full_s"] = full_s / static_cast<double>(state.iterations());
-  state.counters["bare_step_s"] = bare_s / static_cast<double>(state.iterations());
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["full_s"] = full_s / n;
+  state.counters["bare_step_s"] = bare_s / n;
   state.counters["ratio"] = full_s / bare_s;
 }
 void BM_OverheadWorld1SevenRobots(benchmark::State& state) {

@@ -91,6 +91,9 @@ struct RunResult {
   /// each behaviour, flocking and dispersion measures), as `endoswarm run` prints.
   nlohmann::json metrics() const;
   double wall_s = 0.0;
+  /// Wall-clock seconds of wall_s spent in the bare Box2D substeps (the rest is
+  /// sensing, controllers, actuators and recording).
+  double physics_wall_s = 0.0;
   /// The metrics document metrics() returns (built by run()); null before a run.
   std::shared_ptr<const nlohmann::json> metrics_document;
 };

@@ -75,6 +75,10 @@ class World {
   /// control toward the wheel speeds last commanded; no sensing, actions or events.
   void step_physics_only();
 
+  /// Wall-clock seconds spent in Box2D substeps so far (benchmarks: the bare
+  /// physics share of a run; never an input to the simulation).
+  double physics_wall_s() const noexcept;
+
   /// The world geometry and initial rubbish as the observer's world JSON (without glands).
   nlohmann::json world_json() const;
 
