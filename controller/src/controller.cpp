@@ -201,6 +201,13 @@ MotorOutput Controller::run_networks(const Perception& p) {
   const WheelFractions w = wander(params_->wander, total, wander_turn_, rng_);
   MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
   wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
+  if (params_->wander.restless_s > 0.0 && still_s_ >= params_->wander.restless_s) {
+    // Restless: a robot held still by balanced taxes turns in place until it moves.
+    const double spin =
+        restless_sign_ * params_->wander.restless_turn_fraction * limits_.max_wheel_speed_mps;
+    wander_out.left_mps -= spin;
+    wander_out.right_mps += spin;
+  }
   MotorOutput sum = wander_out;
   for (std::size_t t = 0; t < taxis_count; ++t) {
     const auto taxis = static_cast<Taxis>(t);
@@ -259,8 +266,18 @@ Action Controller::tick(const Perception& p) {
   snapshot_.active_fap = fap_;
 
   const double max = limits_.max_wheel_speed_mps;
+  if (!std::isfinite(motor.left_mps) || !std::isfinite(motor.right_mps)) motor = {};
   action.left_wheel_mps = std::clamp(motor.left_mps, -max, max);
   action.right_wheel_mps = std::clamp(motor.right_mps, -max, max);
+
+  // Standing still (networks driving, forward under 5% of max) makes wander restless.
+  const double forward = 0.5 * (action.left_wheel_mps + action.right_wheel_mps);
+  if (fap_ == Fap::none && !p.docked && std::abs(forward) < 0.05 * max) {
+    if (still_s_ == 0.0) restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
+    still_s_ += limits_.tick_s;
+  } else {
+    still_s_ = 0.0;
+  }
   return action;
 }
 

@@ -410,14 +410,16 @@ std::shared_ptr<const Params> load_params(const json& document) {
   params->glands = read_glands(r, document);
 
   if (const json* w = r.object(document, "", "wander")) {
-    r.only_keys(
-        *w, "/wander",
-        {"forward_fraction", "turn_jitter_fraction", "turn_max_fraction", "hormone_damping"});
+    r.only_keys(*w, "/wander",
+                {"forward_fraction", "turn_jitter_fraction", "turn_max_fraction", "hormone_damping",
+                 "restless_s", "restless_turn_fraction"});
     auto& wander = params->wander;
     wander.forward_fraction = r.number(*w, "/wander", "forward_fraction", 0.0, 1.0);
     wander.turn_jitter_fraction = r.number(*w, "/wander", "turn_jitter_fraction", 0.0, 1.0);
     wander.turn_max_fraction = r.number(*w, "/wander", "turn_max_fraction", 0.0, 1.0);
     wander.hormone_damping = r.number(*w, "/wander", "hormone_damping", 0.0, infinity);
+    wander.restless_s = r.number(*w, "/wander", "restless_s", 0.0, infinity);
+    wander.restless_turn_fraction = r.number(*w, "/wander", "restless_turn_fraction", 0.0, 1.0);
   }
 
   if (const json* t = r.object(document, "", "taxes")) {

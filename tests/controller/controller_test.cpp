@@ -132,6 +132,23 @@ TEST(Wander, UnstimulatedRobotExploresAndHormonesDampIt) {
   EXPECT_LT(w.left_mps + w.right_mps, 0.6 * calm_forward);
 }
 
+TEST(Wander, RestlessAfterStandingStillTurnsInPlace) {
+  const auto params = params_with_overrides(
+      {{"wander", {{"forward_fraction", 0.0}, {"turn_jitter_fraction", 0.0}}}});
+  Controller c(params, BodyLimits{}, 4);
+  const Perception p;
+  const int still_ticks = static_cast<int>(std::round(params->wander.restless_s / 0.1));
+  Action a;
+  for (int t = 0; t < still_ticks; ++t) {
+    a = c.tick(p);
+    ASSERT_EQ(a.left_wheel_mps, a.right_wheel_mps) << t;
+  }
+  a = c.tick(p);
+  const double spin = params->wander.restless_turn_fraction * BodyLimits{}.max_wheel_speed_mps;
+  EXPECT_DOUBLE_EQ(std::abs(a.right_wheel_mps - a.left_wheel_mps), 2 * spin);
+  EXPECT_DOUBLE_EQ(a.left_wheel_mps + a.right_wheel_mps, 0.0);  // in place
+}
+
 TEST(Determinism, SameSeedSameActionsDifferentSeedDifferentWander) {
   Controller a(default_params(), BodyLimits{}, 42), b(default_params(), BodyLimits{}, 42),
       other(default_params(), BodyLimits{}, 43);

@@ -94,6 +94,9 @@ class Controller {
   std::vector<double> scratch_;
   std::array<double, max_glands> concentration_{};
   double wander_turn_ = 0.0;
+  // Seconds the robot has stood still, and the direction of its restless spin.
+  double still_s_ = 0.0;
+  double restless_sign_ = 1.0;
   // Held sonar nearness of obstacle avoid (TaxisParams::echo_hold).
   std::array<double, 2> held_echo_{};
   double seconds_since_pickup_ = 0.0;

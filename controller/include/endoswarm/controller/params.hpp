@@ -134,6 +134,12 @@ struct WanderParams {
   double turn_max_fraction = 0.25;
   /// Damping factor k: wander is scaled by 1 / (1 + k * sum_g c_g).
   double hormone_damping = 1.0;
+  /// Seconds of standing still (commanded forward speed under 5% of the
+  /// maximum, no pattern running) after which wander turns in place, so a
+  /// robot caught between balanced taxes (e.g. in a corner) moves on.
+  double restless_s = 3.0;
+  /// Turn command of that restless spin, fraction of max wheel speed (not damped).
+  double restless_turn_fraction = 0.6;
 };
 
 /// Shared settings of the approach phase of every fixed action pattern.
