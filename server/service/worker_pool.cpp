@@ -3,6 +3,16 @@
 #include <spdlog/spdlog.h>
 
 namespace endoswarm::service {
+namespace {
+
+// Log lines stay one line: multi-line messages (validation errors) are joined.
+std::string one_line(std::string text) {
+  for (auto& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+}  // namespace
 
 WorkerPool::WorkerPool(store::Store& store, int workers, RunExecutor executor)
     : store_(store), worker_count_(workers), executor_(std::move(executor)) {}
@@ -82,7 +92,7 @@ void WorkerPool::work(int index) {
     try {
       claimed = store_.claim_next_run(store::unix_now());
     } catch (const std::exception& e) {
-      spdlog::error("event=claim_failed worker={} error=\"{}\"", index, e.what());
+      spdlog::error("event=claim_failed worker={} error=\"{}\"", index, one_line(e.what()));
     }
     if (!claimed) {
       // Nothing queued: sleep until notified (or poll again after a while).
@@ -146,11 +156,11 @@ void WorkerPool::record(const store::ClaimedRun& claimed, RunControl& control,
       case ExecutedRun::Status::failed:
         store_.finish_run_failed(id, executed.error, store::unix_now());
         spdlog::warn("event=run_failed run={} experiment={} error=\"{}\"", id,
-                     claimed.run.experiment_id, executed.error);
+                     claimed.run.experiment_id, one_line(executed.error));
         break;
     }
   } catch (const std::exception& e) {
-    spdlog::error("event=run_store_failed run={} error=\"{}\"", id, e.what());
+    spdlog::error("event=run_store_failed run={} error=\"{}\"", id, one_line(e.what()));
     try {
       store_.finish_run_failed(id, std::string("storing results failed: ") + e.what(),
                                store::unix_now());

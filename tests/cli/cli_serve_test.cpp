@@ -141,8 +141,8 @@ TEST(Serve, RecoversFromKillNineAndFinishesEveryRunOnce) {
     ASSERT_TRUE(eventually(
         [&] {
           in_flight.clear();
-          for (const auto& run :
-               server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"])
+          const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json();
+          for (const auto& run : runs["runs"])
             if (run["status"] == "running" && run["progress"].get<double>() > 0.1)
               in_flight.push_back(run["id"].get<std::int64_t>());
           return !in_flight.empty();
@@ -156,8 +156,8 @@ TEST(Serve, RecoversFromKillNineAndFinishesEveryRunOnce) {
   const auto experiment = wait_for_experiment(server, id);
   ASSERT_EQ(experiment["status"], "succeeded") << experiment.dump();
   EXPECT_EQ(experiment["progress"]["runs_succeeded"], 4);
-  for (const auto& summary :
-       server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"]) {
+  const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json();
+  for (const auto& summary : runs["runs"]) {
     const auto run = server.get("/api/runs/" + summary["id"].dump()).json();
     EXPECT_EQ(run["status"], "succeeded");
     ASSERT_EQ(run["checkpoints"].size(), 2u);
