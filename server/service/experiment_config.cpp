@@ -5,6 +5,7 @@
 #include <set>
 
 #include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/seeds.hpp"
 
@@ -235,6 +236,26 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
                                              " trace rows; at most " +
                                              format_number(limits.max_trace_rows) +
                                              " are allowed (use a longer interval)");
+      }
+    }
+  }
+
+  // What only the simulator knows (e.g. start places of the scenario), per robot count.
+  if (problems.empty()) {
+    sim::RunConfig run;
+    run.scenario = sim::find_builtin_scenario(config.scenario);
+    run.duration_s = config.duration_s;
+    run.checkpoints_s = config.checkpoints_s;
+    run.trace_interval_s = config.trace_interval_s;
+    run.speed = config.speed;
+    if (!config.params.is_null()) run.params = controller::params_with_overrides(config.params);
+    std::set<std::pair<std::string, std::string>> seen;
+    for (std::size_t i = 0; i < config.robot_counts.size(); ++i) {
+      run.robots = config.robot_counts[i];
+      for (auto& problem : sim::validate(run)) {
+        if (problem.path == "/robots") problem.path = "/robot_counts/" + std::to_string(i);
+        if (seen.insert({problem.path, problem.message}).second)
+          check.add(problem.path, problem.message);
       }
     }
   }
