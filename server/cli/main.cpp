@@ -14,7 +14,9 @@ int main(int argc, char** argv) {
       "endoswarm: neural-endocrine swarm foraging experiments (Timmis, Murray & Neal)",
       "endoswarm"};
   app.set_version_flag("--version", std::string("endoswarm ") + endoswarm::version);
-  app.require_subcommand(1);
+  // At most one subcommand; "none given" is reported after parsing, so that an
+  // unknown word or flag is named in the error rather than hidden behind it.
+  app.require_subcommand(0, 1);
   app.fallthrough(false);
 
   Context context;
@@ -28,6 +30,10 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      std::cerr << "endoswarm: a subcommand is required\nRun 'endoswarm --help' for usage.\n";
+      return exit_usage;
+    }
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
