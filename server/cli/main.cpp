@@ -10,9 +10,8 @@
 
 int main(int argc, char** argv) {
   using namespace endoswarm::cli;
-  CLI::App app{
-      "endoswarm: neural-endocrine swarm foraging experiments (Timmis, Murray & Neal)",
-      "endoswarm"};
+  CLI::App app{"endoswarm: neural-endocrine swarm foraging experiments (Timmis, Murray & Neal)",
+               "endoswarm"};
   app.set_version_flag("--version", std::string("endoswarm ") + endoswarm::version);
   // At most one subcommand; "none given" is reported after parsing, so that an
   // unknown word or flag is named in the error rather than hidden behind it.

@@ -40,7 +40,8 @@ std::vector<int> parse_int_set(std::string_view flag, std::string_view text, int
   for (const auto part : split(text, ',')) {
     const auto dash = part.find('-', 1);
     const int low = to_int(flag, text, part.substr(0, dash));
-    const int high = dash == std::string_view::npos ? low : to_int(flag, text, part.substr(dash + 1));
+    const int high =
+        dash == std::string_view::npos ? low : to_int(flag, text, part.substr(dash + 1));
     if (high < low) fail(flag, text, "has a range that runs backwards");
     if (low < min || high > max)
       fail(flag, text,

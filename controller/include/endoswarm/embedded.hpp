@@ -24,7 +24,7 @@ inline std::optional<std::string_view> find_embedded(std::span<const EmbeddedFil
 
 }  // namespace endoswarm
 
-#define ENDOSWARM_DECLARE_EMBEDDED(ns) \
-  namespace ns {                       \
-  std::span<const ::endoswarm::EmbeddedFile> embedded_files();  \
+#define ENDOSWARM_DECLARE_EMBEDDED(ns)                         \
+  namespace ns {                                               \
+  std::span<const ::endoswarm::EmbeddedFile> embedded_files(); \
   }
