@@ -5,6 +5,11 @@
 #include <signal.h>
 
 #include <atomic>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -268,13 +273,28 @@ TEST(Serve, TokenProtectsMutationsOverTheWire) {
   EXPECT_EQ(server.get("/api/experiments").status, 200);
 }
 
+// The server answers 413 as soon as the headers announce a body over the limit,
+// and closes: the client sends only the headers, so that the answer cannot be
+// lost to a reset caused by a body the server never reads.
 TEST(Serve, OversizedBodiesGet413OverTheWire) {
+  namespace beast = boost::beast;
+  namespace http = beast::http;
   TempDirectory dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
-  const auto reply =
-      http_request(server.port(), "POST", "/api/experiments", std::string(2 << 20, ' '));
-  EXPECT_EQ(reply.status, 413);
-  EXPECT_EQ(reply.content_type, "application/problem+json");
+  boost::asio::io_context io;
+  beast::tcp_stream stream(io);
+  stream.expires_after(std::chrono::seconds(30));
+  stream.connect({boost::asio::ip::make_address("127.0.0.1"), server.port()});
+  const std::string head =
+      "POST /api/experiments HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+      "Content-Type: application/json\r\nContent-Length: " +
+      std::to_string(2 << 20) + "\r\n\r\n";
+  boost::asio::write(stream, boost::asio::buffer(head));
+  beast::flat_buffer buffer;
+  http::response<http::string_body> response;
+  http::read(stream, buffer, response);
+  EXPECT_EQ(response.result_int(), 413u);
+  EXPECT_EQ(response[http::field::content_type], "application/problem+json");
 }
 
 TEST(Health, ExitsZeroOnlyForAHealthyService) {
