@@ -56,7 +56,12 @@ RunExecutor live_simulation_executor(std::shared_ptr<LiveHub> hub) {
           auto result = nlohmann::json::parse(executed.output.result_json, nullptr, false);
           if (!result.is_discarded()) final_state["result"] = std::move(result);
         }
-        hub->run_finished(run.id, run.experiment_id, std::move(final_state));
+        // Announced once the results are committed: a viewer told "finished"
+        // can fetch the stored run, world and trace at once.
+        executed.after_recorded = [hub, run_id = run.id, experiment_id = run.experiment_id,
+                                   final_state = std::move(final_state)]() mutable {
+          hub->run_finished(run_id, experiment_id, std::move(final_state));
+        };
         return executed;
       };
 }

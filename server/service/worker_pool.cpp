@@ -122,7 +122,9 @@ void WorkerPool::work(int index) {
       executed.status = ExecutedRun::Status::failed;
       executed.error = e.what();
     }
+    auto after_recorded = std::move(executed.after_recorded);
     record(*claimed, *control, std::move(executed));
+    if (after_recorded) after_recorded();
     --busy_;
     ++finished_;
     {

@@ -40,6 +40,10 @@ struct ExecutedRun {
   store::RunOutput output;
   std::vector<store::TraceRowData> traces;
   std::string error;
+  /// Called by the worker once the outcome is committed to the store (so that
+  /// whoever it tells can read the results at once), e.g. the live hub's
+  /// "finished" announcement.
+  std::function<void()> after_recorded;
 };
 
 /// Executes one claimed run (normally: the simulation, see run_executor.hpp).
