@@ -68,6 +68,8 @@ TraceRow trace_row(const World& world, int i, const controller::Snapshot& s) {
   row.speed_mps = r.speed_mps;
   row.battery = r.battery_fraction;
   row.carrying = r.carrying;
+  row.beacon = r.beacon_on;
+  row.crashed = r.crashed || r.stalled_until_s > row.t_s;
   row.behaviour = s.active_fap;
   row.activation = s.activation;
   row.concentration = s.concentration;

@@ -69,6 +69,11 @@ struct TraceRow {
   double speed_mps = 0.0;
   double battery = 0.0;
   bool carrying = false;
+  /// The beacon was lit.
+  bool beacon = false;
+  /// Stopped by a crash: disabled for good (policy "disable") or stalled
+  /// (policy "stall_and_recover"). An empty battery shows as battery 0 instead.
+  bool crashed = false;
   controller::Fap behaviour = controller::Fap::none;
   std::array<double, controller::max_glands> activation{};
   std::array<double, controller::max_glands> concentration{};
