@@ -59,11 +59,12 @@ bool taxis_inputs(Taxis taxis, const Perception& p, double range_m,
 WheelFractions target_response(Taxis taxis, std::span<const double> x) noexcept {
   switch (taxis) {
     case Taxis::obstacle_avoid: {
-      // Turn away from the nearer echo, brake harder the nearer it is; a small
-      // bias to the right breaks the tie of a wall straight ahead.
+      // Turn away from the nearer echo and brake the nearer it is, but do not
+      // drive backwards (no sonar looks behind); a small bias to the right breaks
+      // the tie of a wall straight ahead.
       const double nearest = std::max(x[0], x[1]);
-      const double turn = std::clamp(1.2 * (x[1] - x[0]) - 0.3 * nearest, -0.8, 0.8);
-      const double forward = -0.7 * nearest;
+      const double turn = std::clamp(1.5 * (x[1] - x[0]) - 0.4 * nearest, -1.0, 1.0);
+      const double forward = -0.45 * nearest;
       return {forward - turn, forward + turn};
     }
     case Taxis::separation: {

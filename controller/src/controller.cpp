@@ -83,7 +83,8 @@ void Controller::start_fap_if_stimulated(const Perception& p) {
     fap_distance_m_ = target.distance_m;
   };
   if (p.docked) return;
-  if (p.battery_fraction < params_->recharge.below_fraction) {
+  const auto resting = [&](Fap fap) { return refractory_s_[static_cast<std::size_t>(fap)] > 0.0; };
+  if (p.battery_fraction < params_->recharge.below_fraction && !resting(Fap::recharge)) {
     const Blob* charger = nearest_blob(p, BlobKind::charger);
     if (charger && charger->distance_m <= params_->recharge.fap.trigger_m) {
       start(Fap::recharge, *charger);
@@ -92,17 +93,25 @@ void Controller::start_fap_if_stimulated(const Perception& p) {
   }
   if (p.carrying) {
     const Blob* bin = nearest_blob(p, BlobKind::bin);
-    if (bin && bin->distance_m <= params_->drop.trigger_m) start(Fap::drop, *bin);
+    if (bin && bin->distance_m <= params_->drop.trigger_m && !resting(Fap::drop))
+      start(Fap::drop, *bin);
     return;
   }
   const Blob* rubbish = nearest_blob(p, BlobKind::rubbish);
-  if (rubbish && rubbish->distance_m <= params_->pickup.trigger_m) start(Fap::pickup, *rubbish);
+  if (rubbish && rubbish->distance_m <= params_->pickup.trigger_m && !resting(Fap::pickup))
+    start(Fap::pickup, *rubbish);
 }
 
 void Controller::end_fap(bool success) {
   snapshot_.ended_fap = fap_;
   snapshot_.ended_success = success;
   if (fap_ == Fap::pickup && success) seconds_since_pickup_ = 0.0;
+  if (!success) {
+    const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
+                           : fap_ == Fap::drop ? params_->drop
+                                               : params_->recharge.fap;
+    refractory_s_[static_cast<std::size_t>(fap_)] = fap.refractory_s;
+  }
   fap_ = Fap::none;
   fap_phase_ = FapPhase::approach;
 }
@@ -241,6 +250,7 @@ Action Controller::tick(const Perception& p) {
   snapshot_.ended_fap = Fap::none;
   snapshot_.ended_success = false;
   seconds_since_pickup_ += limits_.tick_s;
+  for (double& rest : refractory_s_) rest = std::max(0.0, rest - limits_.tick_s);
   update_glands(p);
 
   Action action;

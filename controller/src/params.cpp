@@ -331,8 +331,8 @@ void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
   *out_object = f;
   if (!f) return;
   const std::string path = std::string("/faps/") + key;
-  std::vector<const char*> known = {"trigger_m", "act_m", "act_bearing_rad", "success_probability",
-                                    "timeout_s"};
+  std::vector<const char*> known = {"trigger_m",           "act_m",     "act_bearing_rad",
+                                    "success_probability", "timeout_s", "refractory_s"};
   known.insert(known.end(), extra_keys.begin(), extra_keys.end());
   for (auto it = f->begin(); it != f->end(); ++it) {
     bool found = false;
@@ -344,6 +344,8 @@ void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
   fap.act_bearing_rad = r.number(*f, path, "act_bearing_rad", 0.0, 3.15);
   fap.success_probability = r.number(*f, path, "success_probability", 0.0, 1.0);
   fap.timeout_s = r.number(*f, path, "timeout_s", 1e-6, infinity);
+  if (f->contains("refractory_s"))
+    fap.refractory_s = r.number(*f, path, "refractory_s", 0.0, 3600.0);
   if (fap.act_m > fap.trigger_m)
     r.problem(path + "/act_m", "must not exceed trigger_m (" + Reader::format(fap.trigger_m) + ")");
 }

@@ -200,14 +200,11 @@ nlohmann::json hand_set_document() {
                 {"sensitivity", {{"gland", gland_name}}},
                 {"network", {{"inputs", inputs}, {"hidden", 6}, {"outputs", 2}}}};
   };
-  json fap = {{"trigger_m", 0.8},
-              {"act_m", 0.35},
-              {"act_bearing_rad", 0.35},
-              {"success_probability", 0.9},
-              {"timeout_s", 15.0}};
+  json fap = {{"trigger_m", 0.8},           {"act_m", 0.35},     {"act_bearing_rad", 0.35},
+              {"success_probability", 0.9}, {"timeout_s", 15.0}, {"refractory_s", 8.0}};
   json drop = fap;
-  drop["trigger_m"] = 1.0;
-  drop["act_m"] = 0.6;
+  drop["trigger_m"] = 1.5;
+  drop["act_m"] = 0.35;
   drop["success_probability"] = 0.95;
   json recharge = fap;
   recharge["trigger_m"] = 1.5;
@@ -229,9 +226,9 @@ nlohmann::json hand_set_document() {
        {{"obstacle_avoid", taxis("obstacle", 1.5, 2)},
         {"separation", taxis("crowding", 1.5, 3)},
         {"cohesion", taxis("sociability", 3.0, 3)},
-        {"seek_rubbish", taxis("hunger", 3.0, 3)},
-        {"seek_power", taxis("energy", 5.0, 3)},
-        {"seek_bin", taxis("delivery", 5.0, 3)}}},
+        {"seek_rubbish", taxis("hunger", 8.0, 3)},
+        {"seek_power", taxis("energy", 8.0, 3)},
+        {"seek_bin", taxis("delivery", 8.0, 3)}}},
       {"approach",
        {{"speed_fraction", 0.3}, {"turn_gain", 0.6}, {"slow_m", 0.5}, {"stop_sonar_m", 0.15}}},
       {"faps", {{"pickup", fap}, {"drop", drop}, {"recharge", recharge}}},

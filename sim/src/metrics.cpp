@@ -88,7 +88,7 @@ nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Eve
   const int n = world.robot_count();
   auto per_robot = nlohmann::json::array(), distance = nlohmann::json::array();
   double total_distance_m = 0;
-  int crashed_robots = 0, battery_empty = 0, crashes = 0, recharges = 0;
+  int crashed_robots = 0, battery_empty = 0, crashes = 0, contacts = 0, recharges = 0;
   for (int i = 0; i < n; ++i) {
     const auto& r = world.robot(i);
     per_robot.push_back(r.collected);
@@ -97,6 +97,7 @@ nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Eve
     crashed_robots += r.crashed;
     battery_empty += r.battery_empty;
     crashes += r.crashes;
+    contacts += r.contacts;
     recharges += r.recharges;
   }
   int pickups_ok = 0, pickups_failed = 0, drops_ok = 0, drops_failed = 0;
@@ -116,6 +117,7 @@ nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Eve
       {"rubbish_total", world.scenario().rubbish_count},
       {"crashes", crashes},
       {"crashed_robots", crashed_robots},
+      {"contacts", contacts},
       {"battery_empty", battery_empty},
       {"recharges", recharges},
       {"pickups", {{"succeeded", pickups_ok}, {"failed", pickups_failed}}},

@@ -90,8 +90,10 @@ bool inside_arena(const Shape& s, const Scenario& sc) {
 // The bin: a square with walls on all four sides and an opening in one of them.
 std::optional<BinSpec> read_bin(JsonReader& r, const nlohmann::json& b, const std::string& p,
                                 const RobotSpec& robot) {
-  if (!r.object(b, p, {"center_m", "size_m", "wall_thickness_m", "opening_side", "opening_width_m"},
-                {"center_m", "size_m", "wall_thickness_m", "opening_side", "opening_width_m"}))
+  if (!r.object(
+          b, p,
+          {"center_m", "size_m", "wall_thickness_m", "opening_side", "opening_width_m", "marker"},
+          {"center_m", "size_m", "wall_thickness_m", "opening_side", "opening_width_m"}))
     return std::nullopt;
   BinSpec bin;
   const auto c = r.point(b, p, "center_m");
@@ -122,6 +124,15 @@ std::optional<BinSpec> read_bin(JsonReader& r, const nlohmann::json& b, const st
   const double h = *size / 2, t = *wall;
   bin.zone_min = {c->x - h + t, c->y - h + t};
   bin.zone_max = {c->x + h - t, c->y + h - t};
+  bin.marker = *c;
+  if (const auto marker = r.string(b, p, "marker")) {
+    if (*marker == "entrance") {
+      const double a = side_index * std::numbers::pi / 2;
+      bin.marker = {c->x + std::round(std::cos(a)) * h / 2, c->y + std::round(std::sin(a)) * h / 2};
+    } else if (*marker != "centre") {
+      r.fail(p + "/marker", "must be \"centre\" or \"entrance\"");
+    }
+  }
   // Side i's wall runs along the direction perpendicular to its outward normal.
   for (int i = 0; i < 4; ++i) {
     const double nx = std::round(std::cos(i * std::numbers::pi / 2));
@@ -180,7 +191,7 @@ void read_robot(JsonReader& r, const nlohmann::json& doc, RobotSpec& robot) {
 void read_sensors(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
   if (doc.contains("sonar")) {
     const auto& o = doc["sonar"];
-    if (r.object(o, "/sonar", {"angles_deg", "min_range_m", "max_range_m"},
+    if (r.object(o, "/sonar", {"angles_deg", "min_range_m", "max_range_m", "lateral_offset_m"},
                  {"angles_deg", "min_range_m", "max_range_m"})) {
       if (const auto* a = r.array(o, "/sonar", "angles_deg")) {
         if (a->size() != 2) r.fail("/sonar/angles_deg", "must list two angles: left, right");
@@ -193,6 +204,8 @@ void read_sensors(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
       if (lo) sc.sonar.min_range_m = *lo;
       if (hi) sc.sonar.max_range_m = *hi;
       if (lo && hi && *lo >= *hi) r.fail("/sonar/min_range_m", "must be below max_range_m");
+      if (auto v = r.number(o, "/sonar", "lateral_offset_m", 0, sc.robot.width_m / 2))
+        sc.sonar.lateral_m = *v;
     }
   }
   if (doc.contains("camera")) {
@@ -223,7 +236,7 @@ void read_settings(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
   }
   if (doc.contains("crash")) {
     const auto& o = doc["crash"];
-    if (r.object(o, "/crash", {"policy", "stall_s"}, {"policy", "stall_s"})) {
+    if (r.object(o, "/crash", {"policy", "stall_s", "stuck_s"}, {"policy", "stall_s"})) {
       if (auto v = r.string(o, "/crash", "policy")) {
         if (*v == "disable")
           sc.crash_policy = CrashPolicy::disable;
@@ -233,6 +246,7 @@ void read_settings(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
           r.fail("/crash/policy", "must be \"disable\" or \"stall_and_recover\"");
       }
       if (auto v = r.number(o, "/crash", "stall_s", 0, 86400)) sc.crash_stall_s = *v;
+      if (auto v = r.number(o, "/crash", "stuck_s", 0, 60)) sc.crash_stuck_s = *v;
     }
   }
   if (doc.contains("timing")) {

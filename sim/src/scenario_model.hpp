@@ -21,6 +21,9 @@ struct BinSpec {
   double wall_thickness_m = 0.1;  // metres
   std::vector<Shape> walls;       // derived: wall rectangles with the opening left out
   Vec2 zone_min, zone_max;        // derived: the inner square (drop zone)
+  /// Where the camera sees the bin: its centre, or (marker "entrance") halfway
+  /// between the opening and the centre, like a light inside the doorway.
+  Vec2 marker;
 };
 
 struct ChargerSpec {
@@ -45,6 +48,9 @@ struct RobotSpec {
 struct SonarSpec {
   std::vector<double> angles_rad;  // left first; positive is counter-clockwise
   double min_range_m = 0.1, max_range_m = 5.0;
+  /// Sideways offset of each sonar from the robot's centre line at its front,
+  /// metres (left at +lateral_m, right at -lateral_m; 0 = both at the front centre).
+  double lateral_m = 0.0;
 };
 
 struct CameraSpec {
@@ -132,6 +138,9 @@ struct Scenario {
   BatterySpec battery;
   CrashPolicy crash_policy = CrashPolicy::disable;
   double crash_stall_s = 5.0;
+  /// Seconds a contact must last before it counts as a crash (0 = the first touch).
+  /// A touch that the robot drives out of is a contact, not a crash (see docs/scenarios.md).
+  double crash_stuck_s = 0.0;
   TimingSpec timing;
   double coverage_cell_m = 1.0;
   double metrics_sample_interval_s = 1.0;

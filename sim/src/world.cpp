@@ -327,10 +327,11 @@ struct World::Impl {
     }
   }
 
-  double sonar(int i, double angle_rad) const {
+  double sonar(int i, double angle_rad, double lateral_m) const {
     const auto& r = robots[i];
     const double front = sc.robot.length_m / 2;
-    const Vec2 origin{r.x_m + front * std::cos(r.theta_rad), r.y_m + front * std::sin(r.theta_rad)};
+    const double cs = std::cos(r.theta_rad), sn = std::sin(r.theta_rad);
+    const Vec2 origin{r.x_m + front * cs - lateral_m * sn, r.y_m + front * sn + lateral_m * cs};
     const double a = r.theta_rad + angle_rad;
     const double max = sc.sonar.max_range_m;
     const Vec2 end{origin.x + max * std::cos(a), origin.y + max * std::sin(a)};
@@ -359,8 +360,8 @@ struct World::Impl {
     const auto& r = robots[i];
     Perception p;
     p.sonar_max_m = sc.sonar.max_range_m;
-    p.sonar_left_m = sonar(i, sc.sonar.angles_rad[0]);
-    p.sonar_right_m = sonar(i, sc.sonar.angles_rad[1]);
+    p.sonar_left_m = sonar(i, sc.sonar.angles_rad[0], sc.sonar.lateral_m);
+    p.sonar_right_m = sonar(i, sc.sonar.angles_rad[1], -sc.sonar.lateral_m);
     p.battery_fraction = r.battery_fraction;
     p.carrying = r.carrying;
     p.docked = r.docked;
@@ -403,7 +404,7 @@ struct World::Impl {
       if (robots[id].beacon_on) consider(BlobKind::beacon, id, q);
     });
     for (std::size_t b = 0; b < sc.bins.size(); ++b)
-      consider(BlobKind::bin, static_cast<int>(b), sc.bins[b].center);
+      consider(BlobKind::bin, static_cast<int>(b), sc.bins[b].marker);
     for (std::size_t c = 0; c < sc.chargers.size(); ++c)
       consider(BlobKind::charger, static_cast<int>(c), sc.chargers[c].center);
     // Nearest first; ties broken by kind and index so the order is total.
@@ -563,13 +564,36 @@ struct World::Impl {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
 
+  // Whether robot i touches anything solid now (Box2D's contacts with manifold points).
+  bool touching(int i) const {
+    for (const b2ContactEdge* e = bodies[i]->GetContactList(); e; e = e->next)
+      if (e->contact->IsTouching()) return true;
+    return false;
+  }
+
   void handle_crashes(std::vector<Event>& events, double t) {
     std::sort(crashes.crashed.begin(), crashes.crashed.end());
     crashes.crashed.erase(std::unique(crashes.crashed.begin(), crashes.crashed.end()),
                           crashes.crashed.end());
+    for (const int i : crashes.crashed) ++robots[i].contacts;
+    if (sc.crash_stuck_s > 0) {
+      // A contact is a crash only once it has lasted stuck_s: the robot could not
+      // steer out of it (as a Pioneer stalled in Stage stays stalled).
+      crashes.crashed.clear();
+      for (std::size_t i = 0; i < robots.size(); ++i) {
+        auto& r = robots[i];
+        if (stopped(r) || r.stalled_until_s > t) {
+          r.contact_s = 0;
+          continue;
+        }
+        r.contact_s = touching(static_cast<int>(i)) ? r.contact_s + sc.timing.tick_s : 0.0;
+        if (r.contact_s >= sc.crash_stuck_s - 1e-9) crashes.crashed.push_back(static_cast<int>(i));
+      }
+    }
     for (const int i : crashes.crashed) {
       auto& r = robots[i];
       if (r.crashed || r.stalled_until_s > t) continue;
+      r.contact_s = 0;
       ++r.crashes;
       events.push_back({t, i, EventKind::crash, true});
       if (sc.crash_policy == CrashPolicy::disable) {

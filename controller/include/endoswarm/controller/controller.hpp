@@ -103,6 +103,8 @@ class Controller {
   Fap fap_ = Fap::none;
   FapPhase fap_phase_ = FapPhase::approach;
   double fap_elapsed_s_ = 0.0;
+  // Seconds left before each pattern (pickup, drop, recharge) may start again.
+  std::array<double, 4> refractory_s_{};
   // Last seen bearing and distance of the pattern's target (used while it is out of sight).
   double fap_bearing_rad_ = 0.0;
   double fap_distance_m_ = 0.0;

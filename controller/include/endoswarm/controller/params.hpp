@@ -167,6 +167,9 @@ struct FapParams {
   double success_probability = 1.0;
   /// Longest the pattern runs before it ends as failed, seconds.
   double timeout_s = 20.0;
+  /// After a failed attempt or a timeout, seconds before the pattern may be
+  /// stimulated again (0 = at once); keeps a blocked robot from retrying every tick.
+  double refractory_s = 0.0;
 };
 
 struct RechargeParams {

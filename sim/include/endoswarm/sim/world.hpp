@@ -34,6 +34,11 @@ struct RobotState {
   double stalled_until_s = -1;
   int collected = 0;
   int crashes = 0;
+  /// Contacts begun with a wall, an obstacle, a bin wall or another robot (a
+  /// crash is a contact that lasts the scenario's crash stuck_s).
+  int contacts = 0;
+  /// Seconds the current contact has lasted (0 when touching nothing).
+  double contact_s = 0;
   int recharges = 0;
   double distance_m = 0;
   controller::AttemptOutcome last_gripper = controller::AttemptOutcome::none;
