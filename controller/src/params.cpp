@@ -7,6 +7,7 @@
 #include <limits>
 #include <set>
 
+#include "endoswarm/controller/json_depth.hpp"
 #include "endoswarm/embedded.hpp"
 
 ENDOSWARM_DECLARE_EMBEDDED(endoswarm::controller::data)
@@ -393,6 +394,11 @@ std::size_t taxis_input_count(Taxis taxis) noexcept {
 std::shared_ptr<const Params> load_params(const json& document) {
   Reader r;
   auto params = std::make_shared<Params>();
+  // Messages quote values with dump(), which recurses: refuse absurd nesting first.
+  if (nested_deeper_than(document, max_json_depth)) {
+    r.problem("", "is nested more than " + std::to_string(max_json_depth) + " levels deep");
+    throw ValidationError("controller parameters", std::move(r.problems));
+  }
   if (!document.is_object()) {
     r.problem("", "a parameter file must be a JSON object, not " + type_name(document));
     throw ValidationError("controller parameters", std::move(r.problems));
@@ -499,6 +505,11 @@ const std::shared_ptr<const Params>& default_params() {
 }
 
 std::shared_ptr<const Params> params_with_overrides(const nlohmann::json& overrides) {
+  // merge_patch recurses: refuse absurd nesting before it runs.
+  if (nested_deeper_than(overrides, max_json_depth))
+    throw ValidationError("controller parameters",
+                          {{"", "is nested more than " + std::to_string(max_json_depth) +
+                                    " levels deep"}});
   json document = default_params_json();
   document.merge_patch(overrides);
   return load_params(document);

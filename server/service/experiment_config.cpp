@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "endoswarm/controller/json_depth.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
@@ -83,6 +84,12 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
   ExperimentConfig config;
   if (!body.is_object()) {
     check.add("", "the request body must be a JSON object");
+    throw ValidationError("experiment request", problems);
+  }
+  // Stored configurations are dumped and params merged, both recursively.
+  if (nested_deeper_than(body, max_json_depth)) {
+    check.add("", "the request body is nested more than " + std::to_string(max_json_depth) +
+                      " levels deep");
     throw ValidationError("experiment request", problems);
   }
   for (const auto& [key, value] : body.items())

@@ -19,7 +19,10 @@ Response problem_response(const Request& request, const HttpError& error) {
   Response response(error.status(), request.version());
   response.set(http::field::content_type, "application/problem+json");
   for (const auto& [name, value] : error.headers) response.set(name, value);
-  response.body() = body.dump();
+  // The target and messages may quote request bytes that are not UTF-8 (a
+  // path such as /%ff is fine, a raw 0xFF byte is not): replace them rather than
+  // let dump() throw — from a catch block, which ended the process.
+  response.body() = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   response.keep_alive(request.keep_alive());
   response.prepare_payload();
   return response;

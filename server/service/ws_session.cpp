@@ -176,7 +176,7 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
         {"type", "about:blank"},
         {"title", status == 401 ? "Unauthorized" : "Forbidden"},
         {"status", status},
-        {"detail", reason}}.dump();
+        {"detail", reason}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     response->keep_alive(false);
     response->prepare_payload();
     auto& stream = beast::get_lowest_layer(ws_);
@@ -211,54 +211,8 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
     }
     const std::string text = beast::buffers_to_string(read_buffer_.data());
     read_buffer_.consume(read_buffer_.size());
-    handle_message(text);
+    handle_live_message(text, *hub_, shared_from_this());
     do_read();
-  }
-
-  void send_error(const std::string& message) {
-    deliver_message(make_message("error", {{"message", message}}));
-  }
-
-  // One client request: subscribe to a run, an experiment or the lifecycle.
-  void handle_message(const std::string& text) {
-    const auto request = nlohmann::json::parse(text, nullptr, false);
-    if (request.is_discarded() || !request.is_object()) {
-      send_error("a message must be a JSON object");
-      return;
-    }
-    const auto type = request.value("type", std::string{});
-    if (type == "unsubscribe") {
-      hub_->unsubscribe_all(this);
-      deliver_message(make_message("unsubscribed", nlohmann::json::object()));
-      return;
-    }
-    if (type != "subscribe") {
-      send_error("unknown message type '" + type + "' (expected subscribe or unsubscribe)");
-      return;
-    }
-    auto self = shared_from_this();
-    if (request.contains("run")) {
-      if (!request["run"].is_number_integer()) {
-        send_error("/run must be an integer run id");
-        return;
-      }
-      const auto run_id = request["run"].get<std::int64_t>();
-      deliver_message(make_message("subscribed", {{"run", run_id}}));
-      if (auto problem = hub_->subscribe_run(run_id, self)) send_error(*problem);
-    } else if (request.contains("experiment")) {
-      if (!request["experiment"].is_number_integer()) {
-        send_error("/experiment must be an integer experiment id");
-        return;
-      }
-      const auto experiment_id = request["experiment"].get<std::int64_t>();
-      deliver_message(make_message("subscribed", {{"experiment", experiment_id}}));
-      if (auto problem = hub_->subscribe_experiment(experiment_id, self)) send_error(*problem);
-    } else if (request.value("lifecycle", false)) {
-      hub_->subscribe_lifecycle(self);
-      deliver_message(make_message("subscribed", {{"lifecycle", true}}));
-    } else {
-      send_error("subscribe needs one of run, experiment or lifecycle: true");
-    }
   }
 
   void schedule_flush() {
@@ -335,6 +289,59 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
 };
 
 }  // namespace
+
+void handle_live_message(std::string_view text, LiveHub& hub,
+                         const std::shared_ptr<LiveSubscriber>& subscriber) {
+  const auto send_error = [&](const std::string& message) {
+    subscriber->deliver_message(make_message("error", {{"message", message}}));
+  };
+  const auto request = nlohmann::json::parse(text, nullptr, false);
+  if (request.is_discarded() || !request.is_object()) {
+    send_error("a message must be a JSON object");
+    return;
+  }
+  // Fields are read by type check, never with json::value(), which throws on a
+  // field of the wrong type (found by the ws_message fuzz target: an exception
+  // escaping a read handler would end the process).
+  const auto type_field = request.find("type");
+  if (type_field == request.end() || !type_field->is_string()) {
+    send_error("/type must be a string: subscribe or unsubscribe");
+    return;
+  }
+  const auto& type = type_field->get_ref<const std::string&>();
+  if (type == "unsubscribe") {
+    hub.unsubscribe_all(subscriber.get());
+    subscriber->deliver_message(make_message("unsubscribed", nlohmann::json::object()));
+    return;
+  }
+  if (type != "subscribe") {
+    send_error("unknown message type '" + type + "' (expected subscribe or unsubscribe)");
+    return;
+  }
+  if (request.contains("run")) {
+    if (!request["run"].is_number_integer()) {
+      send_error("/run must be an integer run id");
+      return;
+    }
+    const auto run_id = request["run"].get<std::int64_t>();
+    subscriber->deliver_message(make_message("subscribed", {{"run", run_id}}));
+    if (auto problem = hub.subscribe_run(run_id, subscriber)) send_error(*problem);
+  } else if (request.contains("experiment")) {
+    if (!request["experiment"].is_number_integer()) {
+      send_error("/experiment must be an integer experiment id");
+      return;
+    }
+    const auto experiment_id = request["experiment"].get<std::int64_t>();
+    subscriber->deliver_message(make_message("subscribed", {{"experiment", experiment_id}}));
+    if (auto problem = hub.subscribe_experiment(experiment_id, subscriber)) send_error(*problem);
+  } else if (const auto lifecycle = request.find("lifecycle");
+             lifecycle != request.end() && lifecycle->is_boolean() && lifecycle->get<bool>()) {
+    hub.subscribe_lifecycle(subscriber);
+    subscriber->deliver_message(make_message("subscribed", {{"lifecycle", true}}));
+  } else {
+    send_error("subscribe needs one of run, experiment or lifecycle: true");
+  }
+}
 
 void start_live_session(beast::tcp_stream stream, http::request<http::string_body> request,
                         std::shared_ptr<LiveHub> hub,

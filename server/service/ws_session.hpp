@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "service/ws_hub.hpp"
@@ -39,6 +40,12 @@ bool is_live_upgrade(const boost::beast::http::request<boost::beast::http::strin
 int check_live_handshake(
     const boost::beast::http::request<boost::beast::http::string_body>& request,
     const LiveSessionOptions& options, std::string& reason);
+
+/// Answers one client message (docs/live.md): subscribes or unsubscribes
+/// `subscriber` on `hub`, or delivers an "error" message to it. Never throws;
+/// the session's read handler calls it, and so does the ws_message fuzz target.
+void handle_live_message(std::string_view text, LiveHub& hub,
+                         const std::shared_ptr<LiveSubscriber>& subscriber);
 
 /// Takes over a connection whose upgrade request was read by the HTTP session:
 /// answers 401/403 and closes, or completes the handshake and serves the client.
