@@ -39,7 +39,8 @@ void put_number(std::string& out, double value) {
 }
 
 void write_trace(std::ostream& out, const sim::RunResult& r) {
-  std::string line = "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,behaviour";
+  std::string line =
+      "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,beacon,crashed,behaviour";
   for (const auto& g : r.gland_names) line += ",a_" + g + ",c_" + g;
   out << line << '\n';
   const std::size_t glands = std::min(r.gland_names.size(), controller::max_glands);
@@ -52,6 +53,8 @@ void write_trace(std::ostream& out, const sim::RunResult& r) {
       line += ',';
     }
     line += row.carrying ? "1," : "0,";
+    line += row.beacon ? "1," : "0,";
+    line += row.crashed ? "1," : "0,";
     line += controller::fap_name(row.behaviour);
     for (std::size_t g = 0; g < glands; ++g) {
       line += ',';

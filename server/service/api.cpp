@@ -654,9 +654,9 @@ Response Routes::run_trace() {
       const auto end = std::min(line.find(',', start), line.size());
       if (i) out.push_back(',');
       const auto value = std::string_view(line).substr(start, end - start);
-      if (chosen[i] == 8)
+      if (chosen[i] == trace_column_behaviour)
         out += json(value).dump();
-      else if (chosen[i] == 7)
+      else if (is_trace_flag_column(chosen[i]))
         out += value == "1" ? "true" : "false";
       else
         out += value.empty() ? "null" : value;

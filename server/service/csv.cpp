@@ -18,8 +18,9 @@ void append_number(std::string& out, long long value) {
 }
 
 std::vector<std::string> trace_columns(std::span<const std::string> gland_names) {
-  std::vector<std::string> columns = {"t_s",       "robot",   "x_m",      "y_m",      "theta_rad",
-                                      "speed_mps", "battery", "carrying", "behaviour"};
+  std::vector<std::string> columns = {"t_s",       "robot",     "x_m",      "y_m",
+                                      "theta_rad", "speed_mps", "battery",  "carrying",
+                                      "beacon",    "crashed",   "behaviour"};
   for (const auto& name : gland_names) {
     columns.push_back("a_" + name);
     columns.push_back("c_" + name);
@@ -55,16 +56,23 @@ void append_trace_csv_row(std::string& out, const store::TraceRowData& row,
       case 6:
         append_number(out, row.battery);
         break;
-      case 7:
+      case trace_column_carrying:
         out.push_back(row.carrying ? '1' : '0');
         break;
-      case 8:
+      case trace_column_beacon:
+        out.push_back(row.beacon ? '1' : '0');
+        break;
+      case trace_column_crashed:
+        out.push_back(row.crashed ? '1' : '0');
+        break;
+      case trace_column_behaviour:
         out.append(row.behaviour);
         break;
       default: {
         // a_NAME and c_NAME alternate, gland by gland.
-        const std::size_t gland = (column - 9) / 2;
-        const auto& values = (column - 9) % 2 == 0 ? row.activation : row.concentration;
+        const std::size_t gland = (column - trace_column_first_gland) / 2;
+        const auto& values =
+            (column - trace_column_first_gland) % 2 == 0 ? row.activation : row.concentration;
         if (gland < gland_count && gland < values.size()) append_number(out, values[gland]);
       }
     }

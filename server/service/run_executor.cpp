@@ -91,6 +91,8 @@ ExecutedRun executed_run(const sim::RunResult& result, std::optional<std::string
     data.speed_mps = row.speed_mps;
     data.battery = row.battery;
     data.carrying = row.carrying;
+    data.beacon = row.beacon;
+    data.crashed = row.crashed;
     data.behaviour = std::string(controller::fap_name(row.behaviour));
     data.activation.assign(row.activation.begin(), row.activation.begin() + long(glands));
     data.concentration.assign(row.concentration.begin(), row.concentration.begin() + long(glands));

@@ -87,6 +87,8 @@ struct TraceRowData {
   int robot = 0;
   double x_m = 0, y_m = 0, theta_rad = 0, speed_mps = 0, battery = 0;
   bool carrying = false;
+  /// Beacon lit; stopped by a crash (disabled or stalled).
+  bool beacon = false, crashed = false;
   std::string behaviour;
   std::vector<double> activation, concentration;
 };

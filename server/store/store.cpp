@@ -201,8 +201,8 @@ void Store::write_traces(std::int64_t run_id, std::span<const TraceRowData> rows
     WriteTransaction transaction(*writer_);
     auto insert = writer_->prepare(
         "INSERT OR REPLACE INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, "
-        "battery, carrying, behaviour, activation, concentration) "
-        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+        "battery, carrying, behaviour, activation, concentration, beacon, crashed) "
+        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     for (std::size_t i = start; i < end; ++i) {
       const auto& row = rows[i];
       insert->bind(1, run_id).bind(2, row.t_s).bind(3, row.robot).bind(4, row.x_m);
@@ -210,6 +210,7 @@ void Store::write_traces(std::int64_t run_id, std::span<const TraceRowData> rows
       insert->bind(9, row.carrying ? 1 : 0).bind(10, row.behaviour);
       insert->bind_blob(11, row.activation.data(), row.activation.size() * sizeof(double));
       insert->bind_blob(12, row.concentration.data(), row.concentration.size() * sizeof(double));
+      insert->bind(13, row.beacon ? 1 : 0).bind(14, row.crashed ? 1 : 0);
       insert->run();
     }
     transaction.commit();
@@ -507,7 +508,7 @@ void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
   auto connection = reader();
   auto select = connection->prepare(R"(
     SELECT t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, carrying, behaviour,
-           activation, concentration
+           activation, concentration, beacon, crashed
     FROM traces WHERE run_id = ?1 AND (?2 IS NULL OR robot = ?2)
       AND (?3 IS NULL OR t_s >= ?3) AND (?4 IS NULL OR t_s <= ?4)
     ORDER BY t_s, robot)");
@@ -525,6 +526,8 @@ void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
     data.behaviour = select->text(8);
     data.activation = unpack_doubles(select->blob(9));
     data.concentration = unpack_doubles(select->blob(10));
+    data.beacon = select->int64(11) != 0;
+    data.crashed = select->int64(12) != 0;
     row(data);
   }
 }

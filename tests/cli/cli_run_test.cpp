@@ -56,8 +56,10 @@ TEST(CliRun, PrintsOneJsonObjectAndWritesCsv) {
   EXPECT_GT(j["real_time_factor"].get<double>(), 0);
   const auto rows = lines_of(trace);
   ASSERT_EQ(rows.size(), 1u + 2u * 201u);  // header, then t = 0, 0.1, ..., 20 for each robot
-  EXPECT_EQ(rows[0].rfind("t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,behaviour,a_", 0),
-            0u)
+  EXPECT_EQ(
+      rows[0].rfind(
+          "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,beacon,crashed,behaviour,a_", 0),
+      0u)
       << rows[0];
   EXPECT_NE(rows[0].find(",c_"), std::string::npos);
   EXPECT_EQ(rows.back().rfind("20,1,", 0), 0u) << rows.back();

@@ -51,9 +51,10 @@ TEST_F(Runs, TraceCsvHasTheColumnsOfEndoswarmRun) {
   EXPECT_EQ(response.result_int(), 200);
   EXPECT_EQ(response[http::field::content_type], "text/csv; charset=utf-8");
   EXPECT_EQ(response.body(),
-            "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,behaviour,a_energy,c_energy\n"
-            "1,0,0.5,-1.25,0.1,0.3,0.9,0,networks,0.25,0.3333333333333333\n"
-            "1,1,1.5,-1.25,0.1,0.3,0.9,1,networks,0.25,0.3333333333333333\n");
+            "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,beacon,crashed,behaviour,"
+            "a_energy,c_energy\n"
+            "1,0,0.5,-1.25,0.1,0.3,0.9,0,1,0,networks,0.25,0.3333333333333333\n"
+            "1,1,1.5,-1.25,0.1,0.3,0.9,1,0,1,networks,0.25,0.3333333333333333\n");
 }
 
 TEST_F(Runs, TraceFiltersByRobotTimeAndFields) {
@@ -62,10 +63,11 @@ TEST_F(Runs, TraceFiltersByRobotTimeAndFields) {
   EXPECT_EQ(get(base + "?format=csv&robot=1&fields=x_m,c_energy").body(),
             "t_s,robot,x_m,c_energy\n1,1,1.5,0.3333333333333333\n");
   EXPECT_EQ(get(base + "?format=csv&from_s=2").body(), get(base + "?format=csv&to_s=0.5").body());
-  const auto trace = json_of(get(base + "?fields=carrying,behaviour"));
-  EXPECT_EQ(trace["columns"], json({"t_s", "robot", "carrying", "behaviour"}));
+  const auto trace = json_of(get(base + "?fields=carrying,beacon,crashed,behaviour"));
+  EXPECT_EQ(trace["columns"], json({"t_s", "robot", "carrying", "beacon", "crashed", "behaviour"}));
   ASSERT_EQ(trace["rows"].size(), 2u);
-  EXPECT_EQ(trace["rows"][1], json({1.0, 1, true, "networks"}));
+  EXPECT_EQ(trace["rows"][0], json({1.0, 0, false, true, false, "networks"}));
+  EXPECT_EQ(trace["rows"][1], json({1.0, 1, true, false, true, "networks"}));
   const auto bad = get(base + "?robot=7&fields=colour&from_s=soon&format=xml");
   EXPECT_EQ(bad.result_int(), 400);
   EXPECT_EQ(json_of(bad)["errors"].size(), 4u);

@@ -38,6 +38,8 @@ inline ExecutedRun fake_run(const store::ClaimedRun& claimed, RunControl& contro
     row.speed_mps = 0.3;
     row.battery = 0.9;
     row.carrying = robot % 2 == 1;
+    row.beacon = robot == 0;
+    row.crashed = robot == 1;
     row.behaviour = "networks";
     row.activation = {0.25};
     row.concentration = {1.0 / 3.0};

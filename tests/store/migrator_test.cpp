@@ -85,6 +85,38 @@ TEST(Migrator, UpgradesFromEveryEarlierVersionKeepingData) {
   }
 }
 
+TEST(Migrator, TracesFromBeforeTheFlagsReadAsBeaconOffAndNotCrashed) {
+  // Version 2 stored no beacon or crashed columns; 0003 adds them to existing rows.
+  TempDir dir;
+  const auto path = dir.file("v2.sqlite");
+  migrate(path, builtin_migrations().first(2));
+  {
+    Connection connection(path, OpenMode::read_write);
+    connection.exec(
+        "INSERT INTO experiments (id, name, config_json, runs_total, created_at) "
+        "VALUES (1, 'old', '{}', 1, 1.0)");
+    connection.exec(
+        "INSERT INTO runs (id, experiment_id, robots, repetition, seed, queued_at) "
+        "VALUES (1, 1, 2, 0, 7, 1.0)");
+    connection.exec(
+        "INSERT INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, "
+        "carrying, behaviour, activation, concentration) "
+        "VALUES (1, 0.5, 0, 1, 2, 0, 0, 1, 1, 'networks', x'', x''), "
+        "(1, 0.5, 1, 3, 4, 0, 0, 1, 0, 'networks', x'', x'')");
+  }
+  ASSERT_GE(latest_schema_version(), 3);
+  migrate(path);
+  Connection connection(path, OpenMode::read_write);
+  EXPECT_EQ(connection.scalar("SELECT count(*) FROM traces WHERE beacon = 0 AND crashed = 0"), 2);
+  EXPECT_EQ(connection.scalar("SELECT sum(carrying) FROM traces"), 1);
+  // New rows take both flags.
+  connection.exec(
+      "INSERT INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, "
+      "carrying, beacon, crashed, behaviour, activation, concentration) "
+      "VALUES (1, 1.0, 0, 1, 2, 0, 0, 1, 0, 1, 1, 'networks', x'', x'')");
+  EXPECT_EQ(connection.scalar("SELECT count(*) FROM traces WHERE beacon = 1 AND crashed = 1"), 1);
+}
+
 TEST(Migrator, RefusesANewerDatabaseWithoutTouchingIt) {
   TempDir dir;
   const auto path = dir.file("newer.sqlite");

@@ -126,6 +126,8 @@ TEST_F(StoreTest, TracesAreWrittenInBatchesAndFiltered) {
       row.t_s = step * 0.5;
       row.robot = robot;
       row.x_m = step + robot * 0.25;
+      row.beacon = step % 3 == 0;
+      row.crashed = robot == 1 && step >= 40;
       row.behaviour = "networks";
       row.activation = {0.1, 0.2};
       row.concentration = {1.0 / 3.0, 2.5};
@@ -138,6 +140,14 @@ TEST_F(StoreTest, TracesAreWrittenInBatchesAndFiltered) {
   EXPECT_EQ(read[3].robot, 1);
   EXPECT_DOUBLE_EQ(read[3].t_s, 0.5);
   EXPECT_EQ(read[3].concentration, (std::vector<double>{1.0 / 3.0, 2.5}));
+  // The flags come back as written: beacon every third sample, robot 1 crashed from t = 20 s.
+  int beacons = 0, crashed = 0;
+  for (const auto& row : read) beacons += row.beacon, crashed += row.crashed;
+  EXPECT_EQ(beacons, 2 * 17);
+  EXPECT_EQ(crashed, 10);
+  EXPECT_TRUE(read[81].crashed);  // t = 20 s, robot 1
+  EXPECT_FALSE(read[80].crashed);
+  EXPECT_FALSE(read[79].crashed);
   read.clear();
   store.for_each_trace(run->run.id, {1, 2.0, 3.0},
                        [&](const TraceRowData& row) { read.push_back(row); });

@@ -87,6 +87,11 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
       drawPending = false;
       if (!world) return;
       renderer.draw(world, frame, view);
+      // What the drawn frame marks, for the browser tests.
+      let beacons = 0, crashed = 0;
+      for (const r of frame?.robots ?? []) beacons += Number(r.beacon), crashed += Number(r.crashed);
+      canvas.dataset.beacons = String(beacons);
+      canvas.dataset.crashed = String(crashed);
       canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
     });
   };
@@ -252,7 +257,8 @@ export function framesFromTrace(trace: Trace): FrameMessage[] {
   const column = (name: string) => trace.columns.indexOf(name);
   const t = column("t_s"), id = column("robot"), x = column("x_m"), y = column("y_m");
   const theta = column("theta_rad"), battery = column("battery"), carrying = column("carrying");
-  const behaviour = column("behaviour");
+  const beacon = column("beacon"), crashed = column("crashed"), behaviour = column("behaviour");
+  const flag = (row: Trace["rows"][number], index: number) => index >= 0 && (row[index] === true || row[index] === 1);
   const glands = trace.gland_names.map((name) => [name, column(`c_${name}`)] as const);
   const frames: FrameMessage[] = [];
   let current: FrameMessage | null = null;
@@ -270,10 +276,11 @@ export function framesFromTrace(trace: Trace): FrameMessage[] {
       y: Number(row[y]),
       theta: Number(row[theta]),
       battery: Number(row[battery]),
-      carrying: row[carrying] === true || row[carrying] === 1,
+      carrying: flag(row, carrying),
       behaviour: String(row[behaviour] ?? ""),
-      beacon: false,
-      crashed: false,
+      beacon: flag(row, beacon),
+      // As live: marked when a crash stopped it or its battery is empty.
+      crashed: flag(row, crashed) || Number(row[battery]) <= 0,
       hormones,
     });
   }
