@@ -2,7 +2,9 @@
 // a validation error beside its field; a small experiment submitted through the
 // form and watched to completion; its boxplots (one box per robot count); a live
 // run whose robots move and whose hormone chart gains points, then its replay;
-// and the drawing speed with 1000 robots.
+// a replay that marks crashed robots; the drawing speed with 1000 robots, on a
+// synthetic swarm and on a live paced run of large1000, which is then cancelled
+// and deleted from the list.
 import { after, before, describe, it } from "node:test";
 import assert from "node:assert/strict";
 import { writeFileSync } from "node:fs";
@@ -41,6 +43,36 @@ async function fill(fields) {
     if (name === "scenario") await page.selectOption(selector, value);
     else await page.fill(selector, value);
   }
+}
+
+async function api(method, target, body) {
+  const init = { method };
+  if (body !== undefined) Object.assign(init, { headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const response = await fetch(new URL(target, server.url), init);
+  const text = await response.text();
+  return { status: response.status, body: text ? JSON.parse(text) : null };
+}
+
+async function waitForExperiment(id, statuses, deadline_ms = 120000) {
+  const start = Date.now();
+  for (;;) {
+    const { body } = await api("GET", `api/experiments/${id}`);
+    if (statuses.includes(body.status)) return body;
+    if (Date.now() - start > deadline_ms) throw new Error(`experiment ${id} still ${body.status}`);
+    await new Promise((resolve) => setTimeout(resolve, 200));
+  }
+}
+
+// Pixels of the canvas drawn in the crashed-mark red (#d11).
+async function crashRedPixels() {
+  return page.evaluate(() => {
+    const canvas = document.querySelector("#arena");
+    const data = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data;
+    let red = 0;
+    for (let i = 0; i < data.length; i += 4)
+      if (data[i] > 180 && data[i + 1] < 60 && data[i + 2] < 60 && data[i + 3] > 200) ++red;
+    return red;
+  });
 }
 
 // A hash of the canvas pixels.
@@ -181,6 +213,123 @@ describe("dashboard", () => {
     // The frame rate is reported (and written above), not asserted: speed goals
     // live in benchmarks, and CI machines are shared.
     assert.ok(result.fps > 0 && Number.isFinite(result.fps), `frames were drawn (got ${result.fps})`);
+  });
+
+  it("replays a run with a crash and marks the crashed robots as live does", async () => {
+    // Seven robots in world1 for 60 s collide within the first seconds (the
+    // scenario's crash policy disables a robot for good).
+    const submitted = await api("POST", "api/experiments", {
+      name: "crash replay", scenario: "world1", robot_counts: [7], runs_per_count: 1,
+      duration_s: 60, checkpoints_s: [60], seed: 1, trace_interval_s: 0.5,
+    });
+    assert.equal(submitted.status, 201, JSON.stringify(submitted.body));
+    await waitForExperiment(submitted.body.id, ["succeeded"]);
+    const { body: runs } = await api("GET", `api/experiments/${submitted.body.id}/runs`);
+    const runId = runs.runs[0].id;
+    const { body: events } = await api("GET", `api/runs/${runId}/events`);
+    const crashes = events.events.filter((e) => e.kind === "crash");
+    assert.ok(crashes.length > 0, "the run has a crash to replay");
+    // What the trace says at its last sample: the robots marked crashed (or out of battery).
+    const { body: trace } = await api("GET", `api/runs/${runId}/trace?from_s=60&fields=battery,beacon,crashed`);
+    const [battery, beacon, crashed] = ["battery", "beacon", "crashed"].map((c) => trace.columns.indexOf(c));
+    const expectCrashed = trace.rows.filter((r) => r[crashed] === true || r[battery] <= 0).length;
+    const expectBeacons = trace.rows.filter((r) => r[beacon] === true).length;
+    assert.equal(trace.rows.length, 7);
+    assert.ok(expectCrashed > 0, "the trace records the crash");
+    assert.ok(trace.rows.some((r) => r[crashed] === true), "the crashed flag is set");
+
+    await page.goto(`${server.url}#/run/${runId}`);
+    await page.waitForSelector('main[data-mode="replay"]');
+    await page.click("#play"); // pause, so that seeking decides the frame shown
+    const slider = page.locator("#time-slider");
+    const seek = async (t) => {
+      const drawn = Number(await page.locator("#arena").getAttribute("data-frames"));
+      await slider.evaluate((input, value) => {
+        input.value = String(value);
+        input.dispatchEvent(new Event("input"));
+      }, t);
+      await page.waitForFunction((n) => Number(document.querySelector("#arena").dataset.frames) > n, drawn);
+    };
+    // The last sample first (the replay has just started near t = 0), then t = 0.
+    await seek(60);
+    assert.equal(Number(await page.locator("#frame-time").getAttribute("data-t")), 60);
+    assert.equal(Number(await page.locator("#arena").getAttribute("data-crashed")), expectCrashed);
+    assert.equal(Number(await page.locator("#arena").getAttribute("data-beacons")), expectBeacons);
+    assert.ok((await crashRedPixels()) > 20, "the crashed robots carry red crosses");
+    await page.screenshot({ path: screenshotPath("08-replay-crashed"), fullPage: true });
+    await seek(0);
+    assert.equal(Number(await page.locator("#arena").getAttribute("data-crashed")), 0, "nobody has crashed at t = 0");
+    assert.equal(await crashRedPixels(), 0, "no red crosses at t = 0");
+  });
+
+  let largeExperimentId;
+  it("draws a live paced run of large1000 (1000 robots) and reports its frame rate", async () => {
+    await openSubmitForm();
+    await fill({ name: "large live", scenario: "large1000", robot_counts: "1000", duration_s: "600", checkpoints_s: "600", trace_interval_s: "0" });
+    await page.fill("#watch-speed", "1");
+    await page.click("#watch");
+    await page.waitForURL(/#\/run\/\d+$/);
+    const runId = Number(/#\/run\/(\d+)$/.exec(page.url())[1]);
+    largeExperimentId = (await api("GET", `api/runs/${runId}`)).body.experiment_id;
+    await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 1, null, { timeout: 120000 });
+    // Over 6 s of wall time: frames drawn (a new frame from the stream, at most
+    // 20/s), animation frames the page managed, and the simulated time covered.
+    const result = await page.evaluate(async () => {
+      const canvas = document.querySelector("#arena");
+      const time = document.querySelector("#frame-time");
+      const frames0 = Number(canvas.dataset.frames), t0 = Number(time.dataset.t);
+      let animationFrames = 0, longest = 0, last = performance.now();
+      const start = last;
+      await new Promise((resolve) => {
+        const step = (now) => {
+          ++animationFrames;
+          longest = Math.max(longest, now - last);
+          last = now;
+          if (now - start < 6000) requestAnimationFrame(step);
+          else resolve();
+        };
+        requestAnimationFrame(step);
+      });
+      const wall_s = (performance.now() - start) / 1000;
+      return {
+        wall_s,
+        frames_drawn_per_s: (Number(canvas.dataset.frames) - frames0) / wall_s,
+        animation_frames_per_s: animationFrames / wall_s,
+        longest_animation_frame_ms: longest,
+        simulated_s_per_wall_s: (Number(time.dataset.t) - t0) / wall_s,
+        crashed_marked: Number(canvas.dataset.crashed),
+      };
+    });
+    writeFileSync(path.join(screenshotDir, "fps-large1000-live.json"), JSON.stringify(result, null, 2));
+    console.log(
+      `large1000 live (1000 robots, speed 1): ${result.frames_drawn_per_s.toFixed(1)} frames drawn/s, ` +
+        `${result.animation_frames_per_s.toFixed(1)} animation frames/s (longest ${result.longest_animation_frame_ms.toFixed(0)} ms), ` +
+        `${result.simulated_s_per_wall_s.toFixed(2)} simulated s per wall s`,
+    );
+    await page.screenshot({ path: screenshotPath("09-large1000-live"), fullPage: true });
+    // Reported, not asserted (shared machines); only that the stream was drawn.
+    assert.ok(result.frames_drawn_per_s > 0, "frames of the live run were drawn");
+  });
+
+  it("cancels a running experiment from the list, then deletes it", async () => {
+    assert.ok(largeExperimentId, "needs the running experiment of the previous test");
+    await page.goto(`${server.url}#/experiments`);
+    const row = page.locator(`tr[data-experiment="${largeExperimentId}"]`);
+    await page.waitForSelector(`tr[data-experiment="${largeExperimentId}"][data-status="running"]`);
+    assert.equal(await row.locator("button.action-delete").isDisabled(), true, "no delete while running");
+    await row.locator("button.action-cancel").click();
+    await page.waitForSelector(`tr[data-experiment="${largeExperimentId}"][data-status="cancelled"]`, { timeout: 60000 });
+    assert.equal((await api("GET", `api/experiments/${largeExperimentId}`)).body.status, "cancelled");
+    assert.equal(await row.locator("button.action-cancel").isDisabled(), true, "nothing left to cancel");
+    await page.screenshot({ path: screenshotPath("10-cancelled"), fullPage: true });
+
+    const before = await page.locator("tr[data-experiment]").count();
+    await row.locator("button.action-delete").click();
+    await row.waitFor({ state: "detached" });
+    assert.equal(await page.locator("tr[data-experiment]").count(), before - 1);
+    assert.equal((await api("GET", `api/experiments/${largeExperimentId}`)).status, 404);
+    assert.equal((await api("GET", `api/experiments/${experimentId}`)).status, 200, "the others stay");
+    await page.screenshot({ path: screenshotPath("11-deleted"), fullPage: true });
   });
 
   it("logged no errors in the page", () => {

@@ -10,8 +10,11 @@ import { chromium } from "playwright-core";
 const webDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "..");
 export const screenshotDir = path.resolve(webDir, "../build/web-screenshots");
 
-/** Starts the server; resolves once its log names the port it listens on. */
-export async function startServer() {
+/**
+ * Starts the server; resolves once its log names the port it listens on.
+ * `token` starts it with ENDOSWARM_TOKEN set; `name` names its log file.
+ */
+export async function startServer({ token, name = "server" } = {}) {
   const binary = process.env.ENDOSWARM_BIN;
   if (!binary) throw new Error("set ENDOSWARM_BIN to the endoswarm executable");
   const scratch = mkdtempSync(path.join(tmpdir(), "endoswarm-web-"));
@@ -20,9 +23,9 @@ export async function startServer() {
     binary,
     ["serve", "--bind", "127.0.0.1", "--port", "0", "--db", path.join(scratch, "test.sqlite"),
      "--web-root", path.join(webDir, "dist"), "--workers", "2", "--grace-s", "1"],
-    { stdio: ["ignore", "pipe", "pipe"] },
+    { stdio: ["ignore", "pipe", "pipe"], env: token ? { ...process.env, ENDOSWARM_TOKEN: token } : process.env },
   );
-  const log = createWriteStream(path.join(screenshotDir, "server.log"));
+  const log = createWriteStream(path.join(screenshotDir, `${name}.log`));
   const port = await new Promise((resolve, reject) => {
     let seen = "";
     const timer = setTimeout(() => reject(new Error(`no port in the server log:\n${seen}`)), 20000);
