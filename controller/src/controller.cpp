@@ -68,7 +68,10 @@ void Controller::update_glands(const Perception& p) {
   for (std::size_t g = 0; g < snapshot_.gland_count; ++g) {
     const GlandParams& gland = params_->glands[g];
     const double a = gland_activation(gland.activation, p, state);
-    concentration_[g] = next_concentration(gland, concentration_[g], a);
+    // Ablation "hormone modulation disabled": c_g is held constant whatever a_g is.
+    concentration_[g] = params_->ablation.constant_hormones
+                            ? params_->ablation.constant_concentration[g]
+                            : next_concentration(gland, concentration_[g], a);
     snapshot_.activation[g] = a;
     snapshot_.concentration[g] = concentration_[g];
   }
@@ -83,7 +86,9 @@ void Controller::start_fap_if_stimulated(const Perception& p) {
     fap_distance_m_ = target.distance_m;
   };
   if (p.docked) return;
-  if (p.battery_fraction < params_->recharge.below_fraction) {
+  const AblationParams& off = params_->ablation;
+  if (!off.is_disabled(Behaviour::recharge) &&
+      p.battery_fraction < params_->recharge.below_fraction) {
     const Blob* charger = nearest_blob(p, BlobKind::charger);
     if (charger && charger->distance_m <= params_->recharge.fap.trigger_m) {
       start(Fap::recharge, *charger);
@@ -92,9 +97,12 @@ void Controller::start_fap_if_stimulated(const Perception& p) {
   }
   if (p.carrying) {
     const Blob* bin = nearest_blob(p, BlobKind::bin);
-    if (bin && bin->distance_m <= params_->drop.trigger_m) start(Fap::drop, *bin);
+    if (bin && bin->distance_m <= params_->drop.trigger_m &&
+        !off.is_disabled(Behaviour::drop_rubbish))
+      start(Fap::drop, *bin);
     return;
   }
+  if (off.is_disabled(Behaviour::pickup_rubbish)) return;
   const Blob* rubbish = nearest_blob(p, BlobKind::rubbish);
   if (rubbish && rubbish->distance_m <= params_->pickup.trigger_m) start(Fap::pickup, *rubbish);
 }
@@ -201,7 +209,10 @@ MotorOutput Controller::run_networks(const Perception& p) {
   const WheelFractions w = wander(params_->wander, total, wander_turn_, rng_);
   MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
   wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
-  if (params_->wander.restless_s > 0.0 && still_s_ >= params_->wander.restless_s) {
+  const AblationParams& off = params_->ablation;
+  if (off.is_disabled(Behaviour::wander)) {
+    wander_out = {};  // the restless spin is part of wander too
+  } else if (params_->wander.restless_s > 0.0 && still_s_ >= params_->wander.restless_s) {
     // Restless: a robot held still by balanced taxes turns in place until it moves.
     const double spin =
         restless_sign_ * params_->wander.restless_turn_fraction * limits_.max_wheel_speed_mps;
@@ -214,6 +225,7 @@ MotorOutput Controller::run_networks(const Perception& p) {
     const TaxisParams& tp = params_->taxes[t];
     MotorOutput& out = snapshot_.behaviour_output[index(taxis_behaviour(taxis))];
     out = {};
+    if (off.is_disabled(taxis_behaviour(taxis))) continue;
     bool stimulated =
         taxis_inputs(taxis, p, tp.range_m, std::span(inputs).first(tp.network.inputs));
     if (taxis == Taxis::obstacle_avoid && tp.echo_hold > 0.0) {
@@ -245,7 +257,8 @@ Action Controller::tick(const Perception& p) {
 
   Action action;
   // Reflex: the beacon is lit exactly while the bin is in sight.
-  action.beacon_on = nearest_blob(p, BlobKind::bin) != nullptr;
+  action.beacon_on = !params_->ablation.is_disabled(Behaviour::signal_bin) &&
+                     nearest_blob(p, BlobKind::bin) != nullptr;
   snapshot_.beacon_on = action.beacon_on;
 
   // The networks and wander always compute their suggestion (kept in the snapshot).

@@ -349,6 +349,69 @@ void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
     r.problem(path + "/act_m", "must not exceed trigger_m (" + Reader::format(fap.trigger_m) + ")");
 }
 
+std::string behaviour_list() {
+  std::string names;
+  for (std::size_t b = 0; b < behaviour_count; ++b) {
+    if (!names.empty()) names += ", ";
+    names += behaviour_name(static_cast<Behaviour>(b));
+  }
+  return names;
+}
+
+// "ablation": {"disabled": [behaviour names], "constant_hormones": {gland: c}}.
+void read_ablation(Reader& r, const json& a, const std::vector<GlandParams>& glands,
+                   AblationParams& out) {
+  if (!a.is_object()) {
+    r.problem("/ablation", "must be an object, not " + type_name(a));
+    return;
+  }
+  r.only_keys(a, "/ablation", {"disabled", "constant_hormones"});
+  if (auto d = a.find("disabled"); d != a.end()) {
+    if (!d->is_array()) {
+      r.problem("/ablation/disabled", "must be an array of behaviour names, not " + type_name(*d));
+    } else {
+      for (std::size_t i = 0; i < d->size(); ++i) {
+        const std::string path = "/ablation/disabled/" + std::to_string(i);
+        const json& name = (*d)[i];
+        if (!name.is_string()) {
+          r.problem(path, "must be a behaviour name (a string), not " + type_name(name));
+          continue;
+        }
+        const auto text = name.get<std::string>();
+        bool found = false;
+        for (std::size_t b = 0; b < behaviour_count && !found; ++b)
+          if (text == behaviour_name(static_cast<Behaviour>(b))) {
+            found = true;
+            if (out.disabled[b]) r.problem(path, "behaviour '" + text + "' is listed twice");
+            out.disabled[b] = true;
+          }
+        if (!found)
+          r.problem(path, "unknown behaviour '" + text + "' (known: " + behaviour_list() + ")");
+      }
+    }
+  }
+  if (auto c = a.find("constant_hormones"); c != a.end()) {
+    if (c->is_null()) return;  // null: hormones modulate as usual (lets a merge patch undo it)
+    if (!c->is_object()) {
+      r.problem(
+          "/ablation/constant_hormones",
+          "must be an object giving every gland's constant concentration, not " + type_name(*c));
+      return;
+    }
+    out.constant_hormones = true;
+    out.constant_concentration.assign(glands.size(), 0.0);
+    for (auto it = c->begin(); it != c->end(); ++it) {
+      bool known = false;
+      for (const auto& g : glands) known = known || g.name == it.key();
+      if (!known) r.problem("/ablation/constant_hormones/" + it.key(), "names no declared gland");
+    }
+    for (std::size_t g = 0; g < glands.size(); ++g)
+      out.constant_concentration[g] =
+          r.number(*c, "/ablation/constant_hormones", glands[g].name.c_str(), 0.0, 1e6, 0.0,
+                   "gland '" + glands[g].name + "' constant concentration");
+  }
+}
+
 }  // namespace
 
 std::string_view activation_function_name(ActivationFunction function) noexcept {
@@ -404,7 +467,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
     throw ValidationError("controller parameters", std::move(r.problems));
   }
   r.only_keys(document, "",
-              {"version", "glands", "wander", "taxes", "approach", "faps", "training"});
+              {"version", "glands", "wander", "taxes", "approach", "faps", "training", "ablation"});
   auto version = document.find("version");
   if (version == document.end()) {
     r.problem("/version", "is missing (schema version " + std::to_string(params_version) + ")");
@@ -485,6 +548,9 @@ std::shared_ptr<const Params> load_params(const json& document) {
     params->training.learning_rate = r.number(*t, "/training", "learning_rate", 1e-9, 10.0, 0.01);
   }
 
+  if (auto a = document.find("ablation"); a != document.end())
+    read_ablation(r, *a, params->glands, params->ablation);
+
   if (!r.problems.empty()) throw ValidationError("controller parameters", std::move(r.problems));
   params->document = document;
   return params;
@@ -507,9 +573,9 @@ const std::shared_ptr<const Params>& default_params() {
 std::shared_ptr<const Params> params_with_overrides(const nlohmann::json& overrides) {
   // merge_patch recurses: refuse absurd nesting before it runs.
   if (nested_deeper_than(overrides, max_json_depth))
-    throw ValidationError("controller parameters",
-                          {{"", "is nested more than " + std::to_string(max_json_depth) +
-                                    " levels deep"}});
+    throw ValidationError(
+        "controller parameters",
+        {{"", "is nested more than " + std::to_string(max_json_depth) + " levels deep"}});
   json document = default_params_json();
   document.merge_patch(overrides);
   return load_params(document);

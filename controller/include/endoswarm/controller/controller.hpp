@@ -64,15 +64,26 @@ struct Snapshot {
   bool beacon_on = false;
 };
 
-class Controller {
+/// What the simulator drives: one robot's controller, perception in, action out
+/// (the neural-endocrine Controller, or the FsmController baseline of fsm.hpp).
+class RobotController {
+ public:
+  virtual ~RobotController() = default;
+  /// One control tick. Allocates nothing.
+  virtual Action tick(const Perception& perception) = 0;
+  /// The state after the last tick (traces, frames, metrics).
+  virtual const Snapshot& snapshot() const noexcept = 0;
+};
+
+class Controller final : public RobotController {
  public:
   /// `seed` drives this robot's own random draws (wander, attempt success).
   Controller(std::shared_ptr<const Params> params, BodyLimits limits, std::uint64_t seed);
 
   /// One control tick: perception in, action out. Allocates nothing.
-  Action tick(const Perception& perception);
+  Action tick(const Perception& perception) override;
 
-  const Snapshot& snapshot() const noexcept { return snapshot_; }
+  const Snapshot& snapshot() const noexcept override { return snapshot_; }
   const Params& params() const noexcept { return *params_; }
 
  private:

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/problems.hpp"
 
 namespace endoswarm::controller {
@@ -186,6 +187,24 @@ struct TrainingParams {
   double learning_rate = 0.01;
 };
 
+/// Ablation switches (the optional "ablation" object of the parameter file):
+/// the paper's further work, "the actual role of each behaviour". Absent means
+/// the full model.
+struct AblationParams {
+  /// Behaviours switched off, indexed by Behaviour. A disabled taxis or wander contributes no motor
+  /// output, a disabled fixed action pattern is never started, a disabled signal-bin reflex never
+  /// lights the beacon.
+  std::array<bool, behaviour_count> disabled{};
+  /// Hormone modulation disabled: every gland's concentration is held at
+  /// constant_concentration[g] on every tick (activations are still computed
+  /// and traced, but release and decay no longer move c_g).
+  bool constant_hormones = false;
+  /// Per gland, in parameter-file order (only read when constant_hormones).
+  std::vector<double> constant_concentration;
+
+  bool is_disabled(Behaviour b) const noexcept { return disabled[static_cast<std::size_t>(b)]; }
+};
+
 struct Params {
   int version = params_version;
   std::vector<GlandParams> glands;
@@ -196,6 +215,7 @@ struct Params {
   FapParams drop;
   RechargeParams recharge;
   TrainingParams training;
+  AblationParams ablation;
   /// The document these parameters were loaded from.
   nlohmann::json document;
 

@@ -1,0 +1,64 @@
+// The baseline the paper did not compare against: a plain finite-state-machine
+// forager with the same sensors (Perception) and body (Action) as the
+// neural-endocrine controller, and the same fixed-action-pattern reach, success
+// probabilities, timeouts and battery thresholds (read from the same Params),
+// so that only the coordination differs. No glands, no networks.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string_view>
+
+#include "endoswarm/controller/controller.hpp"
+#include "endoswarm/controller/interface.hpp"
+
+namespace endoswarm::controller {
+
+struct Params;
+
+enum class FsmState : std::uint8_t {
+  search,            // wander, avoiding obstacles with the sonars
+  approach_rubbish,  // steer to the nearest rubbish in sight
+  grasp,             // gripper closed, waiting for the body's outcome
+  go_to_bin,         // carrying: steer to the bin, else to a lit beacon, else wander
+  drop,              // gripper opened at the bin, waiting for the outcome
+  seek_charger,      // battery low: steer to a charger in sight, else wander
+  dock,              // dock requested, waiting for the outcome
+  charge,            // docked until the battery is full
+};
+inline constexpr std::size_t fsm_state_count = 8;
+std::string_view fsm_state_name(FsmState state) noexcept;
+
+class FsmController final : public RobotController {
+ public:
+  /// Uses params' wander forward speed, approach, faps and recharge thresholds;
+  /// `seed` drives the wander turn and attempt success draws.
+  FsmController(std::shared_ptr<const Params> params, BodyLimits limits, std::uint64_t seed);
+
+  Action tick(const Perception& perception) override;
+  const Snapshot& snapshot() const noexcept override { return snapshot_; }
+  FsmState state() const noexcept { return state_; }
+
+ private:
+  void enter(FsmState next);
+  // Steering towards a target at (bearing, distance), with sonar avoidance when
+  // the target is still far; fractions of the maximum wheel speed.
+  void steer_to(double bearing_rad, double distance_m, const Perception& p, double& left,
+                double& right) const;
+  void wander(const Perception& p, double& left, double& right);
+
+  std::shared_ptr<const Params> params_;
+  BodyLimits limits_;
+  std::mt19937_64 rng_;
+  Snapshot snapshot_;
+  FsmState state_ = FsmState::search;
+  double state_s_ = 0.0;   // seconds in the current state
+  double unseen_s_ = 0.0;  // seconds the current target has been out of sight
+  double ignore_s_ = 0.0;  // after giving up on a target: seconds to wander before the next
+  double wander_turn_ = 0.0;
+  double avoid_sign_ = 1.0;  // direction of the current avoidance turn (kept while it lasts)
+  bool avoiding_ = false;
+};
+
+}  // namespace endoswarm::controller
