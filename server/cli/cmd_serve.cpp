@@ -1,13 +1,16 @@
 // `endoswarm serve`: the REST API, the durable queue and the worker pool.
 // SIGINT/SIGTERM stop it gracefully (see Service::shutdown); exit status 0.
 #include <pthread.h>
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 #include "cli/commands.hpp"
@@ -39,8 +42,31 @@ std::string read_token(const std::string& path) {
   return token;
 }
 
+// Standard output through stdio's buffer, flushed only when asked: request
+// lines cost no write(2) each (see configure_logging).
+class BufferedStdoutSink final : public spdlog::sinks::base_sink<std::mutex> {
+ protected:
+  void sink_it_(const spdlog::details::log_msg& message) override {
+    spdlog::memory_buf_t line;
+    formatter_->format(message, line);
+    std::fwrite(line.data(), 1, line.size(), stdout);
+  }
+  void flush_() override { std::fflush(stdout); }
+};
+
 void configure_logging() {
-  // One line per event: time, level, then key=value pairs.
+  // One line per event: time, level, then key=value pairs. Lifecycle events
+  // (the default logger) are flushed line by line. Request lines, thousands a
+  // second under load, go through stdio's buffer instead: no write(2) per request,
+  // and no hand-off to another thread (on two busy cores an async logger's
+  // wake-ups cost as much as the writes). They reach the output within a second,
+  // or with the next lifecycle event, in order, since both write to stdout.
+  if (spdlog::get(service::request_logger_name)) return;
+  auto requests = std::make_shared<spdlog::logger>(service::request_logger_name,
+                                                   std::make_shared<BufferedStdoutSink>());
+  requests->flush_on(spdlog::level::warn);
+  spdlog::register_logger(requests);
+  spdlog::flush_every(std::chrono::seconds(1));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
   if (const char* level = std::getenv("ENDOSWARM_LOG_LEVEL"))
     spdlog::set_level(spdlog::level::from_str(level));

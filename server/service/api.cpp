@@ -185,10 +185,19 @@ class Routes {
 
   Response dispatch();
 
- private:
   using Handler = Response (Routes::*)();
+  struct Route {
+    /// Path template as openapi.json names it; a {param} matches one segment.
+    std::string_view path;
+    http::verb verb;
+    Handler handler;
+  };
+  /// Every API route. A path matches the first template that fits it, so literal
+  /// segments go before a {param} in the same place.
+  static const std::vector<Route>& table();
+
+ private:
   [[noreturn]] void method_not_allowed(std::string allow);
-  Response on(std::initializer_list<std::pair<http::verb, Handler>> methods);
   void require_token();
   json request_json();
   std::int64_t id_at(std::size_t segment, const std::string& what);
@@ -224,21 +233,48 @@ void Routes::method_not_allowed(std::string allow) {
   throw error;
 }
 
-Response Routes::on(std::initializer_list<std::pair<http::verb, Handler>> methods) {
-  auto method = request_.method();
-  if (method == http::verb::head) method = http::verb::get;
-  std::string allow;
-  for (const auto& [verb, handler] : methods) {
-    if (verb == method) {
-      if (verb != http::verb::get) require_token();
-      return (this->*handler)();
-    }
-    if (!allow.empty()) allow += ", ";
-    allow += std::string_view(http::to_string(verb));
-    if (verb == http::verb::get) allow += ", HEAD";
-  }
-  method_not_allowed(allow);
+const std::vector<Routes::Route>& Routes::table() {
+  using v = http::verb;
+  static const std::vector<Route> routes = {
+      {"/api/experiments", v::get, &Routes::list_experiments},
+      {"/api/experiments", v::post, &Routes::create_experiment},
+      {"/api/experiments/{id}", v::get, &Routes::get_experiment},
+      {"/api/experiments/{id}", v::delete_, &Routes::delete_experiment},
+      {"/api/experiments/{id}/cancel", v::post, &Routes::cancel_experiment},
+      {"/api/experiments/{id}/runs", v::get, &Routes::experiment_runs},
+      {"/api/experiments/{id}/results.csv", v::get, &Routes::results_csv},
+      {"/api/runs/{id}", v::get, &Routes::get_run},
+      {"/api/runs/{id}/events", v::get, &Routes::run_events},
+      {"/api/runs/{id}/trace", v::get, &Routes::run_trace},
+      {"/api/runs/{id}/world", v::get, &Routes::run_world},
+      {"/api/scenarios", v::get, &Routes::list_scenarios},
+      {"/api/scenarios/{name}", v::get, &Routes::get_scenario},
+      {"/api/params/default", v::get, &Routes::default_params},
+      {"/api/health", v::get, &Routes::health},
+      {"/api/openapi.json", v::get, &Routes::openapi},
+  };
+  return routes;
 }
+
+namespace {
+
+// Whether `segments` (the request path split at '/') fit the template `path`.
+bool matches(std::string_view path, const std::vector<std::string>& segments) {
+  std::size_t i = 0;
+  path.remove_prefix(1);
+  while (!path.empty()) {
+    const auto slash = path.find('/');
+    const auto part = path.substr(0, slash);
+    path = slash == std::string_view::npos ? std::string_view() : path.substr(slash + 1);
+    if (i >= segments.size()) return false;
+    const bool param = part.size() > 2 && part.front() == '{' && part.back() == '}';
+    if (!param && segments[i] != part) return false;
+    ++i;
+  }
+  return i == segments.size();
+}
+
+}  // namespace
 
 void Routes::require_token() {
   const auto& token = api_.options_.token;
@@ -291,33 +327,28 @@ Response Routes::dispatch() {
     if (auto file = api_.static_files_.serve(request_, target_.path)) return std::move(*file);
     not_found("the page '" + target_.path + "'");
   }
-  const std::size_t n = s.size();
-  if (n == 2 && s[1] == "experiments")
-    return on({{http::verb::get, &Routes::list_experiments},
-               {http::verb::post, &Routes::create_experiment}});
-  if (n == 3 && s[1] == "experiments")
-    return on({{http::verb::get, &Routes::get_experiment},
-               {http::verb::delete_, &Routes::delete_experiment}});
-  if (n == 4 && s[1] == "experiments" && s[3] == "cancel")
-    return on({{http::verb::post, &Routes::cancel_experiment}});
-  if (n == 4 && s[1] == "experiments" && s[3] == "runs")
-    return on({{http::verb::get, &Routes::experiment_runs}});
-  if (n == 4 && s[1] == "experiments" && s[3] == "results.csv")
-    return on({{http::verb::get, &Routes::results_csv}});
-  if (n == 3 && s[1] == "runs") return on({{http::verb::get, &Routes::get_run}});
-  if (n == 4 && s[1] == "runs" && s[3] == "events")
-    return on({{http::verb::get, &Routes::run_events}});
-  if (n == 4 && s[1] == "runs" && s[3] == "trace")
-    return on({{http::verb::get, &Routes::run_trace}});
-  if (n == 4 && s[1] == "runs" && s[3] == "world")
-    return on({{http::verb::get, &Routes::run_world}});
-  if (n == 2 && s[1] == "scenarios") return on({{http::verb::get, &Routes::list_scenarios}});
-  if (n == 3 && s[1] == "scenarios") return on({{http::verb::get, &Routes::get_scenario}});
-  if (n == 3 && s[1] == "params" && s[2] == "default")
-    return on({{http::verb::get, &Routes::default_params}});
-  if (n == 2 && s[1] == "health") return on({{http::verb::get, &Routes::health}});
-  if (n == 2 && s[1] == "openapi.json") return on({{http::verb::get, &Routes::openapi}});
-  not_found("the endpoint '" + target_.path + "'");
+  // The first template that fits decides the endpoint; its methods decide 405.
+  std::string_view endpoint;
+  for (const auto& route : table())
+    if (matches(route.path, s)) {
+      endpoint = route.path;
+      break;
+    }
+  if (endpoint.empty()) not_found("the endpoint '" + target_.path + "'");
+  auto method = request_.method();
+  if (method == http::verb::head) method = http::verb::get;
+  std::string allow;
+  for (const auto& route : table()) {
+    if (route.path != endpoint) continue;
+    if (route.verb == method) {
+      if (route.verb != http::verb::get) require_token();
+      return (this->*route.handler)();
+    }
+    if (!allow.empty()) allow += ", ";
+    allow += std::string_view(http::to_string(route.verb));
+    if (route.verb == http::verb::get) allow += ", HEAD";
+  }
+  method_not_allowed(allow);
 }
 
 json Routes::experiment_json(const store::ExperimentRow& row, bool with_statistics) {
@@ -736,7 +767,10 @@ Api::Api(store::Store& store, WorkerPool& workers, ApiOptions options)
     : store_(store),
       workers_(workers),
       options_(std::move(options)),
-      static_files_(options_.web_root) {}
+      static_files_(options_.web_root),
+      request_log_(spdlog::get(request_logger_name)) {
+  if (!request_log_) request_log_ = spdlog::default_logger();
+}
 
 Response Api::route(const Request& request) {
   try {
@@ -769,6 +803,13 @@ Response Api::route(const Request& request) {
   }
 }
 
+std::vector<std::pair<std::string, std::string>> Api::routes() {
+  std::vector<std::pair<std::string, std::string>> routes;
+  for (const auto& route : Routes::table())
+    routes.emplace_back(std::string(http::to_string(route.verb)), std::string(route.path));
+  return routes;
+}
+
 Response Api::handle(const Request& request) {
   const auto start = std::chrono::steady_clock::now();
   Response response = route(request);
@@ -782,10 +823,10 @@ Response Api::handle(const Request& request) {
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const auto target = request.target();
-  spdlog::info("event=request method={} path={} status={} ms={:.3f}",
-               std::string_view(request.method_string()),
-               std::string_view(target.data(), std::min(target.size(), target.find('?'))),
-               response.result_int(), ms);
+  request_log_->info("event=request method={} path={} status={} ms={:.3f}",
+                     std::string_view(request.method_string()),
+                     std::string_view(target.data(), std::min(target.size(), target.find('?'))),
+                     response.result_int(), ms);
   return response;
 }
 

@@ -8,13 +8,23 @@
 #include <memory>
 #include <shared_mutex>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "service/http_types.hpp"
 #include "service/static_files.hpp"
 #include "service/worker_pool.hpp"
 #include "store/store.hpp"
 
+namespace spdlog {
+class logger;
+}
+
 namespace endoswarm::service {
+
+/// The spdlog logger request lines go to when registered (`endoswarm serve`
+/// registers a buffered one); otherwise the default logger.
+inline constexpr const char* request_logger_name = "endoswarm.requests";
 
 struct ApiOptions {
   /// When non-empty, mutating requests need `Authorization: Bearer <token>`.
@@ -32,6 +42,10 @@ class Api {
   /// Answers one request. Never throws.
   Response handle(const Request& request);
 
+  /// Every API route as (method, path template as openapi.json names it), in
+  /// matching order; GET routes also answer HEAD.
+  static std::vector<std::pair<std::string, std::string>> routes();
+
  private:
   Response route(const Request& request);
 
@@ -43,6 +57,7 @@ class Api {
   // until deleted), so the hottest read costs no query.
   std::shared_mutex cache_mutex_;
   std::map<std::int64_t, std::string> finished_experiment_cache_;
+  std::shared_ptr<spdlog::logger> request_log_;
 
   friend class Routes;
 };

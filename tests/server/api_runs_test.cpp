@@ -2,8 +2,11 @@
 // the OpenAPI document and static files, through Api::handle.
 #include <gmock/gmock.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "api_test_support.hpp"
 #include "service/problem.hpp"
@@ -138,6 +141,25 @@ TEST_F(Runs, OpenApiDocumentsEveryEndpoint) {
     EXPECT_TRUE(paths[path].contains(method)) << method << " " << path;
     EXPECT_TRUE(paths[path][method].contains("responses")) << method << " " << path;
   }
+}
+
+TEST_F(Runs, OpenApiPathsAreExactlyTheRoutersRoutes) {
+  // Both directions: every route the router answers is documented, and the
+  // document names no path or method the router does not answer.
+  const auto document = json_of(get("/api/openapi.json"));
+  std::set<std::pair<std::string, std::string>> documented, routed;
+  for (const auto& [path, item] : document["paths"].items())
+    for (const auto& [method, operation] : item.items())
+      if (method == "get" || method == "post" || method == "put" || method == "patch" ||
+          method == "delete")
+        documented.insert({method, path});
+  for (auto [method, path] : Api::routes()) {
+    std::transform(method.begin(), method.end(), method.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    routed.insert({method, path});
+  }
+  EXPECT_GE(routed.size(), 16u);
+  EXPECT_EQ(documented, routed);
 }
 
 class StaticFilesTest : public ::testing::Test {
