@@ -7,7 +7,9 @@
 
 namespace endoswarm::sim {
 
-MetricsRecorder::MetricsRecorder(const World& world, double duration_s) {
+MetricsRecorder::MetricsRecorder(const World& world, double duration_s,
+                                 std::vector<std::string> glands)
+    : glands_(std::move(glands)) {
   const auto& sc = world.scenario();
   tick_s_ = sc.timing.tick_s;
   sample_every_ticks_ = std::max(1LL, std::llround(sc.metrics_sample_interval_s / tick_s_));
@@ -61,6 +63,10 @@ void MetricsRecorder::on_tick(const World& world,
     const auto& s = *snapshots[i];
     fap_s_[static_cast<std::size_t>(s.active_fap)] += tick_s_;
     if (r.docked) docked_s_ += tick_s_;
+    if (s.beacon_on) beacon_s_ += tick_s_;
+    ++active_ticks_;
+    for (std::size_t g = 0; g < s.gland_count && g < concentration_sum_.size(); ++g)
+      concentration_sum_[g] += s.concentration[g];
     if (s.active_fap != controller::Fap::none) continue;
     // The behaviour with the largest motor output drives the robot most.
     std::size_t best = 0;
@@ -110,6 +116,12 @@ nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Eve
   for (std::size_t b = 0; b < dominant_s_.size(); ++b)
     dominant[std::string(controller::behaviour_name(static_cast<controller::Behaviour>(b)))] =
         dominant_s_[b];
+  // Mean hormone concentration of each gland over the robots' active ticks (the
+  // constants of the "hormone modulation disabled" ablation are taken from it).
+  nlohmann::json concentration = nlohmann::json::object();
+  for (std::size_t g = 0; g < glands_.size() && g < concentration_sum_.size(); ++g)
+    concentration[glands_[g]] =
+        active_ticks_ > 0 ? concentration_sum_[g] / static_cast<double>(active_ticks_) : 0.0;
   return {
       {"collected", world.collected()},
       {"per_robot", per_robot},
@@ -125,6 +137,8 @@ nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Eve
       {"time_in_behaviour_s", fap},
       {"time_dominant_network_s", dominant},
       {"docked_s", docked_s_},
+      {"beacon_on_s", beacon_s_},
+      {"mean_concentration", concentration},
       {"mean_nearest_neighbour_m",
        nn_samples_ > 0 ? nlohmann::json(nn_sum_m_ / static_cast<double>(nn_samples_))
                        : nlohmann::json()},

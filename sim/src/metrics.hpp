@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "endoswarm/controller/controller.hpp"
@@ -16,7 +17,8 @@ namespace endoswarm::sim {
 
 class MetricsRecorder {
  public:
-  MetricsRecorder(const World& world, double duration_s);
+  /// `glands`: the controller's gland names (empty for the FSM baseline).
+  MetricsRecorder(const World& world, double duration_s, std::vector<std::string> glands = {});
 
   /// After each tick: the snapshots of every robot's controller.
   void on_tick(const World& world, std::span<const controller::Snapshot* const> snapshots);
@@ -37,6 +39,10 @@ class MetricsRecorder {
   std::array<double, 4> fap_s_{};  // robot-seconds by controller::Fap
   std::array<double, controller::behaviour_count> dominant_s_{};
   double docked_s_ = 0;
+  double beacon_s_ = 0;  // robot-seconds with the beacon lit (the signal-bin reflex)
+  std::vector<std::string> glands_;
+  std::array<double, controller::max_glands> concentration_sum_{};  // over active robot-ticks
+  long long active_ticks_ = 0;
   double nn_sum_m_ = 0;
   long long nn_samples_ = 0;
   nlohmann::json series_ = nlohmann::json::array();

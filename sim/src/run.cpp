@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "endoswarm/controller/fsm.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/seeds.hpp"
 #include "endoswarm/sim/world.hpp"
@@ -42,7 +43,7 @@ nlohmann::json robot_frame(int id, const RobotState& r, const controller::Snapsh
           {"crashed", r.crashed || r.battery_empty}};
 }
 
-using Controllers = std::vector<std::unique_ptr<controller::Controller>>;
+using Controllers = std::vector<std::unique_ptr<controller::RobotController>>;
 
 nlohmann::json frame_json(const World& world, const Controllers& ctl,
                           const std::vector<std::string>& glands) {
@@ -104,6 +105,19 @@ std::string_view event_kind_name(EventKind kind) noexcept {
   return "unknown";
 }
 
+std::string_view controller_kind_name(ControllerKind kind) noexcept {
+  return kind == ControllerKind::fsm ? "fsm" : "neural_endocrine";
+}
+
+bool parse_controller_kind(std::string_view name, ControllerKind& out) noexcept {
+  for (const auto k : {ControllerKind::neural_endocrine, ControllerKind::fsm})
+    if (name == controller_kind_name(k)) {
+      out = k;
+      return true;
+    }
+  return false;
+}
+
 std::vector<Problem> validate(const RunConfig& c) {
   std::vector<Problem> problems;
   if (!c.scenario) problems.push_back({"/scenario", "is required"});
@@ -145,16 +159,22 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
   const controller::BodyLimits limits{sc.robot.max_wheel_speed_mps, sc.robot.wheel_base_m,
                                       sc.timing.tick_s};
   Controllers controllers;
-  for (int i = 0; i < config.robots; ++i)
-    controllers.push_back(std::make_unique<controller::Controller>(
-        params, limits, mix_seed(mix_seed(config.seed) + 1 + static_cast<std::uint64_t>(i))));
+  for (int i = 0; i < config.robots; ++i) {
+    const auto seed = mix_seed(mix_seed(config.seed) + 1 + static_cast<std::uint64_t>(i));
+    if (config.controller == ControllerKind::fsm)
+      controllers.push_back(std::make_unique<controller::FsmController>(params, limits, seed));
+    else
+      controllers.push_back(std::make_unique<controller::Controller>(params, limits, seed));
+  }
 
   RunResult result;
   result.scenario = sc.name;
   result.robots = config.robots;
   result.seed = config.seed;
   result.duration_s = config.duration_s;
-  result.gland_names = controller::gland_names(*params);
+  // The FSM baseline has no glands: its traces and frames carry no hormones.
+  if (config.controller == ControllerKind::neural_endocrine)
+    result.gland_names = controller::gland_names(*params);
 
   const double tick_s = sc.timing.tick_s;
   const long long total_ticks = ticks_for(config.duration_s, tick_s);
@@ -174,7 +194,7 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
   };
   if (trace_every > 0) record_trace();
 
-  MetricsRecorder metrics(world, config.duration_s);
+  MetricsRecorder metrics(world, config.duration_s, result.gland_names);
   std::vector<controller::Action> actions(config.robots);
   const double frame_interval_s = observer ? std::max(0.0, observer->frame_interval_s()) : 0.0;
   auto next_frame = wall_start;

@@ -22,6 +22,19 @@ namespace endoswarm::sim {
 
 struct Scenario;  // scenario.hpp
 
+/// Which controller drives every robot of a run.
+enum class ControllerKind : std::uint8_t {
+  /// The paper's neural-endocrine controller (controller::Controller).
+  neural_endocrine,
+  /// The finite-state-machine baseline (controller::FsmController): same
+  /// sensors, body and pattern parameters, no glands.
+  fsm,
+};
+/// "neural_endocrine" or "fsm".
+std::string_view controller_kind_name(ControllerKind kind) noexcept;
+/// Parses a name of controller_kind_name; false for anything else.
+bool parse_controller_kind(std::string_view name, ControllerKind& out) noexcept;
+
 /// What to run. Defaults are valid once `scenario` is set.
 struct RunConfig {
   std::shared_ptr<const Scenario> scenario;
@@ -36,8 +49,10 @@ struct RunConfig {
   double trace_interval_s = 0.0;
   /// 0 runs as fast as possible; otherwise simulated seconds per wall second.
   double speed = 0.0;
-  /// Controller parameters; null means the built-in default.json.
+  /// Controller parameters; null means the built-in default.json. The FSM
+  /// baseline reads its speeds, pattern reach and battery thresholds from them.
   std::shared_ptr<const controller::Params> params;
+  ControllerKind controller = ControllerKind::neural_endocrine;
 };
 
 /// Every problem with a config at once (empty when valid).

@@ -1,0 +1,82 @@
+// The CI guard of issue 7: a reduced study of world1 (robots 1, 3, 5; a few
+// runs; 300 s) whose findings must keep their direction, so that a change that
+// breaks foraging fails CI. The thresholds are constants here, set from the
+// calibrated model (docs/reproduction.md has the full study).
+//
+// DISABLED_ until the calibration of issue 7 lands: with the uncalibrated world1
+// of this commit every robot is disabled by its first contact within seconds
+// and the medians are 0 at every count. Enable both tests (drop DISABLED_) when
+// the thresholds below are set from the calibrated model; they take about 1 s
+// in release.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "endoswarm/sim/findings.hpp"
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/sweep.hpp"
+
+namespace endoswarm::sim {
+namespace {
+
+// --- the reduced study -------------------------------------------------------
+constexpr std::uint64_t guard_seed = 1;
+constexpr int guard_runs = 3;
+constexpr double guard_duration_s = 300;
+const std::vector<int> guard_counts = {1, 3, 5};
+// --- thresholds ----------------------------------------------------------------
+// Median total collected at 300 s: one robot at least this many...
+constexpr double min_one_robot_median = 1;
+// ... and each count at least this many more than the previous one (1 -> 3 -> 5).
+constexpr double min_median_gain = 1;
+// Five robots at 300 s collect at least this many in total (median).
+constexpr double min_five_robot_median = 4;
+// The FSM baseline collects something too (its best run at 5 robots).
+constexpr int min_fsm_collected = 1;
+
+StudySummary reduced_study(ControllerKind controller, const std::vector<int>& counts) {
+  RunConfig base;
+  base.scenario = find_builtin_scenario("world1");
+  base.duration_s = guard_duration_s;
+  base.checkpoints_s = {guard_duration_s};
+  base.controller = controller;
+  StudyOptions options;
+  options.robot_counts = counts;
+  options.runs_per_count = guard_runs;
+  options.seed = guard_seed;
+  options.threads = 2;
+  const auto runs = run_study(base, options);
+  return summarize(runs, base.checkpoints_s, runs.front().metrics->value("rubbish_total", 20),
+                   guard_duration_s);
+}
+
+TEST(ForagingGuard, DISABLED_MoreRobotsCollectMoreAtThreeHundredSeconds) {
+  const auto s = reduced_study(ControllerKind::neural_endocrine, guard_counts);
+  ASSERT_EQ(s.counts.size(), guard_counts.size());
+  for (const auto& c : s.counts)
+    std::printf("guard: %d robots, median %.1f (q1 %.1f, q3 %.1f), per robot %.2f\n", c.robots,
+                c.total[0].median, c.total[0].q1, c.total[0].q3, c.per_robot[0].median);
+  EXPECT_GE(s.count(1)->total[0].median, min_one_robot_median);
+  EXPECT_GE(s.count(3)->total[0].median, s.count(1)->total[0].median + min_median_gain);
+  EXPECT_GE(s.count(5)->total[0].median, s.count(3)->total[0].median + min_median_gain);
+  EXPECT_GE(s.count(5)->total[0].median, min_five_robot_median);
+  // The findings code agrees where this study can judge: per robot, collection falls.
+  FindingThresholds t;
+  t.early_s = t.late_s = guard_duration_s;
+  for (const auto& f : evaluate_findings(s, t)) {
+    if (f.id == "per_robot_falls_300" || f.id == "beacon_used" ||
+        f.id == "flocking_dispersion_measured") {
+      EXPECT_EQ(f.verdict, Verdict::holds) << f.id << ": " << f.evidence;
+    }
+  }
+}
+
+TEST(ForagingGuard, DISABLED_FsmBaselineForages) {
+  const auto s = reduced_study(ControllerKind::fsm, {5});
+  std::printf("guard: FSM 5 robots, median %.1f, max %.1f\n", s.counts.front().total[0].median,
+              s.counts.front().total[0].max);
+  EXPECT_GE(s.counts.front().total[0].max, min_fsm_collected);
+}
+
+}  // namespace
+}  // namespace endoswarm::sim
