@@ -1,5 +1,6 @@
 // Service benchmarks: the API handler for GET /api/experiments/{id} (no
-// sockets), trace rows written per second, and experiment submission.
+// sockets), trace rows written per second, experiment submission, and the cost
+// of tracing a run (simulate, translate, write its trace rows to SQLite).
 //   build/release/tests/bench/bench_server
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>
@@ -7,7 +8,9 @@
 #include <filesystem>
 #include <random>
 
+#include "endoswarm/sim/scenario.hpp"
 #include "service/api.hpp"
+#include "service/run_executor.hpp"
 #include "service/worker_pool.hpp"
 
 namespace {
@@ -103,6 +106,48 @@ void BM_WriteTraceRows(benchmark::State& state) {
   state.SetLabel("items = trace rows");
 }
 BENCHMARK(BM_WriteTraceRows)->Unit(benchmark::kMillisecond);
+
+// One world1 run of 5 robots for 1200 s as a worker executes it: simulate,
+// translate the result into rows, write its trace to SQLite. The argument is
+// the trace interval in tenths of a second (0: untraced); compare the times
+// of /0, /10 (1 s) and /1 (0.1 s) for the slowdown tracing costs a run. A
+// second argument 0 skips the SQLite write (recording and translation only).
+void BM_TracedRun(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  sim::RunConfig config;
+  config.scenario = sim::find_builtin_scenario("world1");
+  config.robots = 5;
+  config.duration_s = 1200;
+  config.checkpoints_s = {300, 1200};
+  config.trace_interval_s = double(state.range(0)) / 10.0;
+  std::size_t rows = 0;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    config.seed = seed++;
+    const std::vector<store::NewRun> runs = {{config.robots, 0, config.seed}};
+    const auto id = store.create_experiment("traced", "{}", runs, 1.0);
+    const auto claimed = store.claim_next_run(1.0);
+    const auto result = sim::run(config);
+    const auto executed = service::executed_run(result, std::nullopt);
+    if (state.range(1) != 0) store.write_traces(claimed->run.id, executed.traces);
+    rows += executed.traces.size();
+    benchmark::DoNotOptimize(id);
+  }
+  state.counters["trace_rows"] =
+      benchmark::Counter(double(rows) / double(state.iterations()), benchmark::Counter::kDefaults);
+  state.SetLabel(config.trace_interval_s > 0
+                     ? "traced every " + std::to_string(config.trace_interval_s).substr(0, 3) + " s"
+                     : "untraced");
+}
+BENCHMARK(BM_TracedRun)
+    ->Args({0, 1})
+    ->Args({10, 1})
+    ->Args({1, 1})
+    ->Args({10, 0})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 
