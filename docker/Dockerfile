@@ -20,7 +20,7 @@ RUN rm -rf build \
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update \
     && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-       libbox2d2 libsqlite3-0 libspdlog1.10 libfmt9 libstdc++6 ca-certificates \
+       libbox2d2 libsqlite3-0 libspdlog1.10 libfmt9 libstdc++6 ca-certificates gnuplot-nox \
     && rm -rf /var/lib/apt/lists/* \
     && groupadd --system endoswarm \
     && useradd --system --gid endoswarm --home-dir /data --shell /usr/sbin/nologin endoswarm \

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/controller_flag.hpp"
 #include "cli/parse.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/run.hpp"
@@ -25,6 +26,7 @@ struct RunOptions {
   std::uint64_t seed = 1;
   std::string checkpoints;
   std::string params_file;
+  std::string controller = "neural_endocrine";
   std::string trace_csv;
   double trace_interval_s = 0.1;
   std::string events_csv;
@@ -128,6 +130,7 @@ void add_run_command(CLI::App& app, Context& context) {
       "--checkpoints", o->checkpoints,
       "Times to record collected rubbish, seconds, e.g. 300,1200 (default: the duration)");
   cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)");
+  cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str();
   cmd->add_option("--trace-csv", o->trace_csv, "Write the trace (one row per robot per sample)");
   cmd->add_option("--trace-interval", o->trace_interval_s, "Trace interval, seconds")
       ->capture_default_str();
@@ -148,6 +151,7 @@ void add_run_command(CLI::App& app, Context& context) {
     config.trace_interval_s = o->trace_csv.empty() ? 0.0 : o->trace_interval_s;
     config.speed = o->speed;
     config.params = params_from_flag(o->params_file);
+    config.controller = controller_from_flag(o->controller);
     if (auto problems = sim::validate(config); !problems.empty())
       throw ValidationError("run", problems);
     // Open the outputs first: a bad path fails before the run, not after it.

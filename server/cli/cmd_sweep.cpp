@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "cli/commands.hpp"
+#include "cli/controller_flag.hpp"
 #include "cli/parse.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/run.hpp"
@@ -38,6 +39,7 @@ struct SweepOptions {
   std::uint64_t seed = 1;
   int threads = 0;
   std::string params_file;
+  std::string controller = "neural_endocrine";
   bool json = false, csv = false;
 };
 
@@ -206,6 +208,7 @@ void add_sweep_command(CLI::App& app, Context& context) {
   cmd->add_option("--seed", o->seed, "Sweep seed; run seeds derive from it")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Worker threads (default: hardware concurrency)");
   cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)");
+  cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str();
   auto* json_flag = cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_flag("--csv", o->csv, "Print CSV")->excludes(json_flag);
   cmd->callback([o, &context] {
@@ -230,6 +233,7 @@ void add_sweep_command(CLI::App& app, Context& context) {
     base.duration_s = o->duration_s;
     base.checkpoints_s = checkpoints;
     base.params = params_from_flag(o->params_file);
+    base.controller = controller_from_flag(o->controller);
     for (const int n : robot_counts) {
       base.robots = n;
       if (auto problems = sim::validate(base); !problems.empty())

@@ -32,5 +32,6 @@ void add_train_command(CLI::App& app, Context& context);
 void add_serve_command(CLI::App& app, Context& context);
 void add_migrate_command(CLI::App& app, Context& context);
 void add_health_command(CLI::App& app, Context& context);
+void add_reproduce_command(CLI::App& app, Context& context);
 
 }  // namespace endoswarm::cli

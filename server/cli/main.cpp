@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add_train_command(app, context);
   add_run_command(app, context);
   add_sweep_command(app, context);
+  add_reproduce_command(app, context);
 
   try {
     app.parse(argc, argv);

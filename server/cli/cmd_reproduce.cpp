@@ -1,0 +1,287 @@
+// `endoswarm reproduce`: the whole study of issue 7 in one command. The paper's
+// study (robots 1-7 x runs, checkpoints 300 s and the duration), the ablation
+// (each behaviour disabled in turn, and constant hormones, at 5 robots), the FSM
+// baseline on the same seeds, and the same study on world2; writes a Markdown
+// report with boxplot figures and every finding evaluated.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "cli/commands.hpp"
+#include "cli/controller_flag.hpp"
+#include "cli/parse.hpp"
+#include "cli/reproduce_report.hpp"
+#include "endoswarm/controller/controller.hpp"
+#include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/findings.hpp"
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/sweep.hpp"
+
+namespace endoswarm::cli {
+
+std::shared_ptr<const controller::Params> params_from_flag(const std::string& path);  // --params
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct ReproduceOptions {
+  int threads = 0;
+  std::string out = "reproduction";
+  std::string report;
+  int runs = 10;
+  std::uint64_t seed = 1;
+  std::string scenario = "world1";
+  std::string world2 = "world2";
+  std::string robots = "1-7";
+  double duration_s = 1200;
+  int ablation_robots = 5;
+  std::string params_file;
+  std::string controller = "neural_endocrine";
+  bool no_ablation = false, no_baseline = false;
+};
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+class Progress {
+ public:
+  explicit Progress(std::size_t total) : total_(total), enabled_(isatty(STDERR_FILENO)) {}
+  std::function<void(std::size_t, std::size_t)> stage(std::string name) {
+    if (!enabled_) return {};
+    const std::size_t before = done_;
+    return [this, name = std::move(name), before](std::size_t finished, std::size_t) {
+      done_ = before + finished;
+      std::fprintf(stderr, "\rreproduce: %-28s %zu/%zu runs, %.0f s   ", name.c_str(), done_,
+                   total_, seconds_since(start_));
+      std::fflush(stderr);
+    };
+  }
+  void finish() {
+    if (enabled_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  std::size_t total_, done_ = 0;
+  bool enabled_;
+  Clock::time_point start_ = Clock::now();
+};
+
+std::vector<sim::StudyRun> study(const sim::RunConfig& base, const std::vector<int>& counts,
+                                 const ReproduceOptions& o, int threads,
+                                 std::function<void(std::size_t, std::size_t)> progress) {
+  sim::StudyOptions s;
+  s.robot_counts = counts;
+  s.runs_per_count = o.runs;
+  s.seed = o.seed;
+  s.threads = threads;
+  s.on_progress = std::move(progress);
+  return sim::run_study(base, s);
+}
+
+ReportStudy make_study(std::string key, std::string title, const sim::RunConfig& base,
+                       const std::vector<int>& counts, const ReproduceOptions& o, int threads,
+                       Progress& progress, const sim::FindingThresholds& thresholds) {
+  ReportStudy s;
+  s.key = std::move(key);
+  s.title = std::move(title);
+  s.scenario = sim::scenario_name(*base.scenario);
+  s.controller = base.controller;
+  const auto start = Clock::now();
+  s.runs = study(base, counts, o, threads, progress.stage(s.title));
+  s.wall_s = seconds_since(start);
+  int rubbish = 20;
+  if (!s.runs.empty() && s.runs.front().metrics)
+    rubbish = s.runs.front().metrics->value("rubbish_total", 20);
+  s.summary = sim::summarize(s.runs, base.checkpoints_s, rubbish, base.duration_s);
+  s.findings = sim::evaluate_findings(s.summary, thresholds);
+  return s;
+}
+
+// Each gland's mean concentration over the runs (the constants of the
+// "hormones constant" ablation).
+nlohmann::json mean_concentrations(const std::vector<sim::StudyRun>& runs,
+                                   const controller::Params& params) {
+  nlohmann::json constants = nlohmann::json::object();
+  for (const auto& name : controller::gland_names(params)) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& r : runs)
+      if (r.metrics && r.metrics->contains("mean_concentration")) {
+        sum += (*r.metrics)["mean_concentration"].value(name, 0.0);
+        ++n;
+      }
+    constants[name] = n > 0 ? sum / n : 0.0;
+  }
+  return constants;
+}
+
+}  // namespace
+
+void add_reproduce_command(CLI::App& app, Context& context) {
+  auto o = std::make_shared<ReproduceOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "reproduce",
+      "Run the paper's whole study, the ablation, the FSM baseline and world2; write a report");
+  cmd->add_option("--threads", o->threads, "Worker threads (default: hardware concurrency)");
+  cmd->add_option("--out", o->out, "Directory for the report and its figures")
+      ->capture_default_str();
+  cmd->add_option("--report", o->report,
+                  "Report file (default: OUT/report.md); figure links are relative to it");
+  cmd->add_option("--runs", o->runs, "Repetitions per robot count")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Study seed; run seeds derive from it")->capture_default_str();
+  cmd->add_option("--scenario", o->scenario, "Scenario of the main study")->capture_default_str();
+  cmd->add_option("--world2", o->world2, "Scenario of the second study, or 'none'")
+      ->capture_default_str();
+  cmd->add_option("--robots", o->robots, "Robot counts, e.g. 1-7 or 1,3,5")->capture_default_str();
+  cmd->add_option("--duration", o->duration_s,
+                  "Simulated seconds per run (checkpoints: 300 s and the duration)")
+      ->capture_default_str();
+  cmd->add_option("--ablation-robots", o->ablation_robots, "Robots in the ablation runs")
+      ->capture_default_str();
+  cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)");
+  cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str();
+  cmd->add_flag("--no-ablation", o->no_ablation, "Skip the ablation");
+  cmd->add_flag("--no-baseline", o->no_baseline, "Skip the FSM baseline");
+  cmd->callback([o, &context] {
+    const auto counts = parse_int_set("--robots", o->robots, 1, 1000);
+    if (o->runs < 1 || o->runs > 1000)
+      throw UsageError("--runs: must be from 1 to 1000 (got " + std::to_string(o->runs) + ")");
+    if (!(o->duration_s > 0) || o->duration_s > 86400)
+      throw UsageError("--duration: must be greater than 0 and at most 86400 seconds");
+    if (o->ablation_robots < 1 || o->ablation_robots > 1000)
+      throw UsageError("--ablation-robots: must be from 1 to 1000");
+    if (o->out.empty()) throw UsageError("--out: must name a directory");
+    int threads = o->threads;
+    if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    if (threads < 1 || threads > 1024)
+      throw UsageError("--threads: must be from 1 to 1024 (got " + std::to_string(threads) + ")");
+    const auto kind = controller_from_flag(o->controller);
+    // Fail before minutes of simulation, not after.
+    require_gnuplot();
+    const fs::path out_dir = o->out;
+    const fs::path report_file = o->report.empty() ? out_dir / "report.md" : fs::path(o->report);
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir))
+      throw UsageError("--out: cannot create directory '" + o->out + "'");
+
+    sim::RunConfig base;
+    base.scenario = sim::resolve_scenario(o->scenario);
+    base.duration_s = o->duration_s;
+    base.checkpoints_s = o->duration_s > 300 ? std::vector<double>{300, o->duration_s}
+                                             : std::vector<double>{o->duration_s};
+    base.params = params_from_flag(o->params_file);
+    base.controller = kind;
+    const auto params = base.params ? base.params : controller::default_params();
+    std::shared_ptr<const sim::Scenario> world2;
+    if (o->world2 != "none") world2 = sim::resolve_scenario(o->world2, "--world2");
+    for (const auto& scenario : {base.scenario, world2}) {
+      if (!scenario) continue;
+      auto c = base;
+      c.scenario = scenario;
+      for (const int n : counts) {
+        c.robots = n;
+        if (auto problems = sim::validate(c); !problems.empty())
+          throw ValidationError("reproduce --robots " + std::to_string(n), problems);
+      }
+    }
+    sim::FindingThresholds thresholds;
+    thresholds.early_s = base.checkpoints_s.front();
+    thresholds.late_s = base.checkpoints_s.back();
+
+    const bool ablation = !o->no_ablation && kind == sim::ControllerKind::neural_endocrine;
+    const bool baseline = !o->no_baseline && kind == sim::ControllerKind::neural_endocrine;
+    const std::size_t per_study = counts.size() * static_cast<std::size_t>(o->runs);
+    const std::size_t total =
+        per_study * (1 + (baseline ? 1 : 0) + (world2 ? 1 : 0)) +
+        (ablation ? (controller::behaviour_count + 2) * static_cast<std::size_t>(o->runs) : 0);
+    Progress progress(total);
+    const auto start = Clock::now();
+
+    Report report;
+    report.seed = o->seed;
+    report.runs_per_count = o->runs;
+    report.duration_s = o->duration_s;
+    report.checkpoints_s = base.checkpoints_s;
+    report.threads = threads;
+    report.params_source = o->params_file.empty() ? "the built-in controller/params/default.json"
+                                                  : "`" + o->params_file + "`";
+    report.params = controller::params_document(*params);
+    report.ablation_robots = o->ablation_robots;
+    const std::string name = sim::scenario_name(*base.scenario);
+    const std::string controller_title =
+        kind == sim::ControllerKind::fsm ? "FSM baseline" : "neural-endocrine";
+    report.main = make_study(name, name + ", " + controller_title, base, counts, *o, threads,
+                             progress, thresholds);
+
+    if (ablation) {
+      auto variant = [&](std::string vname, std::string description, nlohmann::json switches) {
+        auto document = report.params;
+        document["ablation"] = std::move(switches);
+        auto config = base;
+        config.params = controller::load_params(document);
+        AblationVariant v;
+        v.name = std::move(vname);
+        v.description = std::move(description);
+        v.runs = study(config, {o->ablation_robots}, *o, threads, progress.stage("ablation"));
+        report.ablation.push_back(std::move(v));
+      };
+      // The full model at the ablation's robot count (the same seeds as the variants):
+      // the main study's runs when it has that count (run seeds depend only on the
+      // study seed, robots and repetition), else run now.
+      std::vector<sim::StudyRun> reference;
+      for (const auto& run : report.main.runs)
+        if (run.robots == o->ablation_robots) reference.push_back(run);
+      if (reference.empty()) {
+        variant("full model", "nothing", nlohmann::json::object());
+      } else {
+        report.ablation.push_back({"full model", "nothing", std::move(reference)});
+        if (auto advance = progress.stage("ablation"))
+          advance(static_cast<std::size_t>(o->runs), 0);
+      }
+      for (std::size_t b = 0; b < controller::behaviour_count; ++b) {
+        const std::string behaviour(
+            controller::behaviour_name(static_cast<controller::Behaviour>(b)));
+        variant(behaviour, "`" + behaviour + "`", {{"disabled", {behaviour}}});
+      }
+      report.constant_hormones = mean_concentrations(report.ablation.front().runs, *params);
+      variant("hormones constant", "hormone modulation (constant concentrations)",
+              {{"constant_hormones", report.constant_hormones}});
+    }
+    if (baseline) {
+      auto config = base;
+      config.controller = sim::ControllerKind::fsm;
+      report.others.push_back(make_study(name + "-fsm", name + ", FSM baseline", config, counts, *o,
+                                         threads, progress, thresholds));
+    }
+    if (world2) {
+      auto config = base;
+      config.scenario = world2;
+      report.others.push_back(make_study(sim::scenario_name(*world2),
+                                         sim::scenario_name(*world2) + ", " + controller_title,
+                                         config, counts, *o, threads, progress, thresholds));
+    }
+    progress.finish();
+    report.wall_s = seconds_since(start);
+    write_report(report, report_file, out_dir);
+    std::cout << "reproduce: wrote " << report_file.string() << " (" << report.wall_s
+              << " s wall)\n";
+    for (const auto& f : report.main.findings)
+      std::cout << "  " << sim::verdict_text(f.verdict) << ": " << f.id << " — " << f.evidence
+                << '\n';
+    context.exit_code = exit_ok;
+  });
+}
+
+}  // namespace endoswarm::cli

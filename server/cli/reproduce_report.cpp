@@ -1,0 +1,348 @@
+#include "cli/reproduce_report.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+extern char** environ;
+
+namespace endoswarm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string num(double v, int decimals = 2) {
+  if (!std::isfinite(v)) return "–";
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  std::string s = buffer;
+  if (s.find('.') != std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  return s == "-0" ? "0" : s;
+}
+
+// One boxplot figure: a box per category (robot count or variant), in order.
+struct Figure {
+  std::string file;  // e.g. "world1-fig4a" (.dat, .svg)
+  std::string title, xlabel, ylabel;
+  std::vector<std::pair<std::string, double>> points;
+};
+
+double value(const sim::StudyRun& r, std::size_t checkpoint, bool per_robot) {
+  const int collected = checkpoint < r.checkpoints.size() ? r.checkpoints[checkpoint].collected : 0;
+  return per_robot ? static_cast<double>(collected) / r.robots : collected;
+}
+
+Figure study_figure(const ReportStudy& s, std::size_t checkpoint, bool per_robot,
+                    const std::string& label, double t_s) {
+  Figure f;
+  f.file = s.key + "-" + label;
+  f.title = s.title + ": " + (per_robot ? "collected per robot" : "total collected") + " after " +
+            num(t_s) + " s";
+  f.xlabel = "robots";
+  f.ylabel = per_robot ? "pieces of rubbish per robot" : "pieces of rubbish collected";
+  for (const auto& r : s.runs)
+    f.points.push_back({std::to_string(r.robots), value(r, checkpoint, per_robot)});
+  return f;
+}
+
+std::string quote_gnuplot(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    if (ch == '"' || ch == '\\') out.push_back('\\');
+    if (ch != '\n') out.push_back(ch);
+  }
+  return out + "\"";
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write '" + path.string() + "'");
+}
+
+// Runs gnuplot on `script` with `dir` as its working directory (file names
+// in the script stay relative, so no user-supplied path enters the script).
+void run_gnuplot(const fs::path& dir, const std::string& script) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
+  std::string arg0 = "gnuplot", arg1 = script;
+  char* argv[] = {arg0.data(), arg1.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error(std::string("cannot start gnuplot: ") + std::strerror(rc));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("gnuplot failed on " + (dir / script).string() +
+                             " (its messages are above)");
+}
+
+void draw(const fs::path& dir, const std::vector<Figure>& figures) {
+  std::ostringstream gp;
+  gp << "# Drawn by `endoswarm reproduce`: one boxplot per figure (Tukey whiskers, 1.5 IQR).\n"
+        "set terminal svg size 640,420 dynamic noenhanced font 'sans,12' background rgb 'white'\n"
+        "set style data boxplot\n"
+        "set style boxplot outliers pointtype 7\n"
+        "set pointsize 0.5\n"
+        "set style fill solid 0.25 border -1\n"
+        "set boxwidth 0.5\n"
+        "set grid ytics\n"
+        "set key off\n"
+        "set yrange [0:*]\n";
+  for (const auto& f : figures) {
+    std::ostringstream data;
+    data << "# category value\n";
+    for (const auto& [category, v] : f.points) data << quote_gnuplot(category) << ' ' << v << '\n';
+    write_file(dir / (f.file + ".dat"), data.str());
+    const bool long_labels = !f.points.empty() && f.points.front().first.size() > 3;
+    // One box per category, placed at 1, 2, ... in order of appearance; gnuplot
+    // cannot autoscale x for factor boxplots, so the range is given.
+    std::vector<std::string> categories;
+    for (const auto& point : f.points)
+      if (std::find(categories.begin(), categories.end(), point.first) == categories.end())
+        categories.push_back(point.first);
+    gp << "\nset output " << quote_gnuplot(f.file + ".svg") << "\n"
+       << "set title " << quote_gnuplot(f.title) << "\n"
+       << "set xlabel " << quote_gnuplot(f.xlabel) << "\n"
+       << "set ylabel " << quote_gnuplot(f.ylabel) << "\n"
+       << (long_labels ? "set xtics rotate by -35\n" : "set xtics norotate\n")
+       << "set xrange [0.5:" << categories.size() + 0.5 << "]\n"
+       << "plot " << quote_gnuplot(f.file + ".dat") << " using (1):2:(0.5):1 with boxplot\n";
+  }
+  write_file(dir / "figures.gp", gp.str());
+  run_gnuplot(dir, "figures.gp");
+}
+
+std::string box_cells(const sim::BoxStats& b) {
+  return num(b.min) + " | " + num(b.q1) + " | " + num(b.median) + " | " + num(b.q3) + " | " +
+         num(b.max);
+}
+
+void findings_table(std::ostream& md, const std::vector<sim::Finding>& findings) {
+  md << "| finding | verdict | numbers |\n|---|---|---|\n";
+  for (const auto& f : findings)
+    md << "| " << f.statement << " | **" << sim::verdict_text(f.verdict) << "** | " << f.evidence
+       << " |\n";
+}
+
+void stats_table(std::ostream& md, const ReportStudy& s) {
+  md << "| robots | t (s) | n | total: min | q1 | median | q3 | max | per robot: min | q1 | "
+        "median | q3 | max |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : s.summary.counts)
+    for (std::size_t k = 0; k < s.summary.checkpoints_s.size(); ++k)
+      md << "| " << c.robots << " | " << num(s.summary.checkpoints_s[k]) << " | " << c.runs << " | "
+         << box_cells(c.total[k]) << " | " << box_cells(c.per_robot[k]) << " |\n";
+}
+
+void metrics_table(std::ostream& md, const ReportStudy& s) {
+  md << "| robots | crashes / run | recharges / run | runs with a recharge | beacon lit "
+        "(robot-s / run) | mean nearest neighbour (m) | arena visited |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const auto& c : s.summary.counts)
+    md << "| " << c.robots << " | " << num(c.crashes_per_run) << " | " << num(c.recharges_per_run)
+       << " | " << num(100 * c.runs_with_recharge, 0) << "% | " << num(c.beacon_on_s_per_run, 1)
+       << " | "
+       << (c.mean_nearest_neighbour_m ? num(*c.mean_nearest_neighbour_m) : std::string("–"))
+       << " | " << num(100 * c.coverage_fraction, 1) << "% |\n";
+}
+
+void seeds_list(std::ostream& md, const ReportStudy& s, double duration_s) {
+  md << "Run seeds (rerun one with `endoswarm run --scenario " << s.scenario
+     << (s.controller == sim::ControllerKind::fsm ? " --controller fsm" : "")
+     << " --robots N --seed S --duration " << num(duration_s) << "`):\n\n";
+  std::map<int, std::string> by_count;
+  for (const auto& r : s.runs) {
+    // (push_back, not " " + to_string: GCC 12 warns -Wrestrict on the latter.)
+    auto& line = by_count[r.robots];
+    line.push_back(' ');
+    line += std::to_string(r.seed);
+  }
+  for (const auto& [n, seeds] : by_count) md << "- " << n << " robots:" << seeds << "\n";
+  md << "\n";
+}
+
+std::string link(const fs::path& report_dir, const fs::path& figures_dir, const std::string& file) {
+  return fs::relative(figures_dir / (file + ".svg"), report_dir).generic_string();
+}
+
+}  // namespace
+
+void require_gnuplot() {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/bin:/bin";
+  std::size_t start = 0;
+  while (start <= dirs.size()) {
+    const auto end = dirs.find(':', start);
+    const std::string dir = dirs.substr(start, end == std::string::npos ? end : end - start);
+    if (!dir.empty() && access((fs::path(dir) / "gnuplot").c_str(), X_OK) == 0) return;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  throw std::runtime_error(
+      "reproduce draws its figures with gnuplot, which is not on PATH: install the Debian "
+      "package gnuplot-nox (scripts/bootstrap does)");
+}
+
+void write_report(const Report& r, const fs::path& report_file, const fs::path& figures_dir) {
+  fs::create_directories(figures_dir);
+  const fs::path report_dir = fs::absolute(report_file).parent_path();
+  fs::create_directories(report_dir);
+  const fs::path figures_abs = fs::absolute(figures_dir);
+
+  std::vector<Figure> figures;
+  // Figures 4(a), 4(b), 5(a), 5(b) of every study; a = first checkpoint, b = last.
+  auto study_figures = [&](const ReportStudy& s) {
+    std::vector<std::string> names;
+    const auto& cp = s.summary.checkpoints_s;
+    for (const bool per_robot : {false, true})
+      for (std::size_t k = 0; k < cp.size(); ++k) {
+        const std::string label =
+            std::string(per_robot ? "fig5" : "fig4") + (cp.size() == 1       ? ""
+                                                        : k == 0             ? "a"
+                                                        : k + 1 == cp.size() ? "b"
+                                                                             : "x");
+        figures.push_back(study_figure(s, k, per_robot, label, cp[k]));
+        names.push_back(figures.back().file);
+      }
+    return names;
+  };
+  const auto main_figures = study_figures(r.main);
+  std::vector<std::vector<std::string>> other_figures;
+  for (const auto& s : r.others) other_figures.push_back(study_figures(s));
+  std::string ablation_figure;
+  if (!r.ablation.empty()) {
+    Figure f;
+    f.file = r.main.key + "-ablation";
+    f.title = "Ablation: total collected after " + num(r.duration_s) + " s, " +
+              std::to_string(r.ablation_robots) + " robots";
+    f.xlabel = "behaviour disabled";
+    f.ylabel = "pieces of rubbish collected";
+    for (const auto& v : r.ablation)
+      for (const auto& run : v.runs) {
+        std::string label = v.name;
+        for (char& ch : label)
+          if (ch == ' ') ch = '_';
+        f.points.push_back({label, value(run, run.checkpoints.size() - 1, false)});
+      }
+    figures.push_back(f);
+    ablation_figure = f.file;
+  }
+  draw(figures_abs, figures);
+
+  std::ostringstream md;
+  md << "# Reproduction of Timmis, Murray & Neal: foraging with a neural-endocrine swarm\n\n"
+     << "Generated by `endoswarm reproduce` (" << r.main.runs.size() << " runs in the main study, "
+     << num(r.wall_s, 1) << " s wall on " << r.threads << " threads). Study seed " << r.seed << "; "
+     << r.runs_per_count << " runs per robot count; " << num(r.duration_s)
+     << " s per run; checkpoints";
+  for (const double t : r.checkpoints_s) md << ' ' << num(t) << " s";
+  md << ". Controller parameters: " << r.params_source << ".\n\n"
+     << "Each run's seed is `run_seed(study seed, robots, repetition)` (sim/include/endoswarm/"
+        "sim/seeds.hpp), so every study below (and the ablation at "
+     << r.ablation_robots
+     << " robots) runs the same seeds: the comparisons are paired. Statistics: "
+        "`sim::box_stats` (quartiles as documented in sim/src/stats.cpp); the figures are "
+        "gnuplot boxplots of the same runs (gnuplot's own quartiles, whiskers at 1.5 IQR).\n\n";
+
+  auto study_section = [&](const ReportStudy& s, const std::vector<std::string>& figs) {
+    md << "## " << s.title << "\n\n"
+       << "Scenario `" << s.scenario << "`, controller `" << sim::controller_kind_name(s.controller)
+       << "`, " << s.runs.size() << " runs, " << num(s.wall_s, 1) << " s wall.\n\n### Findings\n\n";
+    findings_table(md, s.findings);
+    md << "\n### Rubbish collected\n\n";
+    stats_table(md, s);
+    md << "\n";
+    for (const auto& f : figs) md << "![" << f << "](" << link(report_dir, figures_abs, f) << ")\n";
+    md << "\n### Metrics (means over the runs of each count, whole run)\n\n";
+    metrics_table(md, s);
+    md << "\n";
+    seeds_list(md, s, r.duration_s);
+  };
+  study_section(r.main, main_figures);
+
+  if (!r.ablation.empty()) {
+    md << "## Ablation: the role of each behaviour (" << r.ablation_robots << " robots, "
+       << num(r.duration_s) << " s)\n\n"
+       << "The paper's further work. Each variant switches one behaviour off (parameter file "
+          "`\"ablation\": {\"disabled\": [NAME]}`), or holds every hormone at a constant "
+          "(`\"constant_hormones\"`: each gland's mean concentration over the full model's "
+       << r.ablation_robots << "-robot runs: " << r.constant_hormones.dump()
+       << "). Same seeds as the full model; the effect is the change of the median, and the "
+          "mean of the paired per-seed differences.\n\n"
+       << "| variant | what is off | min | q1 | median | q3 | max | Δ median | mean paired Δ |\n"
+          "|---|---|---|---|---|---|---|---|---|\n";
+    const auto& full = r.ablation.front();
+    std::vector<double> full_values;
+    for (const auto& run : full.runs)
+      full_values.push_back(value(run, run.checkpoints.size() - 1, false));
+    const double full_median = sim::box_stats(full_values).median;
+    for (const auto& v : r.ablation) {
+      std::vector<double> values;
+      double paired = 0;
+      for (std::size_t i = 0; i < v.runs.size(); ++i) {
+        values.push_back(value(v.runs[i], v.runs[i].checkpoints.size() - 1, false));
+        if (i < full_values.size()) paired += values.back() - full_values[i];
+      }
+      const auto b = sim::box_stats(values);
+      md << "| " << v.name << " | " << v.description << " | " << box_cells(b) << " | "
+         << (&v == &full ? std::string("–") : num(b.median - full_median)) << " | "
+         << (&v == &full ? std::string("–") : num(values.empty() ? 0 : paired / values.size()))
+         << " |\n";
+    }
+    md << "\n![" << ablation_figure << "](" << link(report_dir, figures_abs, ablation_figure)
+       << ")\n\n";
+  }
+
+  for (std::size_t i = 0; i < r.others.size(); ++i) study_section(r.others[i], other_figures[i]);
+
+  // The main controller next to the other studies on the same scenario (the baseline).
+  for (const auto& s : r.others) {
+    if (s.scenario != r.main.scenario || s.controller == r.main.controller) continue;
+    md << "## Side by side: " << r.main.title << " vs " << s.title << "\n\n"
+       << "| robots | t (s) | " << sim::controller_kind_name(r.main.controller)
+       << " median (q1–q3) | " << sim::controller_kind_name(s.controller)
+       << " median (q1–q3) | crashes / run | crashes / run |\n|---|---|---|---|---|---|\n";
+    for (const auto& c : r.main.summary.counts) {
+      const auto* o = s.summary.count(c.robots);
+      if (!o) continue;
+      for (std::size_t k = 0; k < r.main.summary.checkpoints_s.size(); ++k)
+        md << "| " << c.robots << " | " << num(r.main.summary.checkpoints_s[k]) << " | "
+           << num(c.total[k].median) << " (" << num(c.total[k].q1) << "–" << num(c.total[k].q3)
+           << ") | " << num(o->total[k].median) << " (" << num(o->total[k].q1) << "–"
+           << num(o->total[k].q3) << ") | " << num(c.crashes_per_run) << " | "
+           << num(o->crashes_per_run) << " |\n";
+    }
+    md << "\n";
+  }
+
+  // Parameters: everything but the network weights (those are in the file itself).
+  nlohmann::json shown = r.params;
+  if (shown.is_object() && shown.contains("taxes"))
+    for (auto& [name, taxis] : shown["taxes"].items())
+      if (taxis.is_object() && taxis.contains("network"))
+        taxis["network"] = "(weights: see " + r.params_source + ")";
+  md << "## Parameters\n\n"
+     << "Controller parameters from " << r.params_source
+     << " (network weights elided):\n\n<details><summary>parameters</summary>\n\n```json\n"
+     << shown.dump(2) << "\n```\n\n</details>\n";
+  write_file(report_file, md.str());
+}
+
+}  // namespace endoswarm::cli
