@@ -1,0 +1,99 @@
+// `endoswarm reproduce` through the real executable (and a real gnuplot): a
+// tiny study writes a report with every finding, the statistics and figures
+// that exist beside it; and `--controller fsm` on run gives glandless results.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "cli/run_process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using endoswarm::test::run_process;
+
+fs::path temp_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() /
+                   ("endoswarm_cli_reproduce_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
+  const auto dir = temp_dir("out");
+  const auto report = dir / "doc" / "reproduction.md";
+  const auto r =
+      run_process({ENDOSWARM_EXE, "reproduce", "--runs", "2", "--robots", "1,2", "--duration", "20",
+                   "--threads", "2", "--ablation-robots", "2", "--out",
+                   (dir / "doc" / "reproduction").string(), "--report", report.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string md = read(report);
+  // Every finding, by its statement, with a verdict.
+  for (const char* needle :
+       {"median total collected rises strictly", "five robots collect a median of at least 18",
+        "collected per robot falls", "Robots recharge", "The beacon is used",
+        "Flocking (mean nearest-neighbour distance)"})
+    EXPECT_NE(md.find(needle), std::string::npos) << needle;
+  EXPECT_NE(md.find("**NOT EVALUATED**"), std::string::npos);  // no 5 robots in this study
+  // The sections: main study, ablation (11 behaviours + constant hormones), FSM, world2.
+  for (const char* needle : {"## world1, neural-endocrine", "## Ablation", "| seek_bin |",
+                             "| hormones constant |", "## world1, FSM baseline",
+                             "## world2, neural-endocrine", "## Side by side", "## Parameters"})
+    EXPECT_NE(md.find(needle), std::string::npos) << needle;
+  // The statistics table has one row per robot count (one checkpoint: 20 s).
+  EXPECT_NE(md.find("| 1 | 20 | 2 | "), std::string::npos);
+  EXPECT_NE(md.find("| 2 | 20 | 2 | "), std::string::npos);
+  // Figures: relative links from the report's folder, each an SVG gnuplot drew.
+  const std::regex link(R"(!\[[^\]]*\]\(([^)]+\.svg)\))");
+  int figures = 0;
+  for (std::sregex_iterator it(md.begin(), md.end(), link), end; it != end; ++it) {
+    const std::string target = (*it)[1];
+    EXPECT_EQ(target.rfind("reproduction/", 0), 0u) << target;
+    const auto svg = read(report.parent_path() / target);
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << target;
+    ++figures;
+  }
+  EXPECT_EQ(figures, 2 + 1 + 2 + 2);  // fig4, fig5 per study; the ablation
+  fs::remove_all(dir);
+}
+
+TEST(CliReproduce, BadInputExitsTwo) {
+  const auto dir = temp_dir("bad");
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"--runs", "0"}, {"--controller", "pid"}, {"--world2", "nosuch"}, {"--robots", "0-3"}}) {
+    std::vector<std::string> argv{ENDOSWARM_EXE, "reproduce", "--out", dir.string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const auto r = run_process(argv);
+    EXPECT_EQ(r.status, 2) << args[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(args[0]), std::string::npos) << r.err;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CliRun, FsmControllerRunsWithoutGlands) {
+  const auto r = run_process({ENDOSWARM_EXE, "run", "--scenario", "world1", "--robots", "3",
+                              "--duration", "30", "--controller", "fsm"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["glands"].empty());
+  EXPECT_TRUE(j["metrics"]["mean_concentration"].empty());
+  EXPECT_GT(j["metrics"]["distance_m"].get<double>(), 0.0);
+  const auto ne = run_process(
+      {ENDOSWARM_EXE, "run", "--scenario", "world1", "--robots", "3", "--duration", "30"});
+  ASSERT_EQ(ne.status, 0) << ne.err;
+  EXPECT_EQ(nlohmann::json::parse(ne.out)["glands"].size(), 6u);
+}
+
+}  // namespace
