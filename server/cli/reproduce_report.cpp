@@ -50,8 +50,11 @@ Figure study_figure(const ReportStudy& s, std::size_t checkpoint, bool per_robot
                     const std::string& label, double t_s) {
   Figure f;
   f.file = s.key + "-" + label;
-  f.title = s.title + ": " + (per_robot ? "collected per robot" : "total collected") + " after " +
-            num(t_s) + " s";
+  // "fig4a" -> "Fig. 4(a)": the paper's figure this one redraws.
+  std::string paper = "Fig. " + label.substr(3, 1);
+  if (label.size() > 4) paper += "(" + label.substr(4) + ")";
+  f.title = paper + ", " + s.title + ": " +
+            (per_robot ? "collected per robot" : "total collected") + " after " + num(t_s) + " s";
   f.xlabel = "robots";
   f.ylabel = per_robot ? "pieces of rubbish per robot" : "pieces of rubbish collected";
   for (const auto& r : s.runs)
@@ -104,8 +107,7 @@ void draw(const fs::path& dir, const std::vector<Figure>& figures) {
         "set style fill solid 0.25 border -1\n"
         "set boxwidth 0.5\n"
         "set grid ytics\n"
-        "set key off\n"
-        "set yrange [0:*]\n";
+        "set key off\n";
   for (const auto& f : figures) {
     std::ostringstream data;
     data << "# category value\n";
@@ -114,6 +116,11 @@ void draw(const fs::path& dir, const std::vector<Figure>& figures) {
     const bool long_labels = !f.points.empty() && f.points.front().first.size() > 3;
     // One box per category, placed at 1, 2, ... in order of appearance; gnuplot
     // cannot autoscale x for factor boxplots, so the range is given.
+    // y from 0 with some headroom (also when every value is 0, which gnuplot's
+    // autoscale would warn about).
+    double y_max = 1;
+    for (const auto& point : f.points) y_max = std::max(y_max, point.second);
+    y_max *= 1.08;
     std::vector<std::string> categories;
     for (const auto& point : f.points)
       if (std::find(categories.begin(), categories.end(), point.first) == categories.end())
@@ -124,6 +131,7 @@ void draw(const fs::path& dir, const std::vector<Figure>& figures) {
        << "set ylabel " << quote_gnuplot(f.ylabel) << "\n"
        << (long_labels ? "set xtics rotate by -35\n" : "set xtics norotate\n")
        << "set xrange [0.5:" << categories.size() + 0.5 << "]\n"
+       << "set yrange [0:" << y_max << "]\n"
        << "plot " << quote_gnuplot(f.file + ".dat") << " using (1):2:(0.5):1 with boxplot\n";
   }
   write_file(dir / "figures.gp", gp.str());
@@ -252,7 +260,8 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
      << num(r.wall_s, 1) << " s wall on " << r.threads << " threads). Study seed " << r.seed << "; "
      << r.runs_per_count << " runs per robot count; " << num(r.duration_s)
      << " s per run; checkpoints";
-  for (const double t : r.checkpoints_s) md << ' ' << num(t) << " s";
+  for (std::size_t k = 0; k < r.checkpoints_s.size(); ++k)
+    md << (k == 0 ? " " : ", ") << num(r.checkpoints_s[k]) << " s";
   md << ". Controller parameters: " << r.params_source << ".\n\n"
      << "Each run's seed is `run_seed(study seed, robots, repetition)` (sim/include/endoswarm/"
         "sim/seeds.hpp), so every study below (and the ablation at "
@@ -269,7 +278,13 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
     md << "\n### Rubbish collected\n\n";
     stats_table(md, s);
     md << "\n";
-    for (const auto& f : figs) md << "![" << f << "](" << link(report_dir, figures_abs, f) << ")\n";
+    for (const auto& f : figs) {
+      // The figure's title is its alt text (the SVG has it too).
+      std::string alt = f;
+      for (const auto& figure : figures)
+        if (figure.file == f) alt = figure.title;
+      md << "![" << alt << "](" << link(report_dir, figures_abs, f) << ")\n";
+    }
     md << "\n### Metrics (means over the runs of each count, whole run)\n\n";
     metrics_table(md, s);
     md << "\n";
