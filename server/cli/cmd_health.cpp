@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/http_client.hpp"
 
 namespace endoswarm::cli {
 namespace {
@@ -17,28 +18,8 @@ namespace beast = boost::beast;
 namespace http = beast::http;
 namespace net = boost::asio;
 
-struct HttpUrl {
-  std::string host;
-  std::string port;
-};
-
-HttpUrl parse_url(const std::string& url) {
-  constexpr std::string_view scheme = "http://";
-  if (url.rfind(scheme, 0) != 0) throw UsageError("--url: '" + url + "' must start with http://");
-  std::string rest = url.substr(scheme.size());
-  while (!rest.empty() && rest.back() == '/') rest.pop_back();
-  if (rest.find('/') != std::string::npos)
-    throw UsageError("--url: '" + url + "' must be http://HOST:PORT without a path");
-  const auto colon = rest.rfind(':');
-  HttpUrl parsed{rest.substr(0, colon), colon == std::string::npos ? "80" : rest.substr(colon + 1)};
-  if (parsed.host.empty() || parsed.port.empty() ||
-      parsed.port.find_first_not_of("0123456789") != std::string::npos)
-    throw UsageError("--url: '" + url + "' must be http://HOST:PORT");
-  return parsed;
-}
-
 int check_health(const std::string& url, double timeout_s) {
-  const auto target = parse_url(url);
+  const auto target = parse_http_url(url);
   try {
     net::io_context io;
     beast::tcp_stream stream(io);

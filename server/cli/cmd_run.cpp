@@ -1,20 +1,29 @@
 // `endoswarm run`: one headless run; prints one JSON object (scenario, robots,
 // seed, duration_s, checkpoints, metrics, wall_s, real_time_factor) and can
-// write the trace and the events as CSV.
+// write the trace and the events as CSV. With --plan it runs one index (or one
+// shard) of a plan file instead, as a task of a cluster's job array, writing
+// DIR/run-I.json atomically.
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "cli/commands.hpp"
 #include "cli/controller_flag.hpp"
+#include "cli/params_flag.hpp"
 #include "cli/parse.hpp"
+#include "cli/plan.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
+#include "service/csv.hpp"
+#include "service/run_executor.hpp"
 
 namespace endoswarm::cli {
 namespace {
@@ -31,40 +40,31 @@ struct RunOptions {
   double trace_interval_s = 0.1;
   std::string events_csv;
   double speed = 0;
+  // --plan mode
+  std::string plan_file;
+  std::string index;
+  std::string shard;
+  std::string out_dir;
+  bool trace = false, events = false;
 };
 
-// Shortest decimal form that reads back to the same double.
-void put_number(std::string& out, double value) {
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out.append(buffer, ec == std::errc{} ? end : buffer);
-}
-
+// The trace CSV, written by the same code that serves GET /api/runs/{id}/trace?format=csv.
 void write_trace(std::ostream& out, const sim::RunResult& r) {
-  std::string line =
-      "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,beacon,crashed,behaviour";
-  for (const auto& g : r.gland_names) line += ",a_" + g + ",c_" + g;
+  const auto columns = service::trace_columns(r.gland_names);
+  std::vector<std::size_t> all(columns.size());
+  std::string line;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    all[i] = i;
+    if (i) line.push_back(',');
+    line += columns[i];
+  }
   out << line << '\n';
+  const auto rows = service::executed_run(r, std::nullopt).traces;
   const std::size_t glands = std::min(r.gland_names.size(), controller::max_glands);
-  for (const auto& row : r.trace) {
+  for (const auto& row : rows) {
     line.clear();
-    put_number(line, row.t_s);
-    line += ',' + std::to_string(row.robot) + ',';
-    for (const double v : {row.x_m, row.y_m, row.theta_rad, row.speed_mps, row.battery}) {
-      put_number(line, v);
-      line += ',';
-    }
-    line += row.carrying ? "1," : "0,";
-    line += row.beacon ? "1," : "0,";
-    line += row.crashed ? "1," : "0,";
-    line += controller::fap_name(row.behaviour);
-    for (std::size_t g = 0; g < glands; ++g) {
-      line += ',';
-      put_number(line, row.activation[g]);
-      line += ',';
-      put_number(line, row.concentration[g]);
-    }
-    out << line << '\n';
+    service::append_trace_csv_row(line, row, all, glands);
+    out << line;
   }
 }
 
@@ -73,7 +73,7 @@ void write_events(std::ostream& out, const sim::RunResult& r) {
   std::string line;
   for (const auto& e : r.events) {
     line.clear();
-    put_number(line, e.t_s);
+    service::append_number(line, e.t_s);
     line += ',' + std::to_string(e.robot) + ',' + std::string(sim::event_kind_name(e.kind)) +
             (e.success ? ",1" : ",0");
     out << line << '\n';
@@ -101,43 +101,147 @@ void check_run_flags(const RunOptions& o, const std::vector<double>& checkpoints
   if (!(o.speed >= 0)) throw UsageError("--speed: must be 0 (as fast as possible) or positive");
 }
 
-}  // namespace
+// A whole number written with digits only (no sign, space or suffix), at most `max`.
+std::optional<std::size_t> parse_index(std::string_view text, std::size_t max) {
+  std::size_t value = 0;
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string_view::npos)
+    return std::nullopt;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc{} || end != text.data() + text.size() || value > max) return std::nullopt;
+  return value;
+}
 
-/// Controller parameters from --params FILE, or the built-in default when empty.
-std::shared_ptr<const controller::Params> params_from_flag(const std::string& path) {
-  if (path.empty()) return controller::default_params();
-  const auto document = sim::read_json_file(path, "--params");
-  try {
-    return controller::load_params(document);
-  } catch (const ValidationError& e) {
-    throw ValidationError("parameter file " + path, e.problems());
+// The indices this task runs: --index, --shard K/N, or the engine's array index.
+std::vector<std::size_t> task_indices(const RunOptions& o, std::size_t size) {
+  const auto out_of_range = [size](const std::string& source, const std::string& text) {
+    return UsageError(source + ": '" + text + "' is not an index of the plan, which has " +
+                      std::to_string(size) + " runs (0 to " + std::to_string(size - 1) + ")");
+  };
+  if (!o.shard.empty()) {
+    const auto slash = o.shard.find('/');
+    const auto k = parse_index(std::string_view(o.shard).substr(0, slash), max_plan_runs);
+    const auto n = slash == std::string::npos
+                       ? std::nullopt
+                       : parse_index(std::string_view(o.shard).substr(slash + 1), max_plan_runs);
+    if (!k || !n || *n < 1 || *k >= *n)
+      throw UsageError("--shard: '" + o.shard + "' must be K/N with 0 <= K < N, e.g. 0/4");
+    std::vector<std::size_t> indices;
+    for (std::size_t i = *k; i < size; i += *n) indices.push_back(i);
+    return indices;  // may be empty: more shards than runs
+  }
+  std::string source = "--index", text = o.index;
+  if (text.empty()) {
+    for (const char* name : {"SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"})
+      if (const char* value = std::getenv(name); value) {
+        source = name;
+        text = value;
+        break;
+      }
+    if (text.empty() && source == "--index")
+      throw UsageError(
+          "run --plan: give --index I or --shard K/N, or set SLURM_ARRAY_TASK_ID or "
+          "JOB_COMPLETION_INDEX");
+  }
+  const auto index = parse_index(text, max_plan_runs);
+  if (!index || *index >= size) throw out_of_range(source, text);
+  return {*index};
+}
+
+std::filesystem::path prepare_out_dir(const std::string& dir) {
+  if (dir.empty()) throw UsageError("run --plan: --out DIR is required");
+  const std::filesystem::path path(dir);
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    if (!std::filesystem::is_directory(path, ec))
+      throw UsageError("--out: '" + dir + "' exists and is not a directory");
+  } else if (!std::filesystem::create_directories(path, ec) && ec) {
+    throw UsageError("--out: cannot create the directory '" + dir + "': " + ec.message());
+  }
+  return path;
+}
+
+void run_plan(const RunOptions& o, bool speed_given) {
+  const auto out = prepare_out_dir(o.out_dir);
+  const Plan plan = load_plan(o.plan_file);
+  const auto indices = task_indices(o, plan.runs.size());
+  if (!(o.speed >= 0)) throw UsageError("--speed: must be 0 (as fast as possible) or positive");
+  const double interval = plan.trace_interval_s > 0 ? plan.trace_interval_s : o.trace_interval_s;
+  for (const auto index : indices) {
+    auto config = plan_run_config(plan, index);
+    if (speed_given) config.speed = o.speed;  // pacing only: results do not depend on it
+    config.trace_interval_s = o.trace ? interval : 0.0;
+    if (auto problems = sim::validate(config); !problems.empty())
+      throw ValidationError("run --plan --index " + std::to_string(index), problems);
+    const auto result = sim::run(config);
+    // The CSVs first, the JSON last: a run-I.json means the run is complete.
+    if (o.trace)
+      write_file_atomically(out / run_file_name(index, ".trace.csv"), "--trace",
+                            [&](std::ostream& s) { write_trace(s, result); });
+    if (o.events)
+      write_file_atomically(out / run_file_name(index, ".events.csv"), "--events",
+                            [&](std::ostream& s) { write_events(s, result); });
+    auto j = sim::result_json(result);
+    j["plan_id"] = plan.id;
+    j["plan_index"] = index;
+    j["repetition"] = plan.runs[index].repetition;
+    const auto text = j.dump(2) + "\n";
+    const auto file = out / run_file_name(index);
+    write_file_atomically(file, "--out", [&](std::ostream& s) { s << text; });
+    std::cout << "run " << index << " of plan " << plan.id << ": " << result.robots
+              << " robots, seed " << result.seed << ", collected "
+              << (result.checkpoints.empty() ? 0 : result.checkpoints.back().collected) << ", "
+              << nlohmann::json(result.wall_s).dump() << " s wall -> " << file.string() << "\n"
+              << std::flush;
   }
 }
 
+}  // namespace
+
 void add_run_command(CLI::App& app, Context& context) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd =
-      app.add_subcommand("run", "Run one headless foraging run and print its result as JSON");
-  cmd->add_option("--scenario", o->scenario,
-                  "Built-in scenario (world1, world2, large1000) or a .json file")
-      ->required();
-  cmd->add_option("--robots", o->robots, "Number of robots, 1 to 1000")->capture_default_str();
-  cmd->add_option("--duration", o->duration_s, "Simulated duration, seconds (at most 86400)")
-      ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Run seed (rubbish, start headings, controllers)")
-      ->capture_default_str();
-  cmd->add_option(
-      "--checkpoints", o->checkpoints,
-      "Times to record collected rubbish, seconds, e.g. 300,1200 (default: the duration)");
-  cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)");
-  cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str();
-  cmd->add_option("--trace-csv", o->trace_csv, "Write the trace (one row per robot per sample)");
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Run one headless foraging run (or one index of a plan) and print its result");
+  auto* plan = cmd->add_option("--plan", o->plan_file,
+                               "Plan file (endoswarm plan): run one of its runs instead");
+  std::vector<CLI::Option*> single = {
+      cmd->add_option("--scenario", o->scenario,
+                      "Built-in scenario (world1, world2, large1000) or a .json file"),
+      cmd->add_option("--robots", o->robots, "Number of robots, 1 to 1000")->capture_default_str(),
+      cmd->add_option("--duration", o->duration_s, "Simulated duration, seconds (at most 86400)")
+          ->capture_default_str(),
+      cmd->add_option("--seed", o->seed, "Run seed (rubbish, start headings, controllers)")
+          ->capture_default_str(),
+      cmd->add_option(
+          "--checkpoints", o->checkpoints,
+          "Times to record collected rubbish, seconds, e.g. 300,1200 (default: the duration)"),
+      cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)"),
+      cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str(),
+      cmd->add_option("--trace-csv", o->trace_csv,
+                      "Write the trace (one row per robot per sample)"),
+      cmd->add_option("--events-csv", o->events_csv, "Write the events (pickup, drop, dock, ...)")};
+  for (auto* option : single) option->excludes(plan);
   cmd->add_option("--trace-interval", o->trace_interval_s, "Trace interval, seconds")
       ->capture_default_str();
-  cmd->add_option("--events-csv", o->events_csv, "Write the events (pickup, drop, dock, ...)");
-  cmd->add_option("--speed", o->speed, "0 = as fast as possible, else simulated s per wall s")
-      ->capture_default_str();
-  cmd->callback([o, &context] {
+  auto* speed =
+      cmd->add_option("--speed", o->speed, "0 = as fast as possible, else simulated s per wall s")
+          ->capture_default_str();
+  std::vector<CLI::Option*> plan_only = {
+      cmd->add_option("--index", o->index,
+                      "With --plan: the run to do (else SLURM_ARRAY_TASK_ID or "
+                      "JOB_COMPLETION_INDEX)"),
+      cmd->add_option("--shard", o->shard, "With --plan: runs K, K+N, K+2N, ... (K/N)"),
+      cmd->add_option("--out", o->out_dir, "With --plan: directory for run-I.json"),
+      cmd->add_flag("--trace", o->trace, "With --plan: also write run-I.trace.csv"),
+      cmd->add_flag("--events", o->events, "With --plan: also write run-I.events.csv")};
+  for (auto* option : plan_only) option->needs(plan);
+  plan_only[0]->excludes(plan_only[1]);
+  cmd->callback([o, speed, &context] {
+    if (!o->plan_file.empty()) {
+      run_plan(*o, speed->count() > 0);
+      context.exit_code = exit_ok;
+      return;
+    }
+    if (o->scenario.empty()) throw UsageError("run: --scenario is required (or --plan FILE)");
     const auto checkpoints = o->checkpoints.empty()
                                  ? std::vector<double>{o->duration_s}
                                  : parse_number_list("--checkpoints", o->checkpoints);

@@ -33,5 +33,7 @@ void add_serve_command(CLI::App& app, Context& context);
 void add_migrate_command(CLI::App& app, Context& context);
 void add_health_command(CLI::App& app, Context& context);
 void add_reproduce_command(CLI::App& app, Context& context);
+void add_plan_command(CLI::App& app, Context& context);
+void add_collect_command(CLI::App& app, Context& context);
 
 }  // namespace endoswarm::cli

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   add_run_command(app, context);
   add_sweep_command(app, context);
   add_reproduce_command(app, context);
+  add_plan_command(app, context);
+  add_collect_command(app, context);
 
   try {
     app.parse(argc, argv);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
@@ -205,6 +206,7 @@ class Routes {
 
   Response list_experiments();
   Response create_experiment();
+  Response import_experiment();
   Response get_experiment();
   Response delete_experiment();
   Response cancel_experiment();
@@ -238,6 +240,7 @@ const std::vector<Routes::Route>& Routes::table() {
   static const std::vector<Route> routes = {
       {"/api/experiments", v::get, &Routes::list_experiments},
       {"/api/experiments", v::post, &Routes::create_experiment},
+      {"/api/experiments/import", v::post, &Routes::import_experiment},
       {"/api/experiments/{id}", v::get, &Routes::get_experiment},
       {"/api/experiments/{id}", v::delete_, &Routes::delete_experiment},
       {"/api/experiments/{id}/cancel", v::post, &Routes::cancel_experiment},
@@ -460,6 +463,131 @@ Response Routes::create_experiment() {
   api_.workers_.notify();
   spdlog::info("event=experiment_created experiment={} runs={} scenario={}", id, runs.size(),
                config.scenario);
+  const auto row = api_.store_.experiment(id);
+  auto response = json_response(request_, experiment_json(*row, false), http::status::created);
+  response.set(http::field::location, "/api/experiments/" + std::to_string(id));
+  return response;
+}
+
+namespace {
+
+// A run that finished elsewhere: its `endoswarm run` JSON, checked against the
+// run the experiment expands to and turned into the rows a worker would write.
+std::optional<store::RunOutput> imported_output(const json& run, const store::NewRun& expected,
+                                                const ExperimentConfig& config,
+                                                const std::string& path,
+                                                std::vector<Problem>& problems) {
+  const auto fail = [&](const std::string& where, const std::string& message) {
+    problems.push_back({path + where, message});
+    return std::nullopt;
+  };
+  if (!run.is_object()) return fail("", "must be an object with robots, repetition, seed, result");
+  if (run.value("robots", json()) != json(expected.robots) ||
+      run.value("repetition", json()) != json(expected.repetition) ||
+      run.value("seed", json()) != json(expected.seed))
+    return fail("", "must be the run with robots " + std::to_string(expected.robots) +
+                        ", repetition " + std::to_string(expected.repetition) + " and seed " +
+                        std::to_string(expected.seed) + " (runs in the experiment's order)");
+  const auto it = run.find("result");
+  if (it == run.end() || !it->is_object())
+    return fail("/result", "must be the JSON object `endoswarm run` prints");
+  const json& r = *it;
+  if (r.value("robots", json()) != json(expected.robots) ||
+      r.value("seed", json()) != json(expected.seed))
+    return fail("/result", "is the result of another run (robots or seed differ)");
+  if (r.value("duration_s", json()) != json(config.duration_s))
+    return fail("/result/duration_s", "must be the experiment's duration");
+  if (r.value("cancelled", json()) != json(false))
+    return fail("/result/cancelled", "must be false: only finished runs can be imported");
+  const auto finite = [](const json& v, double max) {
+    return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() >= 0 &&
+           v.get<double>() <= max;
+  };
+  if (!finite(r.value("simulated_s", json()), config.duration_s))
+    return fail("/result/simulated_s", "must be a number from 0 to the duration");
+  if (!finite(r.value("wall_s", json()), 1e9))
+    return fail("/result/wall_s", "must be a number of seconds");
+  const auto& metrics = r.value("metrics", json());
+  if (!metrics.is_object()) return fail("/result/metrics", "must be an object");
+  const auto& glands = r.value("glands", json());
+  if (!glands.is_array() || glands.size() > controller::max_glands)
+    return fail("/result/glands", "must be an array of gland names");
+  for (const auto& g : glands)
+    if (!g.is_string()) return fail("/result/glands", "must be an array of gland names");
+  const auto& checkpoints = r.value("checkpoints", json());
+  if (!checkpoints.is_array() || checkpoints.size() != config.checkpoints_s.size())
+    return fail("/result/checkpoints", "must hold one entry per checkpoint of the experiment");
+  store::RunOutput output;
+  for (std::size_t c = 0; c < checkpoints.size(); ++c) {
+    const auto& cp = checkpoints[c];
+    const std::string where = "/result/checkpoints/" + std::to_string(c);
+    if (!cp.is_object() || cp.value("t_s", json()) != json(config.checkpoints_s[c]))
+      return fail(where + "/t_s", "must be " + json(config.checkpoints_s[c]).dump());
+    const auto& collected = cp.value("collected", json());
+    const auto& per_robot = cp.value("per_robot", json());
+    if (!collected.is_number_unsigned() || collected.get<std::uint64_t>() > 1'000'000'000)
+      return fail(where + "/collected", "must be a whole number of rubbish items");
+    if (!per_robot.is_array() || per_robot.size() != std::size_t(expected.robots))
+      return fail(where + "/per_robot", "must hold one count per robot");
+    for (const auto& v : per_robot)
+      if (!v.is_number_unsigned() || v.get<std::uint64_t>() > 1'000'000'000)
+        return fail(where + "/per_robot", "must hold whole numbers");
+    output.checkpoints.push_back({config.checkpoints_s[c], collected.get<int>(), per_robot.dump()});
+  }
+  output.metrics_json = metrics.dump();
+  output.result_json = r.dump();
+  output.gland_names_json = glands.dump();
+  output.wall_s = r["wall_s"].get<double>();
+  output.simulated_s = r["simulated_s"].get<double>();
+  return output;
+}
+
+}  // namespace
+
+Response Routes::import_experiment() {
+  const json body = request_json();
+  if (!body.is_object() || !body.contains("experiment") || !body.contains("runs"))
+    throw HttpError(http::status::unprocessable_entity,
+                    "an import is an object with the experiment and its runs",
+                    {{"", "must be an object with \"experiment\" and \"runs\""}});
+  for (const auto& [key, value] : body.items())
+    if (key != "experiment" && key != "runs" && key != "plan_id")
+      throw HttpError(http::status::unprocessable_entity, "unknown field of an import",
+                      {{"/" + key, "is not a field of an import"}});
+  const auto invalid = [](std::vector<Problem> problems) {
+    const auto n = problems.size();
+    return HttpError(
+        http::status::unprocessable_entity,
+        "the import has " + std::to_string(n) + (n == 1 ? " invalid field" : " invalid fields"),
+        std::move(problems));
+  };
+  ExperimentConfig config;
+  try {
+    config = parse_experiment_request(body["experiment"]);
+  } catch (const ValidationError& e) {
+    std::vector<Problem> problems;
+    for (const auto& p : e.problems()) problems.push_back({"/experiment" + p.path, p.message});
+    throw invalid(std::move(problems));
+  }
+  const auto expected = expand_runs(config);
+  const json& runs = body["runs"];
+  if (!runs.is_array() || runs.size() != expected.size())
+    throw invalid({{"/runs", "must hold the experiment's " + std::to_string(expected.size()) +
+                                 " runs, every robot count x repetition once"}});
+  std::vector<Problem> problems;
+  std::vector<store::ImportedRun> imported;
+  imported.reserve(expected.size());
+  for (std::size_t i = 0; i < expected.size() && problems.size() < 50; ++i)
+    if (auto output =
+            imported_output(runs[i], expected[i], config, "/runs/" + std::to_string(i), problems))
+      imported.push_back({expected[i], std::move(*output)});
+  if (!problems.empty()) throw invalid(std::move(problems));
+  const auto id = api_.store_.import_experiment(config.name, to_json(config).dump(), imported,
+                                                store::unix_now());
+  spdlog::info("event=experiment_imported experiment={} runs={} scenario={} plan={}", id,
+               imported.size(), config.scenario,
+               body.value("plan_id", json("")).is_string() ? body.value("plan_id", std::string())
+                                                           : std::string());
   const auto row = api_.store_.experiment(id);
   auto response = json_response(request_, experiment_json(*row, false), http::status::created);
   response.set(http::field::location, "/api/experiments/" + std::to_string(id));

@@ -264,6 +264,39 @@ void Store::finish_run_succeeded(std::int64_t run_id, const RunOutput& output, d
   std::lock_guard lock(writer_mutex_);
   WriteTransaction transaction(*writer_);
   const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+  write_run_succeeded(run_id, output, now);
+  update_experiment_status(experiment_id, now);
+  transaction.commit();
+}
+
+std::int64_t Store::import_experiment(const std::string& name, const std::string& config_json,
+                                      std::span<const ImportedRun> runs, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  {
+    auto insert = writer_->prepare(
+        "INSERT INTO experiments (name, config_json, runs_total, created_at, started_at) "
+        "VALUES (?, ?, ?, ?, ?)");
+    insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size()));
+    insert->bind(4, now).bind(5, now);
+    insert->run();
+  }
+  const std::int64_t id = writer_->last_insert_rowid();
+  auto insert_run = writer_->prepare(
+      "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at, started_at, "
+      "attempts) VALUES (?,?,?,?,?,?,1)");
+  for (const auto& run : runs) {
+    insert_run->bind(1, id).bind(2, run.run.robots).bind(3, run.run.repetition);
+    insert_run->bind(4, static_cast<std::int64_t>(run.run.seed)).bind(5, now).bind(6, now);
+    insert_run->run();
+    write_run_succeeded(writer_->last_insert_rowid(), run.output, now);
+  }
+  update_experiment_status(id, now);
+  transaction.commit();
+  return id;
+}
+
+void Store::write_run_succeeded(std::int64_t run_id, const RunOutput& output, double now) {
   {
     auto insert = writer_->prepare(
         "INSERT OR REPLACE INTO checkpoints (run_id, t_s, collected, per_robot_json) "
@@ -304,8 +337,6 @@ void Store::finish_run_succeeded(std::int64_t run_id, const RunOutput& output, d
     update->bind(7, output.gland_names_json);
     update->run();
   }
-  update_experiment_status(experiment_id, now);
-  transaction.commit();
 }
 
 void Store::finish_run_failed(std::int64_t run_id, const std::string& error, double now) {

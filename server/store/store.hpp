@@ -27,6 +27,12 @@ struct CancelResult {
 
 enum class DeleteOutcome { not_found, still_running, deleted };
 
+/// A run that finished elsewhere (a cluster task), imported with its results.
+struct ImportedRun {
+  NewRun run;
+  RunOutput output;
+};
+
 class Store {
  public:
   /// Opens `path`, creating and migrating it as needed (see migrate()).
@@ -40,6 +46,10 @@ class Store {
   /// Inserts an experiment and all its runs (queued) in one transaction.
   std::int64_t create_experiment(const std::string& name, const std::string& config_json,
                                  std::span<const NewRun> runs, double now);
+  /// Inserts a finished experiment whose runs all succeeded elsewhere, with their
+  /// results, in one transaction (POST /api/experiments/import).
+  std::int64_t import_experiment(const std::string& name, const std::string& config_json,
+                                 std::span<const ImportedRun> runs, double now);
   /// Atomically moves the oldest queued run (oldest experiment first) to running.
   std::optional<ClaimedRun> claim_next_run(double now);
   /// Writes trace rows of a running run in transactions of `batch_rows` rows.
@@ -82,6 +92,8 @@ class Store {
   ReaderLease reader();
   void update_experiment_status(std::int64_t experiment_id, double now);
   void delete_run_outputs(std::int64_t run_id);
+  /// A run's results and succeeded status (writer lock and transaction held).
+  void write_run_succeeded(std::int64_t run_id, const RunOutput& output, double now);
 
   std::string path_;
   std::mutex writer_mutex_;

@@ -1,0 +1,272 @@
+#include "cli/plan.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "cli/commands.hpp"
+#include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/seeds.hpp"
+
+namespace endoswarm::cli {
+namespace {
+
+using nlohmann::json;
+
+// FNV-1a 64 (Fowler, Noll, Vo): an identity against mix-ups of files, not a
+// signature against forgery.
+std::string fnv1a64_hex(const std::string& text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  static constexpr char digits[] = "0123456789abcdef";
+  std::string hex(16, '0');
+  for (int i = 15; i >= 0; --i, h >>= 4) hex[std::size_t(i)] = digits[h & 0xf];
+  return hex;
+}
+
+json body_json(const Plan& plan) {
+  auto runs = json::array();
+  for (std::size_t i = 0; i < plan.runs.size(); ++i)
+    runs.push_back({{"index", i},
+                    {"robots", plan.runs[i].robots},
+                    {"repetition", plan.runs[i].repetition},
+                    {"seed", plan.runs[i].seed}});
+  return {{"format", plan_format},
+          {"version", plan_version},
+          {"name", plan.name},
+          {"scenario", {{"name", plan.scenario}, {"document", plan.scenario_document}}},
+          {"params", plan.params_document},
+          {"robot_counts", plan.robot_counts},
+          {"runs_per_count", plan.runs_per_count},
+          {"duration_s", plan.duration_s},
+          {"checkpoints_s", plan.checkpoints_s},
+          {"seed", plan.seed},
+          {"trace_interval_s", plan.trace_interval_s},
+          {"speed", plan.speed},
+          {"runs", runs}};
+}
+
+// Object keys are sorted (std::map) and numbers shortest-round-trip, so the
+// dump of a plan's JSON is canonical: the same plan always hashes the same.
+std::string plan_id(const Plan& plan) {
+  return fnv1a64_hex(body_json(plan).dump());
+}
+
+std::vector<PlanRun> expand(const Plan& plan) {
+  std::vector<PlanRun> runs;
+  for (const int n : plan.robot_counts)
+    for (int rep = 0; rep < plan.runs_per_count; ++rep)
+      runs.push_back({n, rep, sim::run_seed(plan.seed, std::uint32_t(n), std::uint32_t(rep))});
+  return runs;
+}
+
+class Reader {
+ public:
+  explicit Reader(const json& document) : document_(document) {}
+  std::vector<Problem> problems;
+
+  const json* field(const std::string& key) {
+    const auto it = document_.find(key);
+    if (it == document_.end()) {
+      problems.push_back({"/" + key, "is required"});
+      return nullptr;
+    }
+    return &*it;
+  }
+  template <class T>
+  std::optional<T> get(const std::string& key, const char* expected,
+                       bool (json::*is)() const noexcept) {
+    const json* v = field(key);
+    if (!v) return std::nullopt;
+    if (!(v->*is)()) {
+      problems.push_back({"/" + key, std::string("must be ") + expected});
+      return std::nullopt;
+    }
+    try {
+      return v->get<T>();
+    } catch (const json::exception&) {
+      problems.push_back({"/" + key, std::string("must be ") + expected});
+      return std::nullopt;
+    }
+  }
+
+ private:
+  const json& document_;
+};
+
+}  // namespace
+
+void finish_plan(Plan& plan) {
+  plan.runs = expand(plan);
+  if (plan.runs.size() > max_plan_runs)
+    throw UsageError("the plan would have " + std::to_string(plan.runs.size()) + " runs; at most " +
+                     std::to_string(max_plan_runs) + " are allowed");
+  plan.scenario_ptr = sim::load_scenario(plan.scenario_document);
+  plan.params_ptr = controller::load_params(plan.params_document);
+  plan.scenario = sim::scenario_name(*plan.scenario_ptr);
+  for (const int n : plan.robot_counts) {
+    sim::RunConfig config = plan_run_config(plan, 0);
+    config.robots = n;
+    if (auto problems = sim::validate(config); !problems.empty())
+      throw ValidationError("plan with " + std::to_string(n) + " robots", problems);
+  }
+  plan.id = plan_id(plan);
+}
+
+json plan_json(const Plan& plan) {
+  auto j = body_json(plan);
+  j["id"] = plan.id;
+  return j;
+}
+
+Plan load_plan(const std::string& path, const std::string& flag) {
+  // A plan of max_plan_runs runs is about 80 MB.
+  const json document = sim::read_json_file(path, flag, std::size_t{256} << 20);
+  const std::string what = "plan file " + path;
+  if (!document.is_object()) throw ValidationError(what, {{"", "must be a JSON object"}});
+  Reader r(document);
+  Plan plan;
+  const auto format = r.get<std::string>("format", "a string", &json::is_string);
+  if (format && *format != plan_format)
+    r.problems.push_back({"/format", "must be \"" + std::string(plan_format) + "\""});
+  const auto version = r.get<int>("version", "a whole number", &json::is_number_integer);
+  if (version && *version != plan_version)
+    r.problems.push_back({"/version", "is " + std::to_string(*version) + "; this endoswarm reads " +
+                                          std::to_string(plan_version)});
+  if (!r.problems.empty()) throw ValidationError(what, r.problems);
+
+  const auto id = r.get<std::string>("id", "a string", &json::is_string);
+  if (auto v = r.get<std::string>("name", "a string", &json::is_string)) plan.name = *v;
+  if (const json* s = r.field("scenario")) {
+    if (!s->is_object() || !s->contains("name") || !s->contains("document") ||
+        !(*s)["name"].is_string())
+      r.problems.push_back({"/scenario", "must be an object with a name and a document"});
+    else {
+      plan.scenario = (*s)["name"].get<std::string>();
+      plan.scenario_document = (*s)["document"];
+    }
+  }
+  if (const json* p = r.field("params")) plan.params_document = *p;
+  if (auto v = r.get<std::vector<int>>("robot_counts", "an array of robot counts", &json::is_array))
+    plan.robot_counts = *v;
+  if (auto v = r.get<int>("runs_per_count", "a whole number", &json::is_number_integer))
+    plan.runs_per_count = *v;
+  if (auto v = r.get<double>("duration_s", "a number", &json::is_number)) plan.duration_s = *v;
+  if (auto v = r.get<std::vector<double>>("checkpoints_s", "an array of times", &json::is_array))
+    plan.checkpoints_s = *v;
+  if (auto v = r.get<std::uint64_t>("seed", "a whole number", &json::is_number_unsigned))
+    plan.seed = *v;
+  if (auto v = r.get<double>("trace_interval_s", "a number", &json::is_number))
+    plan.trace_interval_s = *v;
+  if (auto v = r.get<double>("speed", "a number", &json::is_number)) plan.speed = *v;
+  const json* runs = r.field("runs");
+  if (!r.problems.empty()) throw ValidationError(what, r.problems);
+
+  // Values: the same bounds the flags of `endoswarm plan` have.
+  auto& problems = r.problems;
+  if (plan.robot_counts.empty() ||
+      !std::is_sorted(plan.robot_counts.begin(), plan.robot_counts.end()) ||
+      std::adjacent_find(plan.robot_counts.begin(), plan.robot_counts.end()) !=
+          plan.robot_counts.end() ||
+      plan.robot_counts.front() < 1 || plan.robot_counts.back() > 1000)
+    problems.push_back({"/robot_counts", "must be sorted, distinct robot counts from 1 to 1000"});
+  if (plan.runs_per_count < 1 || plan.runs_per_count > 100000)
+    problems.push_back({"/runs_per_count", "must be from 1 to 100000"});
+  if (!(plan.duration_s > 0) || plan.duration_s > 86400)
+    problems.push_back({"/duration_s", "must be greater than 0 and at most 86400 seconds"});
+  if (plan.checkpoints_s.empty() ||
+      !std::is_sorted(plan.checkpoints_s.begin(), plan.checkpoints_s.end()) ||
+      std::adjacent_find(plan.checkpoints_s.begin(), plan.checkpoints_s.end()) !=
+          plan.checkpoints_s.end() ||
+      !(plan.checkpoints_s.front() > 0) || !(plan.checkpoints_s.back() <= plan.duration_s))
+    problems.push_back({"/checkpoints_s", "must be sorted, distinct times within the run"});
+  if (!(plan.trace_interval_s >= 0) || plan.trace_interval_s > 86400)
+    problems.push_back({"/trace_interval_s", "must be 0 or a positive interval"});
+  if (!(plan.speed >= 0) || !std::isfinite(plan.speed))
+    problems.push_back({"/speed", "must be 0 or positive"});
+  if (!problems.empty()) throw ValidationError(what, problems);
+
+  // The runs must be exactly the ones the header expands to.
+  const auto expected = expand(plan);
+  if (!runs->is_array() || runs->size() != expected.size()) {
+    problems.push_back({"/runs", "must list the " + std::to_string(expected.size()) +
+                                     " runs of robot_counts x runs_per_count"});
+  } else {
+    for (std::size_t i = 0; i < expected.size() && problems.size() < 20; ++i) {
+      const auto& run = (*runs)[i];
+      const auto& e = expected[i];
+      const bool ok = run.is_object() && run.value("index", json()) == json(i) &&
+                      run.value("robots", json()) == json(e.robots) &&
+                      run.value("repetition", json()) == json(e.repetition) &&
+                      run.value("seed", json()) == json(e.seed);
+      if (!ok)
+        problems.push_back(
+            {"/runs/" + std::to_string(i), "must be {index " + std::to_string(i) + ", robots " +
+                                               std::to_string(e.robots) + ", repetition " +
+                                               std::to_string(e.repetition) + ", seed " +
+                                               std::to_string(e.seed) + "}"});
+    }
+  }
+  if (!problems.empty()) throw ValidationError(what, problems);
+
+  try {
+    finish_plan(plan);
+  } catch (const ValidationError& e) {
+    throw ValidationError(what, e.problems());
+  }
+  if (*id != plan.id)
+    throw ValidationError(what, {{"/id", "is " + *id + " but the content hashes to " + plan.id +
+                                             " (the file was changed after `endoswarm plan`)"}});
+  return plan;
+}
+
+sim::RunConfig plan_run_config(const Plan& plan, std::size_t index) {
+  sim::RunConfig config;
+  config.scenario = plan.scenario_ptr;
+  config.params = plan.params_ptr;
+  config.duration_s = plan.duration_s;
+  config.checkpoints_s = plan.checkpoints_s;
+  config.speed = plan.speed;
+  if (index < plan.runs.size()) {
+    config.robots = plan.runs[index].robots;
+    config.seed = plan.runs[index].seed;
+  }
+  return config;
+}
+
+std::string run_file_name(std::size_t index, const std::string& suffix) {
+  return "run-" + std::to_string(index) + suffix;
+}
+
+void write_file_atomically(const std::filesystem::path& path, const std::string& what,
+                           const std::function<void(std::ostream&)>& write) {
+  // Appended piecewise: GCC 12 warns (-Wrestrict, falsely) about "." + string.
+  std::string name = ".";
+  name += path.filename().string();
+  name += '.';
+  name += std::to_string(getpid());
+  name += ".tmp";
+  const auto tmp = path.parent_path() / name;
+  bool ok = false;
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (out) {
+      write(out);
+      ok = static_cast<bool>(out.flush());
+    }
+  }
+  std::error_code ec;
+  if (ok) std::filesystem::rename(tmp, path, ec);
+  if (!ok || ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(what + ": could not write '" + path.string() + "'");
+  }
+}
+
+}  // namespace endoswarm::cli
