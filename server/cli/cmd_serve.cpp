@@ -30,6 +30,7 @@ struct ServeFlags {
   std::string cors_origin;
   std::vector<std::string> allow_origins;
   double grace_s = 10;
+  double read_timeout_s = 30;
 };
 
 std::string read_token(const std::string& path) {
@@ -81,6 +82,8 @@ int serve(const ServeFlags& flags) {
   options.http.bind_address = flags.bind;
   options.http.port = static_cast<unsigned short>(flags.port);
   options.http.threads = flags.http_threads;
+  options.http.read_timeout =
+      std::chrono::milliseconds(static_cast<long long>(flags.read_timeout_s * 1000));
   options.api.cors_origin = flags.cors_origin;
   // WebSocket origins besides the server's own (the CORS origin is one too).
   options.live.allowed_origins = flags.allow_origins;
@@ -144,6 +147,12 @@ void add_serve_command(CLI::App& app, Context& context) {
       ->add_option("--grace-s", flags->grace_s,
                    "Seconds running runs may take to finish at shutdown before being requeued")
       ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  command
+      ->add_option("--read-timeout-s", flags->read_timeout_s,
+                   "Seconds a client may take to send a whole request (slow or stalled "
+                   "connections are closed)")
+      ->check(CLI::Range(0.05, 3600.0))
       ->capture_default_str();
   command->callback([flags, &context] { context.exit_code = serve(*flags); });
 }

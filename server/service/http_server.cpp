@@ -6,6 +6,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
+#include <array>
 #include <deque>
 #include <optional>
 
@@ -32,7 +33,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void do_read() {
     parser_.emplace();
     parser_->body_limit(max_body_bytes);
-    parser_->header_limit(16 * 1024);
+    parser_->header_limit(max_header_bytes);
     stream_.expires_after(options_.read_timeout);
     http::async_read(stream_, buffer_, *parser_,
                      beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
@@ -50,6 +51,17 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
           problem_response(request, HttpError(http::status::payload_too_large,
                                               "the request body is larger than " +
                                                   std::to_string(max_body_bytes) + " bytes"));
+      response.keep_alive(false);
+      return queue_write(std::move(response));
+    }
+    if (ec == http::error::header_limit) {
+      // Answer 431, then close: the rest of the request is not read.
+      Request request;
+      request.version(11);
+      auto response = problem_response(
+          request, HttpError(http::status::request_header_fields_too_large,
+                             "the request line and headers are larger than " +
+                                 std::to_string(max_header_bytes) + " bytes"));
       response.keep_alive(false);
       return queue_write(std::move(response));
     }
@@ -99,6 +111,21 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void do_close() {
     beast::error_code ec;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    // Lingering close: read and discard what the client still sends (the rest of
+    // an oversized request) for a short while. Closing a socket with unread bytes
+    // resets the connection, and the reset can destroy the 413/431 answer before
+    // the client has read it.
+    stream_.expires_after(std::chrono::seconds(2));
+    drain();
+  }
+
+  void drain() {
+    stream_.async_read_some(
+        net::buffer(drain_buffer_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+          self->drained_ += n;
+          if (ec || self->drained_ > 4 * max_body_bytes) return;
+          self->drain();
+        });
   }
 
   beast::tcp_stream stream_;
@@ -108,6 +135,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   const UpgradeHandler& upgrade_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::deque<Response> queue_;
+  std::array<char, 16 * 1024> drain_buffer_;
+  std::size_t drained_ = 0;
 };
 
 }  // namespace

@@ -34,7 +34,9 @@ struct HttpServerOptions {
   /// 0 picks an ephemeral port (see port()).
   unsigned short port = 8080;
   int threads = 2;
-  std::chrono::seconds read_timeout{30};
+  /// Time a client has to send one whole request (headers and body); then the
+  /// connection is closed (slowloris).
+  std::chrono::milliseconds read_timeout{30000};
   std::size_t max_pipelined = 8;
 };
 

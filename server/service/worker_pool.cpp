@@ -30,7 +30,7 @@ void WorkerPool::start() {
 void WorkerPool::notify() {
   {
     std::lock_guard lock(mutex_);
-    work_pending_ = true;
+    ++work_generation_;
   }
   wake_.notify_all();
 }
@@ -84,10 +84,15 @@ double WorkerPool::running_progress(std::int64_t experiment_id) const {
 void WorkerPool::work(int index) {
   while (true) {
     std::optional<store::ClaimedRun> claimed;
+    // The notifications seen before looking at the queue: one that arrives after
+    // is not lost, whichever worker it woke first. (A flag cleared by the first
+    // worker to wake kept the others asleep until the 2 s poll: a new sweep ran
+    // on one worker for its first two seconds.)
+    std::uint64_t seen_generation = 0;
     {
       std::unique_lock lock(mutex_);
       if (stopping_) return;
-      work_pending_ = false;
+      seen_generation = work_generation_;
     }
     try {
       claimed = store_.claim_next_run(store::unix_now());
@@ -97,7 +102,9 @@ void WorkerPool::work(int index) {
     if (!claimed) {
       // Nothing queued: sleep until notified (or poll again after a while).
       std::unique_lock lock(mutex_);
-      wake_.wait_for(lock, std::chrono::seconds(2), [this] { return stopping_ || work_pending_; });
+      wake_.wait_for(lock, std::chrono::seconds(2), [&] {
+        return stopping_ || work_generation_ != seen_generation;
+      });
       continue;
     }
     auto control = std::make_shared<RunControl>();

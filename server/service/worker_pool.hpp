@@ -87,7 +87,8 @@ class WorkerPool {
   std::condition_variable wake_;
   std::condition_variable idle_;
   bool stopping_ = false;
-  bool work_pending_ = false;
+  /// Counts notify() calls: runs were queued since a worker last looked.
+  std::uint64_t work_generation_ = 0;
   std::map<std::int64_t, std::shared_ptr<RunControl>> running_;
   std::set<std::int64_t> cancel_before_start_;
   std::atomic<int> busy_{0};

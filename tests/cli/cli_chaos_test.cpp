@@ -1,0 +1,264 @@
+// Chaos against a real `endoswarm serve` child on one SQLite file (issue 8):
+// twenty kill -9 at varied moments of a sweep, each followed by a restart; SIGTERM
+// in the middle of a sweep; and a full disk (a small tmpfs) while runs write.
+// Afterwards every run has succeeded exactly once with the results of
+// `endoswarm run` for its seed, and `PRAGMA integrity_check` is ok.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/mount.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "cli/run_process.hpp"
+#include "cli/server_process.hpp"
+
+namespace endoswarm::test {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+class TempDirectory {
+ public:
+  TempDirectory() {
+    std::random_device device;
+    path_ = std::filesystem::temp_directory_path() /
+            ("endoswarm-chaos-" + std::to_string(device()) + std::to_string(device()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDirectory() {
+    std::error_code error;
+    std::filesystem::remove_all(path_, error);
+  }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string number_list(const json& values) {
+  std::string text;
+  for (const auto& v : values) {
+    if (!text.empty()) text.push_back(',');
+    text += v.dump();
+  }
+  return text;
+}
+
+json rerun(const json& config, const json& run) {
+  const auto result = run_process(
+      {ENDOSWARM_EXE, "run", "--scenario", config["scenario"].get<std::string>(), "--robots",
+       run["robots"].dump(), "--seed", run["seed"].dump(), "--duration",
+       config["duration_s"].dump(), "--checkpoints", number_list(config["checkpoints_s"])});
+  EXPECT_EQ(result.status, 0) << result.err;
+  return json::parse(result.out);
+}
+
+bool finished(const std::string& status) {
+  return status == "succeeded" || status == "failed" || status == "cancelled";
+}
+
+json wait_for_experiment(const ServerProcess& server, std::int64_t id,
+                         std::chrono::milliseconds deadline = 120s) {
+  json experiment;
+  const bool done = eventually(
+      [&] {
+        experiment = server.get("/api/experiments/" + std::to_string(id)).json();
+        return finished(experiment["status"].get<std::string>());
+      },
+      deadline);
+  EXPECT_TRUE(done) << experiment.dump();
+  return experiment;
+}
+
+std::string sqlite_integrity(const std::string& db) {
+  const auto result = run_process({"/usr/bin/sqlite3", db, "PRAGMA integrity_check;"});
+  return result.status == 0 ? result.out : "sqlite3 failed: " + result.err;
+}
+
+// Every run of the experiment succeeded once: its checkpoints equal `endoswarm
+// run` for its seed, and its trace has each (time, robot) exactly once.
+void expect_each_run_succeeded_once(const ServerProcess& server, std::int64_t id,
+                                    std::size_t expected_runs) {
+  const auto experiment = server.get("/api/experiments/" + std::to_string(id)).json();
+  const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"];
+  ASSERT_EQ(runs.size(), expected_runs);
+  for (const auto& summary : runs) {
+    const auto run = server.get("/api/runs/" + summary["id"].dump()).json();
+    SCOPED_TRACE("run " + run["id"].dump());
+    EXPECT_EQ(run["status"], "succeeded");
+    const auto expected = rerun(experiment["config"], run);
+    EXPECT_EQ(run["checkpoints"], expected["checkpoints"]);
+    const auto trace = server.get("/api/runs/" + run["id"].dump() + "/trace?fields=x_m").json();
+    std::set<std::pair<double, int>> keys;
+    for (const auto& row : trace["rows"]) keys.insert({row[0].get<double>(), row[1].get<int>()});
+    EXPECT_EQ(keys.size(), trace["rows"].size());
+    const double samples = experiment["config"]["duration_s"].get<double>() /
+                               experiment["config"]["trace_interval_s"].get<double>() +
+                           1;
+    EXPECT_EQ(trace["rows"].size(), std::size_t(samples) * run["robots"].get<std::size_t>());
+  }
+}
+
+TEST(Chaos, TwentyKillNinesDuringASweepLoseNothing) {
+  TempDirectory dir;
+  const auto db = dir.file("db.sqlite");
+  // 16 short paced runs (0.2 s of wall time each at 100x): kills land before,
+  // during and between runs, while results and traces are being written.
+  const json request = {{"scenario", "world1"}, {"robot_counts", {1, 3}},    {"runs_per_count", 8},
+                        {"duration_s", 20},     {"checkpoints_s", {10, 20}}, {"seed", 11},
+                        {"speed", 100},         {"trace_interval_s", 2}};
+  std::int64_t id = 0;
+  std::mt19937 random(2026);  // varied but reproducible kill moments
+  std::uniform_int_distribution<int> pause_ms(0, 400);
+  int kills = 0;
+  int requeued_logs = 0;
+  for (int round = 0; round < 20; ++round) {
+    ServerProcess server({"--db", db, "--workers", "2", "--web-root", ""},
+                         dir.file("log" + std::to_string(round)));
+    if (round == 0) {
+      const auto created = server.post("/api/experiments", request);
+      ASSERT_EQ(created.status, 201) << created.body;
+      id = created.json()["id"].get<std::int64_t>();
+    }
+    if (server.log().find("event=runs_requeued") != std::string::npos) ++requeued_logs;
+    std::this_thread::sleep_for(std::chrono::milliseconds(pause_ms(random)));
+    server.signal(SIGKILL);
+    ASSERT_EQ(server.wait(10s), 128 + SIGKILL);
+    ++kills;
+  }
+  ServerProcess server({"--db", db, "--workers", "2", "--web-root", ""}, dir.file("log-final"));
+  const auto experiment = wait_for_experiment(server, id);
+  ASSERT_EQ(experiment["status"], "succeeded") << experiment.dump();
+  EXPECT_EQ(experiment["progress"]["runs_succeeded"], 16);
+  expect_each_run_succeeded_once(server, id, 16);
+  int attempts = 0;
+  const auto listed = server.get("/api/experiments/" + std::to_string(id) + "/runs").json();
+  for (const auto& run : listed["runs"])
+    attempts += server.get("/api/runs/" + run["id"].dump()).json()["attempts"].get<int>();
+  std::printf(
+      "[ measure  ] %d kills, %d restarts found runs left running, %d attempts for 16 runs\n",
+      kills, requeued_logs, attempts);
+  EXPECT_GT(requeued_logs, 0);  // some kills did land mid-run
+  EXPECT_GT(attempts, 16);      // and those runs were tried again
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(30s), 0);
+  EXPECT_EQ(sqlite_integrity(db), "ok\n");
+}
+
+TEST(Chaos, SigtermMidSweepExitsWithinTheGracePeriodAndLosesNothing) {
+  TempDirectory dir;
+  const auto db = dir.file("db.sqlite");
+  const json request = {{"scenario", "world1"}, {"robot_counts", {2}},       {"runs_per_count", 6},
+                        {"duration_s", 60},     {"checkpoints_s", {30, 60}}, {"seed", 3},
+                        {"speed", 30},          {"trace_interval_s", 6}};
+  std::int64_t id = 0;
+  {
+    // A grace period shorter than a run (2 s of wall time): running runs are requeued.
+    ServerProcess server({"--db", db, "--workers", "2", "--web-root", "", "--grace-s", "0.3"},
+                         dir.file("log1"));
+    id = server.post("/api/experiments", request).json()["id"].get<std::int64_t>();
+    ASSERT_TRUE(
+        eventually([&] { return server.get("/api/health").json()["busy_workers"] == 2; }, 30s));
+    const auto start = std::chrono::steady_clock::now();
+    server.signal(SIGTERM);
+    ASSERT_EQ(server.wait(30s), 0) << server.log();
+    const double exit_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("[ measure  ] SIGTERM with --grace-s 0.3 and 2 busy workers: exited after %.2f s\n",
+                exit_s);
+    EXPECT_NE(server.log().find("event=shutdown_done requeued_runs=2"), std::string::npos)
+        << server.log();
+  }
+  EXPECT_EQ(sqlite_integrity(db), "ok\n");
+  {
+    // A grace period longer than a run: the running runs finish before the exit.
+    ServerProcess server({"--db", db, "--workers", "2", "--web-root", "", "--grace-s", "30"},
+                         dir.file("log2"));
+    ASSERT_TRUE(
+        eventually([&] { return server.get("/api/health").json()["busy_workers"] == 2; }, 30s));
+    server.signal(SIGTERM);
+    ASSERT_EQ(server.wait(60s), 0) << server.log();
+    EXPECT_NE(server.log().find("event=shutdown_done requeued_runs=0"), std::string::npos)
+        << server.log();
+  }
+  ServerProcess server({"--db", db, "--workers", "2", "--web-root", ""}, dir.file("log3"));
+  const auto experiment = wait_for_experiment(server, id);
+  ASSERT_EQ(experiment["status"], "succeeded") << experiment.dump();
+  expect_each_run_succeeded_once(server, id, 6);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(30s), 0);
+  EXPECT_EQ(sqlite_integrity(db), "ok\n");
+}
+
+// A tmpfs of its own, unmounted at the end; empty when mounting is not permitted.
+class SmallFileSystem {
+ public:
+  explicit SmallFileSystem(const std::string& path) : path_(path) {
+    std::filesystem::create_directories(path_);
+    mounted_ = ::mount("tmpfs", path_.c_str(), "tmpfs", 0, "size=1m") == 0;
+  }
+  ~SmallFileSystem() {
+    if (mounted_) ::umount2(path_.c_str(), MNT_DETACH);
+  }
+  bool mounted() const { return mounted_; }
+  bool resize(const std::string& size) {
+    return ::mount("tmpfs", path_.c_str(), "tmpfs", MS_REMOUNT, ("size=" + size).c_str()) == 0;
+  }
+
+ private:
+  std::string path_;
+  bool mounted_ = false;
+};
+
+TEST(Chaos, AFullDiskFailsRunsWithAReasonAndTheServiceRecovers) {
+  TempDirectory dir;
+  SmallFileSystem disk(dir.file("disk"));
+  if (!disk.mounted()) GTEST_SKIP() << "mounting a tmpfs is not permitted here";
+  const auto db = dir.file("disk/db.sqlite");
+  ServerProcess server({"--db", db, "--workers", "1", "--web-root", ""}, dir.file("log"));
+  // Traces of 5 robots every 0.1 s: about 3000 rows a run, far more than 1 MiB in all.
+  const json heavy = {{"scenario", "world1"},   {"robot_counts", {5}},   {"runs_per_count", 8},
+                      {"duration_s", 60},       {"checkpoints_s", {60}}, {"seed", 1},
+                      {"trace_interval_s", 0.1}};
+  const auto created = server.post("/api/experiments", heavy);
+  ASSERT_EQ(created.status, 201) << created.body;
+  const auto id = created.json()["id"].get<std::int64_t>();
+  const auto experiment = wait_for_experiment(server, id);
+  const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"];
+  int failed = 0;
+  for (const auto& summary : runs) {
+    const auto run = server.get("/api/runs/" + summary["id"].dump()).json();
+    if (run["status"] != "failed") continue;
+    ++failed;
+    EXPECT_NE(run["error"].get<std::string>().find("full"), std::string::npos) << run.dump();
+  }
+  std::printf("[ measure  ] 1 MiB disk: %d of 8 trace-heavy runs failed (disk full), status %s\n",
+              failed, experiment["status"].get<std::string>().c_str());
+  EXPECT_GT(failed, 0);
+  EXPECT_NE(server.log().find("full"), std::string::npos);
+  // Still up and answering.
+  EXPECT_EQ(server.get("/api/experiments/" + std::to_string(id)).status, 200);
+
+  // The fault goes away: the same process stores new runs again.
+  ASSERT_TRUE(disk.resize("64m"));
+  const json light = {{"scenario", "world1"}, {"robot_counts", {2}},       {"runs_per_count", 2},
+                      {"duration_s", 20},     {"checkpoints_s", {10, 20}}, {"seed", 4},
+                      {"trace_interval_s", 2}};
+  const auto again = server.post("/api/experiments", light);
+  ASSERT_EQ(again.status, 201) << again.body;
+  const auto again_id = again.json()["id"].get<std::int64_t>();
+  ASSERT_EQ(wait_for_experiment(server, again_id)["status"], "succeeded");
+  expect_each_run_succeeded_once(server, again_id, 2);
+  EXPECT_EQ(server.get("/api/health").status, 200);
+  server.signal(SIGTERM);
+  EXPECT_EQ(server.wait(30s), 0) << server.log();
+  EXPECT_EQ(sqlite_integrity(db), "ok\n");
+}
+
+}  // namespace
+}  // namespace endoswarm::test
