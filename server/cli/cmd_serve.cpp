@@ -1,13 +1,16 @@
 // `endoswarm serve`: the REST API, the durable queue and the worker pool.
 // SIGINT/SIGTERM stop it gracefully (see Service::shutdown); exit status 0.
 #include <pthread.h>
+#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 #include "cli/commands.hpp"
@@ -27,6 +30,7 @@ struct ServeFlags {
   std::string cors_origin;
   std::vector<std::string> allow_origins;
   double grace_s = 10;
+  double read_timeout_s = 30;
 };
 
 std::string read_token(const std::string& path) {
@@ -39,8 +43,31 @@ std::string read_token(const std::string& path) {
   return token;
 }
 
+// Standard output through stdio's buffer, flushed only when asked: request
+// lines cost no write(2) each (see configure_logging).
+class BufferedStdoutSink final : public spdlog::sinks::base_sink<std::mutex> {
+ protected:
+  void sink_it_(const spdlog::details::log_msg& message) override {
+    spdlog::memory_buf_t line;
+    formatter_->format(message, line);
+    std::fwrite(line.data(), 1, line.size(), stdout);
+  }
+  void flush_() override { std::fflush(stdout); }
+};
+
 void configure_logging() {
-  // One line per event: time, level, then key=value pairs.
+  // One line per event: time, level, then key=value pairs. Lifecycle events
+  // (the default logger) are flushed line by line. Request lines, thousands a
+  // second under load, go through stdio's buffer instead: no write(2) per request,
+  // and no hand-off to another thread (on two busy cores an async logger's
+  // wake-ups cost as much as the writes). They reach the output within a second,
+  // or with the next lifecycle event, in order, since both write to stdout.
+  if (spdlog::get(service::request_logger_name)) return;
+  auto requests = std::make_shared<spdlog::logger>(service::request_logger_name,
+                                                   std::make_shared<BufferedStdoutSink>());
+  requests->flush_on(spdlog::level::warn);
+  spdlog::register_logger(requests);
+  spdlog::flush_every(std::chrono::seconds(1));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
   if (const char* level = std::getenv("ENDOSWARM_LOG_LEVEL"))
     spdlog::set_level(spdlog::level::from_str(level));
@@ -55,6 +82,8 @@ int serve(const ServeFlags& flags) {
   options.http.bind_address = flags.bind;
   options.http.port = static_cast<unsigned short>(flags.port);
   options.http.threads = flags.http_threads;
+  options.http.read_timeout =
+      std::chrono::milliseconds(static_cast<long long>(flags.read_timeout_s * 1000));
   options.api.cors_origin = flags.cors_origin;
   // WebSocket origins besides the server's own (the CORS origin is one too).
   options.live.allowed_origins = flags.allow_origins;
@@ -118,6 +147,12 @@ void add_serve_command(CLI::App& app, Context& context) {
       ->add_option("--grace-s", flags->grace_s,
                    "Seconds running runs may take to finish at shutdown before being requeued")
       ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  command
+      ->add_option("--read-timeout-s", flags->read_timeout_s,
+                   "Seconds a client may take to send a whole request (slow or stalled "
+                   "connections are closed)")
+      ->check(CLI::Range(0.05, 3600.0))
       ->capture_default_str();
   command->callback([flags, &context] { context.exit_code = serve(*flags); });
 }

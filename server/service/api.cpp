@@ -7,6 +7,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
@@ -185,10 +186,19 @@ class Routes {
 
   Response dispatch();
 
- private:
   using Handler = Response (Routes::*)();
+  struct Route {
+    /// Path template as openapi.json names it; a {param} matches one segment.
+    std::string_view path;
+    http::verb verb;
+    Handler handler;
+  };
+  /// Every API route. A path matches the first template that fits it, so literal
+  /// segments go before a {param} in the same place.
+  static const std::vector<Route>& table();
+
+ private:
   [[noreturn]] void method_not_allowed(std::string allow);
-  Response on(std::initializer_list<std::pair<http::verb, Handler>> methods);
   void require_token();
   json request_json();
   std::int64_t id_at(std::size_t segment, const std::string& what);
@@ -196,6 +206,7 @@ class Routes {
 
   Response list_experiments();
   Response create_experiment();
+  Response import_experiment();
   Response get_experiment();
   Response delete_experiment();
   Response cancel_experiment();
@@ -224,21 +235,49 @@ void Routes::method_not_allowed(std::string allow) {
   throw error;
 }
 
-Response Routes::on(std::initializer_list<std::pair<http::verb, Handler>> methods) {
-  auto method = request_.method();
-  if (method == http::verb::head) method = http::verb::get;
-  std::string allow;
-  for (const auto& [verb, handler] : methods) {
-    if (verb == method) {
-      if (verb != http::verb::get) require_token();
-      return (this->*handler)();
-    }
-    if (!allow.empty()) allow += ", ";
-    allow += std::string_view(http::to_string(verb));
-    if (verb == http::verb::get) allow += ", HEAD";
-  }
-  method_not_allowed(allow);
+const std::vector<Routes::Route>& Routes::table() {
+  using v = http::verb;
+  static const std::vector<Route> routes = {
+      {"/api/experiments", v::get, &Routes::list_experiments},
+      {"/api/experiments", v::post, &Routes::create_experiment},
+      {"/api/experiments/import", v::post, &Routes::import_experiment},
+      {"/api/experiments/{id}", v::get, &Routes::get_experiment},
+      {"/api/experiments/{id}", v::delete_, &Routes::delete_experiment},
+      {"/api/experiments/{id}/cancel", v::post, &Routes::cancel_experiment},
+      {"/api/experiments/{id}/runs", v::get, &Routes::experiment_runs},
+      {"/api/experiments/{id}/results.csv", v::get, &Routes::results_csv},
+      {"/api/runs/{id}", v::get, &Routes::get_run},
+      {"/api/runs/{id}/events", v::get, &Routes::run_events},
+      {"/api/runs/{id}/trace", v::get, &Routes::run_trace},
+      {"/api/runs/{id}/world", v::get, &Routes::run_world},
+      {"/api/scenarios", v::get, &Routes::list_scenarios},
+      {"/api/scenarios/{name}", v::get, &Routes::get_scenario},
+      {"/api/params/default", v::get, &Routes::default_params},
+      {"/api/health", v::get, &Routes::health},
+      {"/api/openapi.json", v::get, &Routes::openapi},
+  };
+  return routes;
 }
+
+namespace {
+
+// Whether `segments` (the request path split at '/') fit the template `path`.
+bool matches(std::string_view path, const std::vector<std::string>& segments) {
+  std::size_t i = 0;
+  path.remove_prefix(1);
+  while (!path.empty()) {
+    const auto slash = path.find('/');
+    const auto part = path.substr(0, slash);
+    path = slash == std::string_view::npos ? std::string_view() : path.substr(slash + 1);
+    if (i >= segments.size()) return false;
+    const bool param = part.size() > 2 && part.front() == '{' && part.back() == '}';
+    if (!param && segments[i] != part) return false;
+    ++i;
+  }
+  return i == segments.size();
+}
+
+}  // namespace
 
 void Routes::require_token() {
   const auto& token = api_.options_.token;
@@ -291,33 +330,28 @@ Response Routes::dispatch() {
     if (auto file = api_.static_files_.serve(request_, target_.path)) return std::move(*file);
     not_found("the page '" + target_.path + "'");
   }
-  const std::size_t n = s.size();
-  if (n == 2 && s[1] == "experiments")
-    return on({{http::verb::get, &Routes::list_experiments},
-               {http::verb::post, &Routes::create_experiment}});
-  if (n == 3 && s[1] == "experiments")
-    return on({{http::verb::get, &Routes::get_experiment},
-               {http::verb::delete_, &Routes::delete_experiment}});
-  if (n == 4 && s[1] == "experiments" && s[3] == "cancel")
-    return on({{http::verb::post, &Routes::cancel_experiment}});
-  if (n == 4 && s[1] == "experiments" && s[3] == "runs")
-    return on({{http::verb::get, &Routes::experiment_runs}});
-  if (n == 4 && s[1] == "experiments" && s[3] == "results.csv")
-    return on({{http::verb::get, &Routes::results_csv}});
-  if (n == 3 && s[1] == "runs") return on({{http::verb::get, &Routes::get_run}});
-  if (n == 4 && s[1] == "runs" && s[3] == "events")
-    return on({{http::verb::get, &Routes::run_events}});
-  if (n == 4 && s[1] == "runs" && s[3] == "trace")
-    return on({{http::verb::get, &Routes::run_trace}});
-  if (n == 4 && s[1] == "runs" && s[3] == "world")
-    return on({{http::verb::get, &Routes::run_world}});
-  if (n == 2 && s[1] == "scenarios") return on({{http::verb::get, &Routes::list_scenarios}});
-  if (n == 3 && s[1] == "scenarios") return on({{http::verb::get, &Routes::get_scenario}});
-  if (n == 3 && s[1] == "params" && s[2] == "default")
-    return on({{http::verb::get, &Routes::default_params}});
-  if (n == 2 && s[1] == "health") return on({{http::verb::get, &Routes::health}});
-  if (n == 2 && s[1] == "openapi.json") return on({{http::verb::get, &Routes::openapi}});
-  not_found("the endpoint '" + target_.path + "'");
+  // The first template that fits decides the endpoint; its methods decide 405.
+  std::string_view endpoint;
+  for (const auto& route : table())
+    if (matches(route.path, s)) {
+      endpoint = route.path;
+      break;
+    }
+  if (endpoint.empty()) not_found("the endpoint '" + target_.path + "'");
+  auto method = request_.method();
+  if (method == http::verb::head) method = http::verb::get;
+  std::string allow;
+  for (const auto& route : table()) {
+    if (route.path != endpoint) continue;
+    if (route.verb == method) {
+      if (route.verb != http::verb::get) require_token();
+      return (this->*route.handler)();
+    }
+    if (!allow.empty()) allow += ", ";
+    allow += std::string_view(http::to_string(route.verb));
+    if (route.verb == http::verb::get) allow += ", HEAD";
+  }
+  method_not_allowed(allow);
 }
 
 json Routes::experiment_json(const store::ExperimentRow& row, bool with_statistics) {
@@ -429,6 +463,131 @@ Response Routes::create_experiment() {
   api_.workers_.notify();
   spdlog::info("event=experiment_created experiment={} runs={} scenario={}", id, runs.size(),
                config.scenario);
+  const auto row = api_.store_.experiment(id);
+  auto response = json_response(request_, experiment_json(*row, false), http::status::created);
+  response.set(http::field::location, "/api/experiments/" + std::to_string(id));
+  return response;
+}
+
+namespace {
+
+// A run that finished elsewhere: its `endoswarm run` JSON, checked against the
+// run the experiment expands to and turned into the rows a worker would write.
+std::optional<store::RunOutput> imported_output(const json& run, const store::NewRun& expected,
+                                                const ExperimentConfig& config,
+                                                const std::string& path,
+                                                std::vector<Problem>& problems) {
+  const auto fail = [&](const std::string& where, const std::string& message) {
+    problems.push_back({path + where, message});
+    return std::nullopt;
+  };
+  if (!run.is_object()) return fail("", "must be an object with robots, repetition, seed, result");
+  if (run.value("robots", json()) != json(expected.robots) ||
+      run.value("repetition", json()) != json(expected.repetition) ||
+      run.value("seed", json()) != json(expected.seed))
+    return fail("", "must be the run with robots " + std::to_string(expected.robots) +
+                        ", repetition " + std::to_string(expected.repetition) + " and seed " +
+                        std::to_string(expected.seed) + " (runs in the experiment's order)");
+  const auto it = run.find("result");
+  if (it == run.end() || !it->is_object())
+    return fail("/result", "must be the JSON object `endoswarm run` prints");
+  const json& r = *it;
+  if (r.value("robots", json()) != json(expected.robots) ||
+      r.value("seed", json()) != json(expected.seed))
+    return fail("/result", "is the result of another run (robots or seed differ)");
+  if (r.value("duration_s", json()) != json(config.duration_s))
+    return fail("/result/duration_s", "must be the experiment's duration");
+  if (r.value("cancelled", json()) != json(false))
+    return fail("/result/cancelled", "must be false: only finished runs can be imported");
+  const auto finite = [](const json& v, double max) {
+    return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() >= 0 &&
+           v.get<double>() <= max;
+  };
+  if (!finite(r.value("simulated_s", json()), config.duration_s))
+    return fail("/result/simulated_s", "must be a number from 0 to the duration");
+  if (!finite(r.value("wall_s", json()), 1e9))
+    return fail("/result/wall_s", "must be a number of seconds");
+  const auto& metrics = r.value("metrics", json());
+  if (!metrics.is_object()) return fail("/result/metrics", "must be an object");
+  const auto& glands = r.value("glands", json());
+  if (!glands.is_array() || glands.size() > controller::max_glands)
+    return fail("/result/glands", "must be an array of gland names");
+  for (const auto& g : glands)
+    if (!g.is_string()) return fail("/result/glands", "must be an array of gland names");
+  const auto& checkpoints = r.value("checkpoints", json());
+  if (!checkpoints.is_array() || checkpoints.size() != config.checkpoints_s.size())
+    return fail("/result/checkpoints", "must hold one entry per checkpoint of the experiment");
+  store::RunOutput output;
+  for (std::size_t c = 0; c < checkpoints.size(); ++c) {
+    const auto& cp = checkpoints[c];
+    const std::string where = "/result/checkpoints/" + std::to_string(c);
+    if (!cp.is_object() || cp.value("t_s", json()) != json(config.checkpoints_s[c]))
+      return fail(where + "/t_s", "must be " + json(config.checkpoints_s[c]).dump());
+    const auto& collected = cp.value("collected", json());
+    const auto& per_robot = cp.value("per_robot", json());
+    if (!collected.is_number_unsigned() || collected.get<std::uint64_t>() > 1'000'000'000)
+      return fail(where + "/collected", "must be a whole number of rubbish items");
+    if (!per_robot.is_array() || per_robot.size() != std::size_t(expected.robots))
+      return fail(where + "/per_robot", "must hold one count per robot");
+    for (const auto& v : per_robot)
+      if (!v.is_number_unsigned() || v.get<std::uint64_t>() > 1'000'000'000)
+        return fail(where + "/per_robot", "must hold whole numbers");
+    output.checkpoints.push_back({config.checkpoints_s[c], collected.get<int>(), per_robot.dump()});
+  }
+  output.metrics_json = metrics.dump();
+  output.result_json = r.dump();
+  output.gland_names_json = glands.dump();
+  output.wall_s = r["wall_s"].get<double>();
+  output.simulated_s = r["simulated_s"].get<double>();
+  return output;
+}
+
+}  // namespace
+
+Response Routes::import_experiment() {
+  const json body = request_json();
+  if (!body.is_object() || !body.contains("experiment") || !body.contains("runs"))
+    throw HttpError(http::status::unprocessable_entity,
+                    "an import is an object with the experiment and its runs",
+                    {{"", "must be an object with \"experiment\" and \"runs\""}});
+  for (const auto& [key, value] : body.items())
+    if (key != "experiment" && key != "runs" && key != "plan_id")
+      throw HttpError(http::status::unprocessable_entity, "unknown field of an import",
+                      {{"/" + key, "is not a field of an import"}});
+  const auto invalid = [](std::vector<Problem> problems) {
+    const auto n = problems.size();
+    return HttpError(
+        http::status::unprocessable_entity,
+        "the import has " + std::to_string(n) + (n == 1 ? " invalid field" : " invalid fields"),
+        std::move(problems));
+  };
+  ExperimentConfig config;
+  try {
+    config = parse_experiment_request(body["experiment"]);
+  } catch (const ValidationError& e) {
+    std::vector<Problem> problems;
+    for (const auto& p : e.problems()) problems.push_back({"/experiment" + p.path, p.message});
+    throw invalid(std::move(problems));
+  }
+  const auto expected = expand_runs(config);
+  const json& runs = body["runs"];
+  if (!runs.is_array() || runs.size() != expected.size())
+    throw invalid({{"/runs", "must hold the experiment's " + std::to_string(expected.size()) +
+                                 " runs, every robot count x repetition once"}});
+  std::vector<Problem> problems;
+  std::vector<store::ImportedRun> imported;
+  imported.reserve(expected.size());
+  for (std::size_t i = 0; i < expected.size() && problems.size() < 50; ++i)
+    if (auto output =
+            imported_output(runs[i], expected[i], config, "/runs/" + std::to_string(i), problems))
+      imported.push_back({expected[i], std::move(*output)});
+  if (!problems.empty()) throw invalid(std::move(problems));
+  const auto id = api_.store_.import_experiment(config.name, to_json(config).dump(), imported,
+                                                store::unix_now());
+  spdlog::info("event=experiment_imported experiment={} runs={} scenario={} plan={}", id,
+               imported.size(), config.scenario,
+               body.value("plan_id", json("")).is_string() ? body.value("plan_id", std::string())
+                                                           : std::string());
   const auto row = api_.store_.experiment(id);
   auto response = json_response(request_, experiment_json(*row, false), http::status::created);
   response.set(http::field::location, "/api/experiments/" + std::to_string(id));
@@ -654,9 +813,9 @@ Response Routes::run_trace() {
       const auto end = std::min(line.find(',', start), line.size());
       if (i) out.push_back(',');
       const auto value = std::string_view(line).substr(start, end - start);
-      if (chosen[i] == 8)
+      if (chosen[i] == trace_column_behaviour)
         out += json(value).dump();
-      else if (chosen[i] == 7)
+      else if (is_trace_flag_column(chosen[i]))
         out += value == "1" ? "true" : "false";
       else
         out += value.empty() ? "null" : value;
@@ -736,7 +895,10 @@ Api::Api(store::Store& store, WorkerPool& workers, ApiOptions options)
     : store_(store),
       workers_(workers),
       options_(std::move(options)),
-      static_files_(options_.web_root) {}
+      static_files_(options_.web_root),
+      request_log_(spdlog::get(request_logger_name)) {
+  if (!request_log_) request_log_ = spdlog::default_logger();
+}
 
 Response Api::route(const Request& request) {
   try {
@@ -769,6 +931,13 @@ Response Api::route(const Request& request) {
   }
 }
 
+std::vector<std::pair<std::string, std::string>> Api::routes() {
+  std::vector<std::pair<std::string, std::string>> routes;
+  for (const auto& route : Routes::table())
+    routes.emplace_back(std::string(http::to_string(route.verb)), std::string(route.path));
+  return routes;
+}
+
 Response Api::handle(const Request& request) {
   const auto start = std::chrono::steady_clock::now();
   Response response = route(request);
@@ -782,10 +951,10 @@ Response Api::handle(const Request& request) {
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   const auto target = request.target();
-  spdlog::info("event=request method={} path={} status={} ms={:.3f}",
-               std::string_view(request.method_string()),
-               std::string_view(target.data(), std::min(target.size(), target.find('?'))),
-               response.result_int(), ms);
+  request_log_->info("event=request method={} path={} status={} ms={:.3f}",
+                     std::string_view(request.method_string()),
+                     std::string_view(target.data(), std::min(target.size(), target.find('?'))),
+                     response.result_int(), ms);
   return response;
 }
 

@@ -201,8 +201,8 @@ void Store::write_traces(std::int64_t run_id, std::span<const TraceRowData> rows
     WriteTransaction transaction(*writer_);
     auto insert = writer_->prepare(
         "INSERT OR REPLACE INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, "
-        "battery, carrying, behaviour, activation, concentration) "
-        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+        "battery, carrying, behaviour, activation, concentration, beacon, crashed) "
+        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     for (std::size_t i = start; i < end; ++i) {
       const auto& row = rows[i];
       insert->bind(1, run_id).bind(2, row.t_s).bind(3, row.robot).bind(4, row.x_m);
@@ -210,6 +210,7 @@ void Store::write_traces(std::int64_t run_id, std::span<const TraceRowData> rows
       insert->bind(9, row.carrying ? 1 : 0).bind(10, row.behaviour);
       insert->bind_blob(11, row.activation.data(), row.activation.size() * sizeof(double));
       insert->bind_blob(12, row.concentration.data(), row.concentration.size() * sizeof(double));
+      insert->bind(13, row.beacon ? 1 : 0).bind(14, row.crashed ? 1 : 0);
       insert->run();
     }
     transaction.commit();
@@ -263,6 +264,39 @@ void Store::finish_run_succeeded(std::int64_t run_id, const RunOutput& output, d
   std::lock_guard lock(writer_mutex_);
   WriteTransaction transaction(*writer_);
   const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+  write_run_succeeded(run_id, output, now);
+  update_experiment_status(experiment_id, now);
+  transaction.commit();
+}
+
+std::int64_t Store::import_experiment(const std::string& name, const std::string& config_json,
+                                      std::span<const ImportedRun> runs, double now) {
+  std::lock_guard lock(writer_mutex_);
+  WriteTransaction transaction(*writer_);
+  {
+    auto insert = writer_->prepare(
+        "INSERT INTO experiments (name, config_json, runs_total, created_at, started_at) "
+        "VALUES (?, ?, ?, ?, ?)");
+    insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size()));
+    insert->bind(4, now).bind(5, now);
+    insert->run();
+  }
+  const std::int64_t id = writer_->last_insert_rowid();
+  auto insert_run = writer_->prepare(
+      "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at, started_at, "
+      "attempts) VALUES (?,?,?,?,?,?,1)");
+  for (const auto& run : runs) {
+    insert_run->bind(1, id).bind(2, run.run.robots).bind(3, run.run.repetition);
+    insert_run->bind(4, static_cast<std::int64_t>(run.run.seed)).bind(5, now).bind(6, now);
+    insert_run->run();
+    write_run_succeeded(writer_->last_insert_rowid(), run.output, now);
+  }
+  update_experiment_status(id, now);
+  transaction.commit();
+  return id;
+}
+
+void Store::write_run_succeeded(std::int64_t run_id, const RunOutput& output, double now) {
   {
     auto insert = writer_->prepare(
         "INSERT OR REPLACE INTO checkpoints (run_id, t_s, collected, per_robot_json) "
@@ -303,8 +337,6 @@ void Store::finish_run_succeeded(std::int64_t run_id, const RunOutput& output, d
     update->bind(7, output.gland_names_json);
     update->run();
   }
-  update_experiment_status(experiment_id, now);
-  transaction.commit();
 }
 
 void Store::finish_run_failed(std::int64_t run_id, const std::string& error, double now) {
@@ -507,7 +539,7 @@ void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
   auto connection = reader();
   auto select = connection->prepare(R"(
     SELECT t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, carrying, behaviour,
-           activation, concentration
+           activation, concentration, beacon, crashed
     FROM traces WHERE run_id = ?1 AND (?2 IS NULL OR robot = ?2)
       AND (?3 IS NULL OR t_s >= ?3) AND (?4 IS NULL OR t_s <= ?4)
     ORDER BY t_s, robot)");
@@ -525,6 +557,8 @@ void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
     data.behaviour = select->text(8);
     data.activation = unpack_doubles(select->blob(9));
     data.concentration = unpack_doubles(select->blob(10));
+    data.beacon = select->int64(11) != 0;
+    data.crashed = select->int64(12) != 0;
     row(data);
   }
 }
