@@ -112,8 +112,22 @@ struct Measured {
   int fewest_frames = 0;
 };
 
-// Runs `config` once with `viewer_count` WebSocket clients subscribed.
-Measured run_watched_by(const sim::RunConfig& config, int viewer_count, std::int64_t run_id) {
+// Resident memory of this process, kB (Linux).
+long resident_kb() {
+  std::FILE* status = std::fopen("/proc/self/status", "r");
+  if (!status) return 0;
+  char line[256];
+  long kb = 0;
+  while (std::fgets(line, sizeof line, status))
+    if (std::sscanf(line, "VmRSS: %ld kB", &kb) == 1) break;
+  std::fclose(status);
+  return kb;
+}
+
+// Runs `config` once with `viewer_count` WebSocket clients subscribed, and
+// `stalled_count` more that subscribe and then never read a byte.
+Measured run_watched_by(const sim::RunConfig& config, int viewer_count, std::int64_t run_id,
+                        int stalled_count = 0, long* resident_growth_kb = nullptr) {
   auto hub = std::make_shared<LiveHub>();
   LiveTestServer server(hub, {}, 1);
   net::io_context client_io;
@@ -122,6 +136,17 @@ Measured run_watched_by(const sim::RunConfig& config, int viewer_count, std::int
     viewers.push_back(std::make_shared<Viewer>(client_io));
     viewers.back()->connect_and_subscribe(server.port(), run_id);
   }
+  net::io_context stalled_io;  // never run: these clients read nothing
+  std::vector<std::unique_ptr<websocket::stream<beast::tcp_stream>>> stalled;
+  for (int i = 0; i < stalled_count; ++i) {
+    stalled.push_back(std::make_unique<websocket::stream<beast::tcp_stream>>(stalled_io));
+    auto& ws = *stalled.back();
+    beast::get_lowest_layer(ws).connect(
+        tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
+    ws.handshake("127.0.0.1:" + std::to_string(server.port()), "/ws");
+    ws.write(net::buffer(nlohmann::json{{"type", "subscribe"}, {"run", run_id}}.dump()));
+  }
+  viewer_count += stalled_count;  // for the subscription count below
   for (auto& viewer : viewers) viewer->start_reading();
   std::thread client_thread([&] { client_io.run(); });
   // Every subscription registered (or none wanted), then run.
@@ -130,15 +155,19 @@ Measured run_watched_by(const sim::RunConfig& config, int viewer_count, std::int
     std::this_thread::yield();
   }
   EXPECT_EQ(hub->subscriber_count(), std::size_t(viewer_count));
+  const long resident_before = resident_kb();
   TimedObserver observer(hub->run_started(run_id, 1));
   const auto result = sim::run(config, &observer);
   hub->run_finished(run_id, 1, {{"status", "succeeded"}});
   client_thread.join();  // every viewer stops after its "finished" status
+  if (resident_growth_kb) *resident_growth_kb = resident_kb() - resident_before;
+  viewer_count -= stalled_count;
 
   Measured measured;
   measured.wall_s = result.wall_s;
   measured.inside_observer_s = observer.seconds_inside();
   measured.fewest_frames = viewer_count > 0 ? 1 << 30 : 0;
+  EXPECT_EQ(viewers.size(), std::size_t(viewer_count));
   for (const auto& viewer : viewers) {
     EXPECT_TRUE(viewer->finished());
     measured.frames += viewer->frames();
@@ -174,6 +203,21 @@ TEST(LiveLoad, TwoHundredViewersOfAPacedRun) {
   report("paced", config, alone, watched, viewer_count);
   EXPECT_GE(watched.fewest_frames, 1);
   EXPECT_LE(double(watched.frames) / viewer_count / watched.wall_s, 21.0);  // <= 20/s each
+}
+
+// 20 clients that subscribe and never read: their sessions keep a capped queue
+// and one frame, so memory stays bounded and the 200 readers still get frames.
+TEST(LiveLoad, TwoHundredViewersAndTwentyStalledClientsOfAPacedRun) {
+  const auto config = load_config(60.0);
+  const auto alone = run_watched_by(config, 0, 5);
+  long growth_kb = 0;
+  const auto watched = run_watched_by(config, viewer_count, 6, 20, &growth_kb);
+  report("paced+stalled", config, alone, watched, viewer_count);
+  std::printf(
+      "[load] paced+stalled: 20 clients never read; resident memory grew %ld kB during the run\n",
+      growth_kb);
+  EXPECT_GE(watched.fewest_frames, 1);
+  EXPECT_LT(growth_kb, 256 * 1024);  // bounded: far below what unbounded queues would take
 }
 
 // As fast as possible: the worker's own cost in the hub stays small; the rest of
