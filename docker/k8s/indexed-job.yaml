@@ -4,9 +4,12 @@
 #
 #   endoswarm plan --scenario world1 --robots 1-7 --runs 10 --duration 1200 \
 #       --checkpoints 300,1200 --seed 1 --out plan.json      # prints "70 runs ..."
-#   kubectl apply -f docker/k8s/indexed-job.yaml              # the volume first
-#   kubectl cp plan.json endoswarm-plan-loader:/results/plan.json   (see docs/cluster.md)
+#   kubectl apply -f docker/k8s/indexed-job.yaml -l app.kubernetes.io/component=storage
+#   kubectl wait --for=condition=ready pod/endoswarm-results
+#   kubectl cp plan.json endoswarm-results:/results/plan.json
+#   kubectl apply -f docker/k8s/indexed-job.yaml -l app.kubernetes.io/component=sweep
 #   kubectl wait --for=condition=complete job/endoswarm-sweep --timeout=24h
+#   kubectl cp endoswarm-results:/results results/
 #   endoswarm collect --plan plan.json results/
 #
 # completions must equal the plan's run count (`jq '.runs | length' plan.json`);
@@ -16,6 +19,9 @@ apiVersion: v1
 kind: PersistentVolumeClaim
 metadata:
   name: endoswarm-results
+  labels:
+    app.kubernetes.io/name: endoswarm
+    app.kubernetes.io/component: storage
 spec:
   # Every pod writes its own file; ReadWriteMany lets them run on any node.
   accessModes: ["ReadWriteMany"]
@@ -23,12 +29,38 @@ spec:
     requests:
       storage: 1Gi
 ---
+# A pod holding the volume, to copy the plan in and the results out.
+apiVersion: v1
+kind: Pod
+metadata:
+  name: endoswarm-results
+  labels:
+    app.kubernetes.io/name: endoswarm
+    app.kubernetes.io/component: storage
+spec:
+  securityContext:
+    runAsNonRoot: true
+    fsGroup: 999
+  containers:
+    - name: shell
+      image: endoswarm:latest
+      imagePullPolicy: IfNotPresent
+      command: ["sleep", "infinity"]
+      volumeMounts:
+        - name: results
+          mountPath: /results
+  volumes:
+    - name: results
+      persistentVolumeClaim:
+        claimName: endoswarm-results
+---
 apiVersion: batch/v1
 kind: Job
 metadata:
   name: endoswarm-sweep
   labels:
     app.kubernetes.io/name: endoswarm
+    app.kubernetes.io/component: sweep
 spec:
   completionMode: Indexed
   completions: 70          # = the plan's run count
