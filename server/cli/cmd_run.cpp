@@ -161,9 +161,11 @@ std::filesystem::path prepare_out_dir(const std::string& dir) {
 }
 
 void run_plan(const RunOptions& o, bool speed_given) {
-  const auto out = prepare_out_dir(o.out_dir);
+  if (o.out_dir.empty()) throw UsageError("run --plan: --out DIR is required");
   const Plan plan = load_plan(o.plan_file);
   const auto indices = task_indices(o, plan.runs.size());
+  // Created only once the plan and the index are known to be good.
+  const auto out = prepare_out_dir(o.out_dir);
   if (!(o.speed >= 0)) throw UsageError("--speed: must be 0 (as fast as possible) or positive");
   const double interval = plan.trace_interval_s > 0 ? plan.trace_interval_s : o.trace_interval_s;
   for (const auto index : indices) {
