@@ -257,10 +257,16 @@ TEST(Cluster, BadIndicesPlansAndFlagsExit2) {
   unsetenv("SLURM_ARRAY_TASK_ID");
   setenv("JOB_COMPLETION_INDEX", "2", 1);
   fs::remove(out + "/run-2.json");
-  const auto indexed = endoswarm({"run", "--plan", plan, "--out", out});
+  const auto indexed = endoswarm({"run", "--plan", plan, "--out", out, "--trace", "--events"});
   unsetenv("JOB_COMPLETION_INDEX");
   EXPECT_EQ(indexed.status, 0) << indexed.err;
   EXPECT_EQ(json::parse(slurp(out + "/run-2.json"))["plan_index"], 2);
+  // The trace (one robot, t = 0, 0.1, ..., 10 s) and the events beside it, as `endoswarm run`
+  // writes them.
+  const auto trace = slurp(out + "/run-2.trace.csv");
+  EXPECT_EQ(trace.rfind("t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,", 0), 0u);
+  EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 1 + 101);
+  EXPECT_EQ(slurp(out + "/run-2.events.csv").rfind("t_s,robot,event,success\n", 0), 0u);
 
   // A plan edited after `endoswarm plan` (here: a seed) is refused by its id.
   auto edited = json::parse(slurp(plan));
