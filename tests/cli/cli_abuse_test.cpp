@@ -156,8 +156,8 @@ TEST(Abuse, RawPathTraversalTargetsNeverLeaveTheWebRoot) {
       "/.%2e/.%2e/secret.txt",
       "/%252e%252e/secret.txt",
       "/link.txt",
-      "//" + dir.file("secret.txt"),
-      "/" + dir.file("secret.txt"),
+      std::string("//").append(dir.file("secret.txt")),  // (append: GCC 12's -Wrestrict
+      std::string("/").append(dir.file("secret.txt")),   // misfires on "literal" + string)
       "/assets/app.js%00.html",
       "/..;/secret.txt",
       "http://127.0.0.1/../secret.txt",

@@ -76,12 +76,11 @@ TEST(Load, AThousandConcurrentSubmissionsAreStoredOnceAndDrainInOrder) {
   for (int c = 0; c < clients; ++c)
     threads.emplace_back([&, c] {
       for (int i = 0; i < each; ++i) {
-        const json request = {{"name", "c" + std::to_string(c) + "-" + std::to_string(i)},
-                              {"scenario", "world1"},
-                              {"robot_counts", {1}},
-                              {"runs_per_count", 1},
-                              {"duration_s", 1},
-                              {"checkpoints_s", {1}},
+        // (append: GCC 12's -Wrestrict misfires on "literal" + std::string)
+        const auto name =
+            std::string("c").append(std::to_string(c)).append("-").append(std::to_string(i));
+        const json request = {{"name", name},        {"scenario", "world1"}, {"robot_counts", {1}},
+                              {"runs_per_count", 1}, {"duration_s", 1},      {"checkpoints_s", {1}},
                               {"seed", c * each + i}};
         try {
           (server.post("/api/experiments", request).status == 201 ? created : refused)++;
