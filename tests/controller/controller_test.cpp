@@ -24,8 +24,10 @@ std::size_t at(Behaviour b) {
 }
 
 // Default parameters with certain attempts and no wander turn noise.
+// Patterns that succeed with the given probability and may restart at once
+// (refractory_s 0; the refractory time has its own test).
 std::shared_ptr<const Params> certain_params(double success_probability = 1.0) {
-  const json fap = {{"success_probability", success_probability}};
+  const json fap = {{"success_probability", success_probability}, {"refractory_s", 0.0}};
   return params_with_overrides({{"faps", {{"pickup", fap}, {"drop", fap}, {"recharge", fap}}},
                                 {"wander", {{"turn_jitter_fraction", 0.0}}}});
 }
@@ -266,26 +268,40 @@ TEST(Drop, ApproachesTheBinOpensAndSucceeds) {
   EXPECT_EQ(c.snapshot().active_fap, Fap::drop);
   EXPECT_TRUE(a.beacon_on);
   EXPECT_GT(a.left_wheel_mps, a.right_wheel_mps);  // bin to the right
-  a = c.tick(with_blob(carrying, BlobKind::bin, 0.0, 0.6));
+  a = c.tick(with_blob(carrying, BlobKind::bin, 0.0, 0.3));
   EXPECT_EQ(a.gripper, GripperCommand::open);
-  Perception after = with_blob({}, BlobKind::bin, 0.0, 0.6);
+  Perception after = with_blob({}, BlobKind::bin, 0.0, 0.3);
   after.last_gripper = AttemptOutcome::succeeded;
   c.tick(after);
   EXPECT_EQ(c.snapshot().ended_fap, Fap::drop);
   EXPECT_TRUE(c.snapshot().ended_success);
-  c.tick(with_blob({}, BlobKind::bin, 0.0, 0.6));
+  c.tick(with_blob({}, BlobKind::bin, 0.0, 0.3));
   EXPECT_EQ(c.snapshot().active_fap, Fap::none);  // nothing left to drop
 }
 
 TEST(Drop, FailedDropEndsAsFailed) {
   Controller c(certain_params(), BodyLimits{}, 1);
-  Perception p = with_blob({}, BlobKind::bin, 0.0, 0.6);
+  Perception p = with_blob({}, BlobKind::bin, 0.0, 0.3);
   p.carrying = true;
   EXPECT_EQ(c.tick(p).gripper, GripperCommand::open);
   p.last_gripper = AttemptOutcome::failed;
   c.tick(p);
   EXPECT_EQ(c.snapshot().ended_fap, Fap::drop);
   EXPECT_FALSE(c.snapshot().ended_success);
+}
+
+TEST(Refractory, AFailedPatternRestartsOnlyAfterItsRefractoryTime) {
+  auto params = params_with_overrides(
+      {{"faps", {{"pickup", {{"success_probability", 0.0}, {"refractory_s", 2.0}}}}}});
+  Controller c(params, BodyLimits{}, 1);
+  const Perception p = with_blob({}, BlobKind::rubbish, 0.0, 0.2);  // in reach
+  c.tick(p);
+  ASSERT_EQ(c.snapshot().ended_fap, Fap::pickup);  // attempted and failed at once
+  ASSERT_FALSE(c.snapshot().ended_success);
+  int resting_ticks = 0;
+  while (c.tick(p), c.snapshot().ended_fap != Fap::pickup) ++resting_ticks;
+  // 2 s at 10 Hz: the pattern was not stimulated during the 19 ticks in between.
+  EXPECT_EQ(resting_ticks, 19);
 }
 
 TEST(Recharge, DocksChargesUntilFullAndUndocks) {

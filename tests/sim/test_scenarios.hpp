@@ -30,6 +30,9 @@ inline nlohmann::json room_document() {
                                       {"opening_width_m", 1.2}}});
   d["chargers"] = nlohmann::json::array({{{"center_m", {8.5, 8.5}}, {"radius_m", 0.5}}});
   d["rubbish"] = {{"count", 0}, {"clearance_m", 0.3}};
+  // Both sonars at the front centre, so ranges are simple to state; world1's
+  // corner mount has its own test (Sonar.CornerMountedRaysMissANarrowObstacleHeadOn).
+  d["sonar"]["lateral_offset_m"] = 0.0;
   d["start"] = {
       {"areas", nlohmann::json::array({{{"center_m", {2.0, 2.0}}, {"size_m", {3.0, 3.0}}}})},
       {"spacing_m", 0.7},

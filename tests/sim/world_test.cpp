@@ -63,6 +63,24 @@ TEST(Sonar, RangeToTheArenaWallAndNothingInRange) {
   EXPECT_DOUBLE_EQ(w.sense(0).sonar_left_m, 0.1);
 }
 
+TEST(Sonar, CornerMountedRaysMissANarrowObstacleHeadOn) {
+  // world1's mount: each sonar at a front corner, pointing 12 degrees outwards.
+  // Something little wider than the robot straight ahead (here a robot crossing
+  // broadside, 0.45 m wide, 0.9 m ahead) is seen by neither ray (the paper's
+  // section 3.2.3: obstacles smaller than a robot are missed head on); a wall is.
+  auto d = test::room_document();
+  d["sonar"]["lateral_offset_m"] = 0.19;
+  World w(load_scenario(d), 2, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  w.place_robot(1, 3.125, 2.0, pi / 2);  // its near side at x = 2.935, 0.71 m from the front
+  EXPECT_DOUBLE_EQ(w.sense(0).sonar_left_m, 5.0);
+  EXPECT_DOUBLE_EQ(w.sense(0).sonar_right_m, 5.0);
+  w.place_robot(0, 2.0, 2.0, pi);  // facing the west wall at x = 0
+  const double along = (2.0 - 0.225) / std::cos(sonar_angle_rad);
+  EXPECT_NEAR(w.sense(0).sonar_left_m, along, 1e-3);
+  EXPECT_NEAR(w.sense(0).sonar_right_m, along, 1e-3);
+}
+
 TEST(Sonar, SeesAnotherRobot) {
   World w(room(), 2, 1);
   w.place_robot(0, 2.0, 2.0, 0.0);
