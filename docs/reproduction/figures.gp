@@ -23,7 +23,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:12.96]
+set yrange [0:11.88]
 plot "world1-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig5a.svg"
@@ -59,7 +59,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:4.32]
+set yrange [0:5.4]
 plot "world1-fsm-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig5a.svg"
@@ -122,5 +122,5 @@ set xlabel "behaviour disabled"
 set ylabel "pieces of rubbish collected"
 set xtics rotate by -35
 set xrange [0.5:13.5]
-set yrange [0:14.04]
+set yrange [0:15.12]
 plot "world1-ablation.dat" using (1):2:(0.5):1 with boxplot

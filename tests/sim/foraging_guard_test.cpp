@@ -2,8 +2,8 @@
 // runs; 1200 s) whose findings must keep their direction, so that a change that
 // breaks foraging fails CI. The thresholds are constants here, set from the
 // model as calibrated so far (docs/reproduction.md has the full study): on seed
-// 1 the medians at 1200 s are 2.5, 5.5 and 6 for 1, 3 and 5 robots, and the
-// FSM's best 5-robot run collects 2. The model does not yet reach the paper's
+// 1 the medians at 1200 s are 3, 7 and 8.5 for 1, 3 and 5 robots, and the
+// FSM's best 5-robot run collects 1. The model does not yet reach the paper's
 // levels (issue 7 stays open), so the guard checks direction, not the paper.
 #include <gtest/gtest.h>
 
@@ -27,7 +27,7 @@ constexpr double min_one_robot_median = 1;
 // ... and three robots at least this many more than one robot.
 constexpr double min_median_gain = 2;
 // Five robots collect at least this many in total (median).
-constexpr double min_five_robot_median = 3;
+constexpr double min_five_robot_median = 5;
 // The FSM baseline collects something too (its best run at 5 robots).
 constexpr int min_fsm_collected = 1;
 

@@ -216,11 +216,13 @@ describe("dashboard", () => {
   });
 
   it("replays a run with a crash and marks the crashed robots as live does", async () => {
-    // Seven robots in world1 for 60 s collide within the first seconds (the
+    // Seven robots in world1 for 60 s with experiment seed 8: two of them get
+    // stuck against something within the minute (found with `endoswarm sweep
+    // --scenario world1 --robots 7 --runs 1 --duration 60 --seed 8 --json`; the
     // scenario's crash policy disables a robot for good).
     const submitted = await api("POST", "api/experiments", {
       name: "crash replay", scenario: "world1", robot_counts: [7], runs_per_count: 1,
-      duration_s: 60, checkpoints_s: [60], seed: 1, trace_interval_s: 0.5,
+      duration_s: 60, checkpoints_s: [60], seed: 8, trace_interval_s: 0.5,
     });
     assert.equal(submitted.status, 201, JSON.stringify(submitted.body));
     await waitForExperiment(submitted.body.id, ["succeeded"]);
