@@ -89,6 +89,22 @@ TEST(Scenario, StartAreaMustBeFreeAndRubbishMustFit) {
   EXPECT_TRUE(has_problem(problems_of(d), "/rubbish/count"));
 }
 
+TEST(Scenario, SonarMountBinMarkerAndStuckTimeAreChecked) {
+  auto d = test::room_document();
+  d["sonar"]["lateral_offset_m"] = 0.25;  // more than half the robot's 0.38 m width
+  d["bins"][0]["marker"] = "door";
+  d["crash"]["stuck_s"] = 61;
+  const auto problems = problems_of(d);
+  EXPECT_TRUE(has_problem(problems, "/sonar/lateral_offset_m"));
+  EXPECT_TRUE(has_problem(problems, "/bins/0/marker"));
+  EXPECT_TRUE(has_problem(problems, "/crash/stuck_s"));
+  EXPECT_EQ(problems.size(), 3u);
+  d["sonar"]["lateral_offset_m"] = 0.19;
+  d["bins"][0]["marker"] = "entrance";
+  d["crash"]["stuck_s"] = 2.0;
+  EXPECT_TRUE(problems_of(d).empty());
+}
+
 TEST(Scenario, BinOverlappingAnObstacleIsAProblem) {
   auto d = test::room_document();
   d["bins"][0]["center_m"] = {5.0, 6.0};

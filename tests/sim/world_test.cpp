@@ -278,6 +278,39 @@ TEST(Crash, TwoRobotsMeetingHeadOnBothCrash) {
   EXPECT_TRUE(w.robot(1).crashed);
 }
 
+TEST(Crash, AContactIsACrashOnlyOnceItLastsStuckSeconds) {
+  Action forward, back;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  back.left_wheel_mps = back.right_wheel_mps = -0.5;
+  // stuck_s 2: touching the obstacle for under a second and backing off is a
+  // contact, not a crash ...
+  World brief(room({{"crash", {{"policy", "disable"}, {"stall_s", 5.0}, {"stuck_s", 2.0}}}}), 1, 1);
+  brief.place_robot(0, 3.5, 5.0, 0.0);
+  int ticks = 0;
+  std::vector<Event> events;
+  const std::vector<Action> go(1, forward), away(1, back);
+  while (brief.robot(0).contacts == 0 && ticks++ < 100) brief.step(go, events);
+  ASSERT_EQ(brief.robot(0).contacts, 1);
+  for (int i = 0; i < 5; ++i) brief.step(go, events);  // 0.5 s pushing
+  for (int i = 0; i < 20; ++i) brief.step(away, events);
+  EXPECT_EQ(count(events, EventKind::crash, true), 0);
+  EXPECT_FALSE(brief.robot(0).crashed);
+  EXPECT_LT(brief.robot(0).x_m, 4.5 - 0.225 - 0.3);  // it drove away
+  // ... pushing on for 2 s disables it; with stuck_s 0 the first touch does.
+  World stuck(room({{"crash", {{"policy", "disable"}, {"stall_s", 5.0}, {"stuck_s", 2.0}}}}), 1, 1);
+  stuck.place_robot(0, 3.5, 5.0, 0.0);
+  events = run_ticks(stuck, 60, forward);
+  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_TRUE(stuck.robot(0).crashed);
+  World first(room({{"crash", {{"policy", "disable"}, {"stall_s", 5.0}, {"stuck_s", 0.0}}}}), 1, 1);
+  first.place_robot(0, 3.5, 5.0, 0.0);
+  ticks = 0;
+  events.clear();
+  while (first.robot(0).contacts == 0 && ticks++ < 100) first.step(go, events);
+  EXPECT_TRUE(first.robot(0).crashed);
+  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+}
+
 TEST(Crash, StallAndRecoverPolicy) {
   World w(room({{"crash", {{"policy", "stall_and_recover"}, {"stall_s", 1.0}}}}), 1, 1);
   w.place_robot(0, 3.5, 5.0, 0.0);
