@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "cli/server_process.hpp"
+#include "store/temp_dir.hpp"
 
 namespace endoswarm::test {
 namespace {
@@ -25,24 +26,6 @@ namespace beast = boost::beast;
 namespace http = beast::http;
 namespace net = boost::asio;
 using namespace std::chrono_literals;
-
-class TempDirectory {
- public:
-  TempDirectory() {
-    std::random_device device;
-    path_ = std::filesystem::temp_directory_path() /
-            ("endoswarm-abuse-" + std::to_string(device()) + std::to_string(device()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDirectory() {
-    std::error_code error;
-    std::filesystem::remove_all(path_, error);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 struct RawConnection {
   net::io_context io;
@@ -70,7 +53,7 @@ struct RawConnection {
 // Sends the whole oversized request, as a naive client would, and still gets the
 // answer: the server reads and discards the rest before closing.
 TEST(Abuse, OversizedHeadersAndBodiesSentInFullGetTheirAnswer) {
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1", "--web-root", ""},
                        dir.file("log"));
   {
@@ -104,7 +87,7 @@ TEST(Abuse, OversizedHeadersAndBodiesSentInFullGetTheirAnswer) {
 }
 
 TEST(Abuse, SlowlorisConnectionsAreClosedAndOthersAreServed) {
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1", "--web-root", "",
                         "--read-timeout-s", "1", "--http-threads", "2"},
                        dir.file("log"));
@@ -136,7 +119,7 @@ TEST(Abuse, SlowlorisConnectionsAreClosedAndOthersAreServed) {
 }
 
 TEST(Abuse, RawPathTraversalTargetsNeverLeaveTheWebRoot) {
-  TempDirectory dir;
+  TempDir dir;
   const std::string secret = "never-serve-this-7d3a";
   std::filesystem::create_directories(dir.file("web/assets"));
   std::ofstream(dir.file("web/index.html")) << "<h1>endoswarm</h1>";

@@ -15,30 +15,13 @@
 
 #include "cli/run_process.hpp"
 #include "cli/server_process.hpp"
+#include "store/temp_dir.hpp"
 
 namespace endoswarm::test {
 namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-class TempDirectory {
- public:
-  TempDirectory() {
-    std::random_device device;
-    path_ = std::filesystem::temp_directory_path() /
-            ("endoswarm-chaos-" + std::to_string(device()) + std::to_string(device()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDirectory() {
-    std::error_code error;
-    std::filesystem::remove_all(path_, error);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 std::string number_list(const json& values) {
   std::string text;
@@ -105,7 +88,7 @@ void expect_each_run_succeeded_once(const ServerProcess& server, std::int64_t id
 }
 
 TEST(Chaos, TwentyKillNinesDuringASweepLoseNothing) {
-  TempDirectory dir;
+  TempDir dir;
   const auto db = dir.file("db.sqlite");
   // 16 short paced runs (0.2 s of wall time each at 100x): kills land before,
   // during and between runs, while results and traces are being written.
@@ -151,7 +134,7 @@ TEST(Chaos, TwentyKillNinesDuringASweepLoseNothing) {
 }
 
 TEST(Chaos, SigtermMidSweepExitsWithinTheGracePeriodAndLosesNothing) {
-  TempDirectory dir;
+  TempDir dir;
   const auto db = dir.file("db.sqlite");
   const json request = {{"scenario", "world1"}, {"robot_counts", {2}},       {"runs_per_count", 6},
                         {"duration_s", 60},     {"checkpoints_s", {30, 60}}, {"seed", 3},
@@ -216,7 +199,7 @@ class SmallFileSystem {
 };
 
 TEST(Chaos, AFullDiskFailsRunsWithAReasonAndTheServiceRecovers) {
-  TempDirectory dir;
+  TempDir dir;
   SmallFileSystem disk(dir.file("disk"));
   if (!disk.mounted()) GTEST_SKIP() << "mounting a tmpfs is not permitted here";
   const auto db = dir.file("disk/db.sqlite");

@@ -21,6 +21,7 @@
 
 #include "cli/run_process.hpp"
 #include "cli/server_process.hpp"
+#include "store/temp_dir.hpp"
 
 extern char** environ;
 
@@ -30,24 +31,6 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
-
-class TempDirectory {
- public:
-  TempDirectory() {
-    std::random_device device;
-    path_ = fs::temp_directory_path() /
-            ("endoswarm-cluster-" + std::to_string(device()) + std::to_string(device()));
-    fs::create_directories(path_);
-  }
-  ~TempDirectory() {
-    std::error_code error;
-    fs::remove_all(path_, error);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 ProcessResult endoswarm(std::vector<std::string> args) {
   args.insert(args.begin(), ENDOSWARM_EXE);
@@ -108,7 +91,7 @@ json without_timing(json report) {
 }
 
 TEST(Cluster, ArrayWithKilledAndRetriedTasksCollectsToTheSweep) {
-  TempDirectory dir;
+  TempDir dir;
   const auto plan = dir.file("plan.json"), out = dir.file("results");
   const std::vector<std::string> sweep_flags = {"--scenario", "world1", "--robots",      "1,2",
                                                 "--runs",     "3",      "--duration",    "300",
@@ -184,7 +167,7 @@ TEST(Cluster, ArrayWithKilledAndRetriedTasksCollectsToTheSweep) {
 }
 
 // A small finished plan in `dir`: 3 runs of world1 with one robot.
-std::string small_plan(const TempDirectory& dir, const std::string& out) {
+std::string small_plan(const TempDir& dir, const std::string& out) {
   const auto plan = dir.file("plan.json");
   const auto planned = endoswarm({"plan", "--scenario", "world1", "--robots", "1", "--runs", "3",
                                   "--duration", "10", "--seed", "3", "--out", plan});
@@ -195,7 +178,7 @@ std::string small_plan(const TempDirectory& dir, const std::string& out) {
 }
 
 TEST(Cluster, CollectListsMissingDuplicatedForeignAndCorruptedResults) {
-  TempDirectory dir;
+  TempDir dir;
   const auto out = dir.file("results");
   const auto plan = small_plan(dir, out);
   ASSERT_EQ(endoswarm({"collect", "--plan", plan, out}).status, 0);
@@ -230,7 +213,7 @@ TEST(Cluster, CollectListsMissingDuplicatedForeignAndCorruptedResults) {
 }
 
 TEST(Cluster, BadIndicesPlansAndFlagsExit2) {
-  TempDirectory dir;
+  TempDir dir;
   const auto out = dir.file("results");
   const auto plan = small_plan(dir, out);
   const auto expect_usage = [](const ProcessResult& r, const std::string& needle) {
@@ -300,7 +283,7 @@ TEST(Cluster, BadIndicesPlansAndFlagsExit2) {
 }
 
 TEST(Cluster, ImportIntoServiceEqualsCollectedAndLocalExperiment) {
-  TempDirectory dir;
+  TempDir dir;
   std::ofstream(dir.file("token")) << "s3cret\n";
   const json experiment = {{"name", "cluster import"},
                            {"scenario", "world1"},

@@ -15,30 +15,13 @@
 #include <thread>
 
 #include "cli/server_process.hpp"
+#include "store/temp_dir.hpp"
 
 namespace endoswarm::test {
 namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-class TempDirectory {
- public:
-  TempDirectory() {
-    std::random_device device;
-    path_ = std::filesystem::temp_directory_path() /
-            ("endoswarm-load-" + std::to_string(device()) + std::to_string(device()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDirectory() {
-    std::error_code error;
-    std::filesystem::remove_all(path_, error);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 // "2026-12-14T05:01:02.123Z" as seconds since the epoch.
 double unix_seconds(const std::string& iso) {
@@ -65,7 +48,7 @@ std::vector<json> all_experiments(const ServerProcess& server) {
 }
 
 TEST(Load, AThousandConcurrentSubmissionsAreStoredOnceAndDrainInOrder) {
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server(
       {"--db", dir.file("db.sqlite"), "--workers", "2", "--web-root", "", "--http-threads", "4"},
       dir.file("log"));

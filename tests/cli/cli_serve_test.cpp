@@ -18,30 +18,13 @@
 
 #include "cli/run_process.hpp"
 #include "cli/server_process.hpp"
+#include "store/temp_dir.hpp"
 
 namespace endoswarm::test {
 namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-class TempDirectory {
- public:
-  TempDirectory() {
-    std::random_device device;
-    path_ = std::filesystem::temp_directory_path() /
-            ("endoswarm-serve-" + std::to_string(device()) + std::to_string(device()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDirectory() {
-    std::error_code error;
-    std::filesystem::remove_all(path_, error);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 std::string number_list(const json& values) {
   std::string text;
@@ -98,7 +81,7 @@ std::string slurp(const std::string& path) {
 }
 
 TEST(Serve, RunsEqualEndoswarmRunWithTheirSeeds) {
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "2"}, dir.file("log"));
   const json request = {{"name", "compare"},   {"scenario", "world1"}, {"robot_counts", {1, 2}},
                         {"runs_per_count", 2}, {"duration_s", 60},     {"checkpoints_s", {30, 60}},
@@ -130,7 +113,7 @@ TEST(Serve, RunsEqualEndoswarmRunWithTheirSeeds) {
 }
 
 TEST(Serve, RecoversFromKillNineAndFinishesEveryRunOnce) {
-  TempDirectory dir;
+  TempDir dir;
   const auto db = dir.file("db.sqlite");
   // Paced runs (60 simulated s per wall s) are surely in flight when we kill.
   const json request = {{"scenario", "world1"}, {"robot_counts", {1, 2}},    {"runs_per_count", 2},
@@ -185,7 +168,7 @@ TEST(Serve, RecoversFromKillNineAndFinishesEveryRunOnce) {
 }
 
 TEST(Serve, SigtermRequeuesRunsThatOutlastTheGracePeriodAndExitsZero) {
-  TempDirectory dir;
+  TempDir dir;
   const auto db = dir.file("db.sqlite");
   ServerProcess server({"--db", db, "--workers", "1", "--grace-s", "0.2"}, dir.file("log"));
   const json request = {{"scenario", "world1"}, {"robot_counts", {1}},    {"runs_per_count", 1},
@@ -207,7 +190,7 @@ TEST(Serve, SigtermRequeuesRunsThatOutlastTheGracePeriodAndExitsZero) {
 }
 
 TEST(Serve, ManyConcurrentClientsSubmitAndRead) {
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "2"}, dir.file("log"));
   const json request = {{"scenario", "world1"},
                         {"robot_counts", {1}},
@@ -251,7 +234,7 @@ TEST(Serve, ManyConcurrentClientsSubmitAndRead) {
 }
 
 TEST(Serve, TokenProtectsMutationsOverTheWire) {
-  TempDirectory dir;
+  TempDir dir;
   std::ofstream(dir.file("token")) << "t0ken\n";
   ServerProcess server(
       {"--db", dir.file("db.sqlite"), "--workers", "1", "--token-file", dir.file("token")},
@@ -279,7 +262,7 @@ TEST(Serve, TokenProtectsMutationsOverTheWire) {
 TEST(Serve, OversizedBodiesGet413OverTheWire) {
   namespace beast = boost::beast;
   namespace http = beast::http;
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
   boost::asio::io_context io;
   beast::tcp_stream stream(io);
@@ -298,7 +281,7 @@ TEST(Serve, OversizedBodiesGet413OverTheWire) {
 }
 
 TEST(Health, ExitsZeroOnlyForAHealthyService) {
-  TempDirectory dir;
+  TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
   const auto url = "http://127.0.0.1:" + std::to_string(server.port());
   const auto healthy = run_process({ENDOSWARM_EXE, "health", "--url", url});
@@ -311,7 +294,7 @@ TEST(Health, ExitsZeroOnlyForAHealthyService) {
 }
 
 TEST(Migrate, CreatesASchemaAndRefusesForeignFilesUntouched) {
-  TempDirectory dir;
+  TempDir dir;
   const auto created = run_process({ENDOSWARM_EXE, "migrate", "--db", dir.file("new.sqlite")});
   EXPECT_EQ(created.status, 0) << created.err;
   EXPECT_NE(created.out.find("from schema version 0 to"), std::string::npos) << created.out;

@@ -1,4 +1,5 @@
-// A fresh temporary directory per test, removed afterwards.
+// A fresh temporary directory per test, removed afterwards (store, service and
+// CLI tests).
 #pragma once
 
 #include <filesystem>
@@ -14,7 +15,7 @@ class TempDir {
   TempDir() {
     std::random_device device;
     path_ = std::filesystem::temp_directory_path() /
-            ("endoswarm-store-" + std::to_string(device()) + std::to_string(device()));
+            ("endoswarm-test-" + std::to_string(device()) + std::to_string(device()));
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {
