@@ -13,6 +13,7 @@
 #include <set>
 #include <thread>
 
+#include "cli/rerun.hpp"
 #include "cli/run_process.hpp"
 #include "cli/server_process.hpp"
 #include "store/temp_dir.hpp"
@@ -22,24 +23,6 @@ namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-std::string number_list(const json& values) {
-  std::string text;
-  for (const auto& v : values) {
-    if (!text.empty()) text.push_back(',');
-    text += v.dump();
-  }
-  return text;
-}
-
-json rerun(const json& config, const json& run) {
-  const auto result = run_process(
-      {ENDOSWARM_EXE, "run", "--scenario", config["scenario"].get<std::string>(), "--robots",
-       run["robots"].dump(), "--seed", run["seed"].dump(), "--duration",
-       config["duration_s"].dump(), "--checkpoints", number_list(config["checkpoints_s"])});
-  EXPECT_EQ(result.status, 0) << result.err;
-  return json::parse(result.out);
-}
 
 bool finished(const std::string& status) {
   return status == "succeeded" || status == "failed" || status == "cancelled";

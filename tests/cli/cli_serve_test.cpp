@@ -16,6 +16,7 @@
 #include <random>
 #include <thread>
 
+#include "cli/rerun.hpp"
 #include "cli/run_process.hpp"
 #include "cli/server_process.hpp"
 #include "store/temp_dir.hpp"
@@ -26,32 +27,7 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-std::string number_list(const json& values) {
-  std::string text;
-  for (const auto& v : values) {
-    if (!text.empty()) text.push_back(',');
-    text += v.dump();
-  }
-  return text;
-}
-
 // `endoswarm run` with the run's own seed, as a user would rerun it.
-json rerun(const json& config, const json& run, const std::string& trace_csv = "") {
-  std::vector<std::string> argv = {ENDOSWARM_EXE,   "run",
-                                   "--scenario",    config["scenario"].get<std::string>(),
-                                   "--robots",      run["robots"].dump(),
-                                   "--seed",        run["seed"].dump(),
-                                   "--duration",    config["duration_s"].dump(),
-                                   "--checkpoints", number_list(config["checkpoints_s"])};
-  if (!trace_csv.empty()) {
-    argv.insert(argv.end(),
-                {"--trace-csv", trace_csv, "--trace-interval", config["trace_interval_s"].dump()});
-  }
-  const auto result = run_process(argv);
-  EXPECT_EQ(result.status, 0) << result.err;
-  return json::parse(result.out);
-}
-
 bool finished(const std::string& status) {
   return status == "succeeded" || status == "failed" || status == "cancelled";
 }
