@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 namespace endoswarm::sim {
@@ -135,6 +136,59 @@ inline bool shapes_overlap(const Shape& a, const Shape& b, double margin_m = 0.0
   for (const Vec2 v : b.vertices)
     if (distance_to_shape(v, a) < margin_m) return true;
   return false;
+}
+
+/// Cyrus-Beck clipping of the segment a + t (b - a), 0 <= t <= 1, against a convex
+/// counter-clockwise polygon: the part inside is t in [enter, exit], empty when
+/// enter > exit. `entered` says that the segment crosses an edge inwards at
+/// `enter` (so a lies strictly outside the polygon).
+struct Clip {
+  double enter = 0.0, exit = 1.0;
+  bool entered = false;
+  bool empty() const { return enter > exit; }
+};
+inline Clip clip_segment(Vec2 a, Vec2 b, std::span<const Vec2> polygon) {
+  Clip c;
+  const Vec2 d = b - a;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 v = polygon[i], e = polygon[(i + 1) % n] - v;
+    const Vec2 outward{e.y, -e.x};
+    const double num = dot(outward, a - v), den = dot(outward, d);
+    if (den == 0) {
+      if (num > 0) return {1.0, 0.0, false};  // parallel to the edge, outside it
+      continue;
+    }
+    const double t = -num / den;
+    if (den < 0 && t > c.enter)
+      c.enter = t, c.entered = true;
+    else if (den > 0)
+      c.exit = std::min(c.exit, t);
+    if (c.empty()) return c;
+  }
+  return c;
+}
+
+/// Where the ray from a towards b first enters a shape from outside, as a
+/// fraction of a-b in [0, 1]; -1 when it does not (a ray starting inside a
+/// shape does not see it). The semantics of Box2D's b2Shape::RayCast: polygons
+/// without their skin; a ray starting on a circle and heading in hits at 0.
+inline double ray_entry(Vec2 a, Vec2 b, std::span<const Vec2> polygon) {
+  const Clip c = clip_segment(a, b, polygon);
+  return c.entered && !c.empty() ? c.enter : -1.0;
+}
+inline double ray_entry(Vec2 a, Vec2 b, const Shape& s) {
+  const Vec2 d = b - a;
+  if (s.kind == Shape::Kind::circle) {
+    const Vec2 from_center = a - s.center;
+    const double outside = dot(from_center, from_center) - s.radius_m * s.radius_m;
+    const double along = dot(from_center, d), dd = dot(d, d);
+    const double sigma = along * along - dd * outside;
+    if (sigma < 0 || dd <= 0) return -1.0;
+    const double t = -(along + std::sqrt(sigma));
+    return t >= 0 && t <= dd ? t / dd : -1.0;
+  }
+  return ray_entry(a, b, std::span<const Vec2>(s.vertices));
 }
 
 /// Axis-aligned bounds of a shape: {min, max}.

@@ -10,6 +10,7 @@
 
 #include "endoswarm/sim/scenario.hpp"
 #include "geometry.hpp"
+#include "grid.hpp"
 
 namespace endoswarm::sim {
 
@@ -76,44 +77,24 @@ struct TimingSpec {
 
 /// Static shapes bucketed in a uniform grid, for "is this point free" queries.
 struct ShapeGrid {
-  double cell_m = 2.0;
-  int nx = 0, ny = 0;
-  std::vector<std::vector<int>> cells;  // shape indices per cell, row-major
+  UniformGrid grid;
   std::vector<Shape> shapes;
 
-  void build(std::vector<Shape> all, double width_m, double height_m, double cell) {
+  void build(std::vector<Shape> all, double width_m, double height_m, double cell_m) {
     shapes = std::move(all);
-    cell_m = cell;
-    nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
-    ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
-    cells.assign(static_cast<std::size_t>(nx) * ny, {});
+    grid.reset(width_m, height_m, cell_m);
     for (int i = 0; i < static_cast<int>(shapes.size()); ++i) {
       const auto [lo, hi] = bounds(shapes[i]);
-      for_cells(lo, hi, [&](std::vector<int>& c) { c.push_back(i); });
+      grid.insert(lo, hi, i);
     }
-  }
-
-  template <class F>
-  void for_cells(Vec2 lo, Vec2 hi, F&& f) {
-    const int x0 = std::clamp(static_cast<int>(std::floor(lo.x / cell_m)), 0, nx - 1);
-    const int x1 = std::clamp(static_cast<int>(std::floor(hi.x / cell_m)), 0, nx - 1);
-    const int y0 = std::clamp(static_cast<int>(std::floor(lo.y / cell_m)), 0, ny - 1);
-    const int y1 = std::clamp(static_cast<int>(std::floor(hi.y / cell_m)), 0, ny - 1);
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) f(cells[static_cast<std::size_t>(y) * nx + x]);
   }
 
   /// Whether a disc of radius `r` at `p` keeps clear of every shape.
   bool clear(Vec2 p, double r) const {
-    const int x0 = std::clamp(static_cast<int>(std::floor((p.x - r) / cell_m)), 0, nx - 1);
-    const int x1 = std::clamp(static_cast<int>(std::floor((p.x + r) / cell_m)), 0, nx - 1);
-    const int y0 = std::clamp(static_cast<int>(std::floor((p.y - r) / cell_m)), 0, ny - 1);
-    const int y1 = std::clamp(static_cast<int>(std::floor((p.y + r) / cell_m)), 0, ny - 1);
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x)
-        for (const int i : cells[static_cast<std::size_t>(y) * nx + x])
-          if (distance_to_shape(p, shapes[i]) < r) return false;
-    return true;
+    bool clear_of_all = true;
+    grid.for_each_near(
+        p, r, [&](int i) { clear_of_all = clear_of_all && distance_to_shape(p, shapes[i]) >= r; });
+    return clear_of_all;
   }
 };
 

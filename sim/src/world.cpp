@@ -4,6 +4,7 @@
 #include <box2d/box2d.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -59,93 +60,27 @@ class CrashListener : public b2ContactListener {
   }
 };
 
-// Closest hit of a ray, ignoring one robot's own body.
-class SonarRay : public b2RayCastCallback {
- public:
-  explicit SonarRay(int self) : self_(self) {}
-  float fraction = 1.0f;
-  float ReportFixture(b2Fixture* f, const b2Vec2&, const b2Vec2&, float frac) override {
-    if (kind_of(f) == FixtureKind::robot && index_of(f) == self_) return -1.0f;
-    fraction = frac;
-    return frac;
-  }
-
- private:
-  int self_;
-};
-
 // Whether segment a-b meets a shape: Cyrus-Beck clipping against a convex
 // (counter-clockwise) polygon, or the segment's distance to a circle's centre.
 bool segment_hits(Vec2 a, Vec2 b, const Shape& s) {
   if (s.kind == Shape::Kind::circle) return distance_to_segment(s.center, a, b) <= s.radius_m;
-  const Vec2 d = b - a;
-  double enter = 0.0, exit = 1.0;
-  const std::size_t n = s.vertices.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 v = s.vertices[i], e = s.vertices[(i + 1) % n] - v;
-    const Vec2 outward{e.y, -e.x};
-    const double num = dot(outward, a - v), den = dot(outward, d);
-    if (den == 0) {
-      if (num > 0) return false;
-      continue;
-    }
-    const double t = -num / den;
-    if (den < 0)
-      enter = std::max(enter, t);
-    else
-      exit = std::min(exit, t);
-    if (enter > exit) return false;
-  }
-  return true;
+  return !clip_segment(a, b, s.vertices).empty();
 }
+
+// A static shape the sensors cannot see through: an obstacle, a bin wall or an
+// arena wall, with its bounds.
+struct Occluder {
+  Shape shape;
+  Vec2 lo, hi;
+  int bin = -1;             // the bin of a bin wall, else -1
+  bool arena_wall = false;  // the camera skips these (never between two points inside)
+};
 
 enum class PieceState : std::uint8_t { free, carried, binned };
 
 struct Piece {
   Vec2 position;
   PieceState state = PieceState::free;
-};
-
-// Indices of points in a uniform grid (cell side `cell_m`), for range queries.
-struct PointGrid {
-  double cell_m = 4.0;
-  int nx = 1, ny = 1;
-  std::vector<std::vector<int>> cells;
-  void reset(double width_m, double height_m, double cell) {
-    cell_m = cell;
-    nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
-    ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
-    cells.assign(static_cast<std::size_t>(nx) * ny, {});
-  }
-  std::vector<int>& cell_at(Vec2 p) {
-    const int x = std::clamp(static_cast<int>(std::floor(p.x / cell_m)), 0, nx - 1);
-    const int y = std::clamp(static_cast<int>(std::floor(p.y / cell_m)), 0, ny - 1);
-    return cells[static_cast<std::size_t>(y) * nx + x];
-  }
-  void insert(Vec2 p, int id) { cell_at(p).push_back(id); }
-  template <class F>
-  void for_each_cell(Vec2 lo, Vec2 hi, F&& f) {
-    const int x0 = std::clamp(static_cast<int>(std::floor(lo.x / cell_m)), 0, nx - 1);
-    const int x1 = std::clamp(static_cast<int>(std::floor(hi.x / cell_m)), 0, nx - 1);
-    const int y0 = std::clamp(static_cast<int>(std::floor(lo.y / cell_m)), 0, ny - 1);
-    const int y1 = std::clamp(static_cast<int>(std::floor(hi.y / cell_m)), 0, ny - 1);
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) f(cells[static_cast<std::size_t>(y) * nx + x]);
-  }
-  void erase(Vec2 p, int id) {
-    auto& c = cell_at(p);
-    c.erase(std::find(c.begin(), c.end(), id));
-  }
-  template <class F>
-  void for_each_near(Vec2 p, double r, F&& f) const {
-    const int x0 = std::clamp(static_cast<int>(std::floor((p.x - r) / cell_m)), 0, nx - 1);
-    const int x1 = std::clamp(static_cast<int>(std::floor((p.x + r) / cell_m)), 0, nx - 1);
-    const int y0 = std::clamp(static_cast<int>(std::floor((p.y - r) / cell_m)), 0, ny - 1);
-    const int y1 = std::clamp(static_cast<int>(std::floor((p.y + r) / cell_m)), 0, ny - 1);
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x)
-        for (const int id : cells[static_cast<std::size_t>(y) * nx + x]) f(id);
-  }
 };
 
 struct Candidate {
@@ -162,11 +97,9 @@ struct World::Impl {
   std::shared_ptr<const Scenario> scenario;
   const Scenario& sc;
   b2World world{b2Vec2(0.0f, 0.0f)};
-  // Camera occluders: obstacles and bin walls (with their bin, or -1) in a grid.
-  std::vector<Shape> occluder_shapes;
-  std::vector<std::pair<Vec2, Vec2>> occluder_bounds;
-  std::vector<int> occluder_bin;
-  PointGrid occluder_grid;
+  // What the sonars and the camera cannot see through, in a 2 m grid.
+  std::vector<Occluder> occluders;
+  UniformGrid occluder_grid;
   CrashListener crashes;
   std::vector<b2Body*> bodies;
   std::vector<RobotState> robots;
@@ -175,7 +108,10 @@ struct World::Impl {
   std::vector<int> docked_at;  // charger index or -1
   std::vector<Piece> pieces;
   std::vector<Vec2> initial_rubbish;
-  PointGrid free_pieces, robot_grid;
+  UniformGrid free_pieces, robot_grid;
+  // Each robot's box (corners counter-clockwise) and its bounds, as of the last refresh.
+  std::vector<std::array<Vec2, 4>> robot_boxes;
+  std::vector<std::pair<Vec2, Vec2>> robot_box_bounds;
   int collected = 0;
   long long ticks = 0;
 
@@ -199,13 +135,8 @@ struct World::Impl {
   }
 
   void add_static_polygon(const std::vector<Vec2>& vertices, FixtureKind kind, int index) {
-    add_static_polygon(world, vertices, kind, index);
-  }
-
-  static void add_static_polygon(b2World& into, const std::vector<Vec2>& vertices, FixtureKind kind,
-                                 int index) {
     b2BodyDef def;
-    b2Body* body = into.CreateBody(&def);
+    b2Body* body = world.CreateBody(&def);
     b2Vec2 points[b2_maxPolygonVertices];
     for (std::size_t i = 0; i < vertices.size(); ++i)
       points[i].Set(static_cast<float>(vertices[i].x), static_cast<float>(vertices[i].y));
@@ -219,44 +150,41 @@ struct World::Impl {
 
   void build_static() {
     const double w = sc.arena_width_m, h = sc.arena_height_m, t = sc.wall_thickness_m;
-    add_static_polygon(rectangle({w / 2, -t / 2}, w + 2 * t, t), FixtureKind::wall, 0);
-    add_static_polygon(rectangle({w / 2, h + t / 2}, w + 2 * t, t), FixtureKind::wall, 1);
-    add_static_polygon(rectangle({-t / 2, h / 2}, t, h), FixtureKind::wall, 2);
-    add_static_polygon(rectangle({w + t / 2, h / 2}, t, h), FixtureKind::wall, 3);
+    occluder_grid.reset(w, h, 2.0);
+    auto add_occluder = [&](const Shape& shape, int bin, bool arena_wall) {
+      const auto [lo, hi] = bounds(shape);
+      occluder_grid.insert(lo, hi, static_cast<int>(occluders.size()));
+      occluders.push_back({shape, lo, hi, bin, arena_wall});
+    };
+    const std::vector<Vec2> walls[] = {
+        rectangle({w / 2, -t / 2}, w + 2 * t, t), rectangle({w / 2, h + t / 2}, w + 2 * t, t),
+        rectangle({-t / 2, h / 2}, t, h), rectangle({w + t / 2, h / 2}, t, h)};
+    for (int i = 0; i < 4; ++i) {
+      add_static_polygon(walls[i], FixtureKind::wall, i);
+      add_occluder({Shape::Kind::polygon, walls[i], {}, 0.0}, -1, true);
+    }
     for (std::size_t i = 0; i < sc.obstacles.size(); ++i) {
       const auto& o = sc.obstacles[i];
+      add_occluder(o, -1, false);
       if (o.kind == Shape::Kind::polygon) {
         add_static_polygon(o.vertices, FixtureKind::obstacle, static_cast<int>(i));
         continue;
       }
-      for (b2World* into : {&world}) {
-        b2BodyDef def;
-        def.position.Set(static_cast<float>(o.center.x), static_cast<float>(o.center.y));
-        b2Body* body = into->CreateBody(&def);
-        b2CircleShape circle;
-        circle.m_radius = static_cast<float>(o.radius_m);
-        b2FixtureDef fd;
-        fd.shape = &circle;
-        fd.userData.pointer = tag(FixtureKind::obstacle, static_cast<int>(i));
-        body->CreateFixture(&fd);
-      }
+      b2BodyDef def;
+      def.position.Set(static_cast<float>(o.center.x), static_cast<float>(o.center.y));
+      b2Body* body = world.CreateBody(&def);
+      b2CircleShape circle;
+      circle.m_radius = static_cast<float>(o.radius_m);
+      b2FixtureDef fd;
+      fd.shape = &circle;
+      fd.userData.pointer = tag(FixtureKind::obstacle, static_cast<int>(i));
+      body->CreateFixture(&fd);
     }
     for (std::size_t b = 0; b < sc.bins.size(); ++b)
-      for (const auto& wall : sc.bins[b].walls)
+      for (const auto& wall : sc.bins[b].walls) {
         add_static_polygon(wall.vertices, FixtureKind::bin_wall, static_cast<int>(b));
-    // The camera's occluders (arena walls never lie between two points inside the arena).
-    occluder_grid.reset(sc.arena_width_m, sc.arena_height_m, 2.0);
-    auto add_occluder = [&](const Shape& shape, int bin) {
-      const int id = static_cast<int>(occluder_shapes.size());
-      occluder_shapes.push_back(shape);
-      occluder_bounds.push_back(bounds(shape));
-      occluder_bin.push_back(bin);
-      const auto [lo, hi] = occluder_bounds.back();
-      occluder_grid.for_each_cell(lo, hi, [&](std::vector<int>& cell) { cell.push_back(id); });
-    };
-    for (const auto& o : sc.obstacles) add_occluder(o, -1);
-    for (std::size_t b = 0; b < sc.bins.size(); ++b)
-      for (const auto& wall : sc.bins[b].walls) add_occluder(wall, static_cast<int>(b));
+        add_occluder(wall, static_cast<int>(b), false);
+      }
   }
 
   // Uniform in free space, at least the clearance from obstacles and from each other.
@@ -313,7 +241,10 @@ struct World::Impl {
 
   // Copies poses out of Box2D and rebuilds the robot grid.
   void refresh_robots() {
-    for (auto& c : robot_grid.cells) c.clear();
+    robot_grid.clear();
+    robot_boxes.resize(robots.size());
+    robot_box_bounds.resize(robots.size());
+    const double hx = sc.robot.length_m / 2, hy = sc.robot.width_m / 2;
     for (std::size_t i = 0; i < robots.size(); ++i) {
       auto& r = robots[i];
       const b2Vec2 p = bodies[i]->GetPosition();
@@ -324,9 +255,22 @@ struct World::Impl {
       r.turn_radps = commanded_turn_radps[i];
       r.battery_fraction = r.battery_j / sc.battery.capacity_j;
       robot_grid.insert({r.x_m, r.y_m}, static_cast<int>(i));
+      const double cs = std::cos(r.theta_rad), sn = std::sin(r.theta_rad);
+      auto& box = robot_boxes[i];
+      Vec2 lo{r.x_m, r.y_m}, hi = lo;
+      for (int k = 0; k < 4; ++k) {
+        const double cx = (k == 1 || k == 2) ? hx : -hx, cy = k >= 2 ? hy : -hy;
+        box[k] = {r.x_m + cs * cx - sn * cy, r.y_m + sn * cx + cs * cy};
+        lo = {std::min(lo.x, box[k].x), std::min(lo.y, box[k].y)};
+        hi = {std::max(hi.x, box[k].x), std::max(hi.y, box[k].y)};
+      }
+      robot_box_bounds[i] = {lo, hi};
     }
   }
 
+  // Range of one sonar ray: the nearest entry into an obstacle, a bin wall, an
+  // arena wall or another robot's box along the ray, within [min, max] range
+  // (Box2D's ray-cast semantics, see ray_entry).
   double sonar(int i, double angle_rad, double lateral_m) const {
     const auto& r = robots[i];
     const double front = sc.robot.length_m / 2;
@@ -335,10 +279,26 @@ struct World::Impl {
     const double a = r.theta_rad + angle_rad;
     const double max = sc.sonar.max_range_m;
     const Vec2 end{origin.x + max * std::cos(a), origin.y + max * std::sin(a)};
-    SonarRay ray(i);
-    world.RayCast(&ray, b2Vec2(static_cast<float>(origin.x), static_cast<float>(origin.y)),
-                  b2Vec2(static_cast<float>(end.x), static_cast<float>(end.y)));
-    return std::clamp(static_cast<double>(ray.fraction) * max, sc.sonar.min_range_m, max);
+    const Vec2 lo{std::min(origin.x, end.x), std::min(origin.y, end.y)};
+    const Vec2 hi{std::max(origin.x, end.x), std::max(origin.y, end.y)};
+    auto apart = [&](const Vec2& slo, const Vec2& shi) {
+      return shi.x < lo.x || slo.x > hi.x || shi.y < lo.y || slo.y > hi.y;
+    };
+    double nearest = 1.0;
+    auto hit = [&](double t) {
+      if (t >= 0 && t < nearest) nearest = t;
+    };
+    occluder_grid.for_each_in(lo, hi, [&](int id) {
+      const auto& o = occluders[id];
+      if (!apart(o.lo, o.hi)) hit(ray_entry(origin, end, o.shape));
+    });
+    // Robots are in the grid by their centres: widen the query by a box's half diagonal.
+    const double reach = std::hypot(sc.robot.length_m, sc.robot.width_m) / 2;
+    robot_grid.for_each_in({lo.x - reach, lo.y - reach}, {hi.x + reach, hi.y + reach}, [&](int id) {
+      if (id == i || apart(robot_box_bounds[id].first, robot_box_bounds[id].second)) return;
+      hit(ray_entry(origin, end, std::span<const Vec2>(robot_boxes[id])));
+    });
+    return std::clamp(nearest * max, sc.sonar.min_range_m, max);
   }
 
   // Whether the segment from `from` to the candidate crosses an occluder among `nearby`.
@@ -348,10 +308,10 @@ struct World::Impl {
     const Vec2 hi{std::max(from.x, to.x), std::max(from.y, to.y)};
     const int ignored_bin = c.kind == BlobKind::bin ? c.index : -1;
     for (const int id : nearby) {
-      const auto& [slo, shi] = occluder_bounds[id];
-      if (shi.x < lo.x || slo.x > hi.x || shi.y < lo.y || slo.y > hi.y) continue;
-      if (ignored_bin >= 0 && occluder_bin[id] == ignored_bin) continue;
-      if (segment_hits(from, to, occluder_shapes[id])) return true;
+      const auto& o = occluders[id];
+      if (o.hi.x < lo.x || o.lo.x > hi.x || o.hi.y < lo.y || o.lo.y > hi.y) continue;
+      if (ignored_bin >= 0 && o.bin == ignored_bin) continue;
+      if (segment_hits(from, to, o.shape)) return true;
     }
     return false;
   }
@@ -417,10 +377,11 @@ struct World::Impl {
     thread_local std::vector<int> nearby, seen_stamp;
     thread_local int stamp = 0;
     nearby.clear();
-    if (seen_stamp.size() < occluder_shapes.size()) seen_stamp.assign(occluder_shapes.size(), 0);
+    if (seen_stamp.size() < occluders.size()) seen_stamp.assign(occluders.size(), 0);
     ++stamp;
     occluder_grid.for_each_near(eye, range, [&](int id) {
-      if (seen_stamp[id] != stamp) seen_stamp[id] = stamp, nearby.push_back(id);
+      if (seen_stamp[id] != stamp && !occluders[id].arena_wall)
+        seen_stamp[id] = stamp, nearby.push_back(id);
     });
     const std::size_t limit = std::min<std::size_t>(sc.camera.max_blobs, controller::max_blobs);
     for (const auto& c : candidates) {
@@ -700,7 +661,7 @@ void World::set_rubbish(const std::vector<std::array<double, 2>>& points) {
   im.pieces.clear();
   im.carried.assign(im.robots.size(), -1);
   for (auto& r : im.robots) r.carrying = false;
-  for (auto& c : im.free_pieces.cells) c.clear();
+  im.free_pieces.clear();
   for (const auto& p : points) im.add_piece({p[0], p[1]});
 }
 

@@ -88,6 +88,67 @@ TEST(Sonar, SeesAnotherRobot) {
   EXPECT_NEAR(w.sense(0).sonar_left_m, 0.45 / std::cos(sonar_angle_rad), 1e-3);
 }
 
+// The sonars clip their rays against the static geometry and the other robots'
+// boxes; these pin the distances they report to the millimetre and below.
+TEST(Sonar, RangeToACircleOnOneRayOnly) {
+  // A circle of radius 0.3 m centred on the left ray, 2 m from the sonar at (2.225, 2).
+  const double cx = 2.225 + 2.0 * std::cos(sonar_angle_rad),
+               cy = 2.0 + 2.0 * std::sin(sonar_angle_rad);
+  World w(room({{"obstacles", {{{"shape", "circle"}, {"center_m", {cx, cy}}, {"radius_m", 0.3}}}}}),
+          1, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  const auto p = w.sense(0);
+  EXPECT_NEAR(p.sonar_left_m, 1.7, 1e-6);
+  // The right ray passes 2 sin(24 deg) = 0.81 m from the centre; the east wall is 7.9 m away.
+  EXPECT_DOUBLE_EQ(p.sonar_right_m, 5.0);
+}
+
+TEST(Sonar, RangeToSlantedPolygonFaces) {
+  // A diamond (a square turned 45 degrees) with its west corner at (4, 2), straight
+  // ahead: each ray meets the face through that corner at 45 degrees, the left one
+  // y - x = -2 after (x0 - y0 - 2) / (sin a - cos a) from the sonar at (x0, y0).
+  World w(room({{"obstacles",
+                 {{{"shape", "polygon"},
+                   {"vertices_m", {{4.0, 2.0}, {4.5, 1.5}, {5.0, 2.0}, {4.5, 2.5}}}}}}}),
+          1, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  const auto p = w.sense(0);
+  const double expected_m = 1.775 / (std::cos(sonar_angle_rad) - std::sin(sonar_angle_rad));
+  EXPECT_NEAR(expected_m, 2.30448, 1e-5);
+  EXPECT_NEAR(p.sonar_left_m, expected_m, 1e-6);
+  EXPECT_NEAR(p.sonar_right_m, expected_m, 1e-6);
+}
+
+TEST(Sonar, RangeToABinWall) {
+  World w(room(), 1, 1);
+  w.place_robot(0, 5.0, 8.5, pi);  // facing the bin's east wall (outer face x = 2.6)
+  const auto p = w.sense(0);
+  const double expected_m = (4.775 - 2.6) / std::cos(sonar_angle_rad);
+  EXPECT_NEAR(p.sonar_left_m, expected_m, 1e-6);
+  EXPECT_NEAR(p.sonar_right_m, expected_m, 1e-6);
+}
+
+TEST(Sonar, SeesARobotBroadsideAndMissesItsCorner) {
+  World w(room(), 2, 1);
+  w.place_robot(0, 2.0, 2.0, 0.0);
+  // Broadside 1.4 m ahead: its west side at x = 3.21 spans y 1.775 to 2.225, and
+  // both rays cross x = 3.21 at 2 -/+ 0.985 tan(12 deg) = 2 -/+ 0.209.
+  w.place_robot(1, 3.4, 2.0, pi / 2);
+  auto p = w.sense(0);
+  EXPECT_NEAR(p.sonar_left_m, 0.985 / std::cos(sonar_angle_rad), 1e-6);
+  EXPECT_NEAR(p.sonar_right_m, 0.985 / std::cos(sonar_angle_rad), 1e-6);
+  // 0.1 m further the rays pass it (2 +/- 0.23 > 0.225): the east wall is beyond 5 m.
+  w.place_robot(1, 3.5, 2.0, pi / 2);
+  p = w.sense(0);
+  EXPECT_DOUBLE_EQ(p.sonar_left_m, 5.0);
+  EXPECT_DOUBLE_EQ(p.sonar_right_m, 5.0);
+  // The robot that looks is not seen by its own sonars, nor is one behind it.
+  w.place_robot(1, 1.3, 2.0, 0.0);
+  p = w.sense(0);
+  EXPECT_DOUBLE_EQ(p.sonar_left_m, 5.0);
+  EXPECT_DOUBLE_EQ(p.sonar_right_m, 5.0);
+}
+
 TEST(Camera, SeesWhatIsInRangeAndFieldOfViewNearestFirst) {
   World w(room(), 1, 1);
   w.place_robot(0, 2.0, 5.0, 0.0);

@@ -1,0 +1,83 @@
+// A uniform grid of index lists over the arena, for range queries: static
+// shapes by their bounds (scenario validation, rubbish placement, the sensors'
+// occluders) and points (rubbish, robots) by position. The one cell loop.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "geometry.hpp"
+
+namespace endoswarm::sim {
+
+struct UniformGrid {
+  double cell_m = 2.0;  // side of a square cell, metres
+  int nx = 1, ny = 1;
+  std::vector<std::vector<int>> cells;  // indices per cell, row-major
+
+  void reset(double width_m, double height_m, double cell) {
+    cell_m = cell;
+    nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
+    ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
+    cells.assign(static_cast<std::size_t>(nx) * ny, {});
+  }
+  void clear() {
+    for (auto& c : cells) c.clear();
+  }
+
+  /// Calls f(cell) for every cell that the box [lo, hi] overlaps (points beyond
+  /// the grid fall into its border cells).
+  template <class F>
+  void for_each_cell(Vec2 lo, Vec2 hi, F&& f) {
+    for_each_index(lo, hi, [&](std::size_t k) { f(cells[k]); });
+  }
+  template <class F>
+  void for_each_cell(Vec2 lo, Vec2 hi, F&& f) const {
+    for_each_index(lo, hi, [&](std::size_t k) { f(cells[k]); });
+  }
+  /// Calls f(id) for every id in the cells the box [lo, hi] overlaps (an id in
+  /// several cells comes once per cell).
+  template <class F>
+  void for_each_in(Vec2 lo, Vec2 hi, F&& f) const {
+    for_each_cell(lo, hi, [&](const std::vector<int>& c) {
+      for (const int id : c) f(id);
+    });
+  }
+  /// Calls f(id) for every id in the cells within `r` of `p` (a superset of the
+  /// ids within r; callers check the distance).
+  template <class F>
+  void for_each_near(Vec2 p, double r, F&& f) const {
+    for_each_in({p.x - r, p.y - r}, {p.x + r, p.y + r}, f);
+  }
+
+  // Points: an id in the cell holding p.
+  std::vector<int>& cell_at(Vec2 p) {
+    return cells[static_cast<std::size_t>(row(p.y)) * nx + column(p.x)];
+  }
+  void insert(Vec2 p, int id) { cell_at(p).push_back(id); }
+  void erase(Vec2 p, int id) {
+    auto& c = cell_at(p);
+    c.erase(std::find(c.begin(), c.end(), id));
+  }
+  // Boxes: an id in every cell the box overlaps.
+  void insert(Vec2 lo, Vec2 hi, int id) {
+    for_each_cell(lo, hi, [id](std::vector<int>& c) { c.push_back(id); });
+  }
+
+ private:
+  int column(double x) const {
+    return std::clamp(static_cast<int>(std::floor(x / cell_m)), 0, nx - 1);
+  }
+  int row(double y) const {
+    return std::clamp(static_cast<int>(std::floor(y / cell_m)), 0, ny - 1);
+  }
+  template <class F>
+  void for_each_index(Vec2 lo, Vec2 hi, F&& f) const {
+    const int x0 = column(lo.x), x1 = column(hi.x), y0 = row(lo.y), y1 = row(hi.y);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) f(static_cast<std::size_t>(y) * nx + x);
+  }
+};
+
+}  // namespace endoswarm::sim
