@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "geometry.hpp"
@@ -49,6 +50,25 @@ struct UniformGrid {
   template <class F>
   void for_each_near(Vec2 p, double r, F&& f) const {
     for_each_in({p.x - r, p.y - r}, {p.x + r, p.y + r}, f);
+  }
+
+  /// Calls f(id) for every id in the cells that may come within `r` of the
+  /// segment a-b: the cells of its bounds widened by r whose centre lies within r
+  /// and half a cell diagonal of its line, and border cells (which also hold what
+  /// lies beyond the grid) always. An id in several cells comes once per cell.
+  template <class F>
+  void for_each_near_segment(Vec2 a, Vec2 b, double r, F&& f) const {
+    const Vec2 d = b - a;
+    const double slack = (r + cell_m * std::numbers::sqrt2 / 2) * length(d) + 1e-9;
+    const int x0 = column(std::min(a.x, b.x) - r), x1 = column(std::max(a.x, b.x) + r);
+    const int y0 = row(std::min(a.y, b.y) - r), y1 = row(std::max(a.y, b.y) + r);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const bool border = x == 0 || y == 0 || x == nx - 1 || y == ny - 1;
+        const Vec2 center{(x + 0.5) * cell_m, (y + 0.5) * cell_m};
+        if (!border && std::abs(cross(d, center - a)) > slack) continue;
+        for (const int id : cells[static_cast<std::size_t>(y) * nx + x]) f(id);
+      }
   }
 
   // Points: an id in the cell holding p.

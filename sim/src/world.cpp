@@ -76,6 +76,28 @@ struct Occluder {
   bool arena_wall = false;  // the camera skips these (never between two points inside)
 };
 
+// Bounds of a camera's view (the sector within `range` of `eye` and `half_fov` of
+// `heading_rad`), widened by a centimetre so that rounding cannot leave out
+// anything that the exact tests accept.
+std::pair<Vec2, Vec2> view_bounds(Vec2 eye, double heading_rad, double half_fov, double range) {
+  const double margin = 0.01;
+  if (half_fov >= std::numbers::pi)
+    return {{eye.x - range - margin, eye.y - range - margin},
+            {eye.x + range + margin, eye.y + range + margin}};
+  Vec2 lo = eye, hi = eye;
+  auto include = [&](double a) {
+    const Vec2 q{eye.x + range * std::cos(a), eye.y + range * std::sin(a)};
+    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)};
+    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
+  };
+  include(heading_rad - half_fov);
+  include(heading_rad + half_fov);
+  for (int k = 0; k < 4; ++k)  // the arc's extreme points east, north, west and south
+    if (std::abs(wrap_angle(k * std::numbers::pi / 2 - heading_rad)) <= half_fov)
+      include(k * std::numbers::pi / 2);
+  return {{lo.x - margin, lo.y - margin}, {hi.x + margin, hi.y + margin}};
+}
+
 enum class PieceState : std::uint8_t { free, carried, binned };
 
 struct Piece {
@@ -288,13 +310,13 @@ struct World::Impl {
     auto hit = [&](double t) {
       if (t >= 0 && t < nearest) nearest = t;
     };
-    occluder_grid.for_each_in(lo, hi, [&](int id) {
+    occluder_grid.for_each_near_segment(origin, end, 0.0, [&](int id) {
       const auto& o = occluders[id];
       if (!apart(o.lo, o.hi)) hit(ray_entry(origin, end, o.shape));
     });
     // Robots are in the grid by their centres: widen the query by a box's half diagonal.
     const double reach = std::hypot(sc.robot.length_m, sc.robot.width_m) / 2;
-    robot_grid.for_each_in({lo.x - reach, lo.y - reach}, {hi.x + reach, hi.y + reach}, [&](int id) {
+    robot_grid.for_each_near_segment(origin, end, reach, [&](int id) {
       if (id == i || apart(robot_box_bounds[id].first, robot_box_bounds[id].second)) return;
       hit(ray_entry(origin, end, std::span<const Vec2>(robot_boxes[id])));
     });
@@ -355,9 +377,12 @@ struct World::Impl {
       if (std::abs(bearing) > half_fov) return;
       candidates.push_back({dist, bearing, kind, index, target});
     };
-    free_pieces.for_each_near(
-        eye, range, [&](int id) { consider(BlobKind::rubbish, id, pieces[id].position); });
-    robot_grid.for_each_near(eye, range, [&](int id) {
+    // Everything the camera may see lies in its view's bounds, and so does every
+    // occluder that can hide it (each sight line lies in the view).
+    const auto [view_lo, view_hi] = view_bounds(eye, r.theta_rad, half_fov, range);
+    free_pieces.for_each_in(view_lo, view_hi,
+                            [&](int id) { consider(BlobKind::rubbish, id, pieces[id].position); });
+    robot_grid.for_each_in(view_lo, view_hi, [&](int id) {
       if (id == i) return;
       const Vec2 q{robots[id].x_m, robots[id].y_m};
       consider(BlobKind::robot, id, q);
@@ -379,7 +404,7 @@ struct World::Impl {
     nearby.clear();
     if (seen_stamp.size() < occluders.size()) seen_stamp.assign(occluders.size(), 0);
     ++stamp;
-    occluder_grid.for_each_near(eye, range, [&](int id) {
+    occluder_grid.for_each_in(view_lo, view_hi, [&](int id) {
       if (seen_stamp[id] != stamp && !occluders[id].arena_wall)
         seen_stamp[id] = stamp, nearby.push_back(id);
     });
