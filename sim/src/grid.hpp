@@ -52,23 +52,32 @@ struct UniformGrid {
     for_each_in({p.x - r, p.y - r}, {p.x + r, p.y + r}, f);
   }
 
-  /// Calls f(id) for every id in the cells that may come within `r` of the
-  /// segment a-b: the cells of its bounds widened by r whose centre lies within r
-  /// and half a cell diagonal of its line, and border cells (which also hold what
-  /// lies beyond the grid) always. An id in several cells comes once per cell.
-  template <class F>
-  void for_each_near_segment(Vec2 a, Vec2 b, double r, F&& f) const {
-    const Vec2 d = b - a;
-    const double slack = (r + cell_m * std::numbers::sqrt2 / 2) * length(d) + 1e-9;
-    const int x0 = column(std::min(a.x, b.x) - r), x1 = column(std::max(a.x, b.x) + r);
-    const int y0 = row(std::min(a.y, b.y) - r), y1 = row(std::max(a.y, b.y) + r);
+  /// Calls f(id) for every id in the cells the box [lo, hi] overlaps whose
+  /// centre passes keep(centre); border cells (which also hold what lies beyond
+  /// the grid) always. An id in several cells comes once per cell.
+  template <class Keep, class F>
+  void for_each_in_kept(Vec2 lo, Vec2 hi, Keep&& keep, F&& f) const {
+    const int x0 = column(lo.x), x1 = column(hi.x), y0 = row(lo.y), y1 = row(hi.y);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const bool border = x == 0 || y == 0 || x == nx - 1 || y == ny - 1;
-        const Vec2 center{(x + 0.5) * cell_m, (y + 0.5) * cell_m};
-        if (!border && std::abs(cross(d, center - a)) > slack) continue;
+        if (!border && !keep(Vec2{(x + 0.5) * cell_m, (y + 0.5) * cell_m})) continue;
         for (const int id : cells[static_cast<std::size_t>(y) * nx + x]) f(id);
       }
+  }
+  /// Half a cell's diagonal: how far from its centre a point in a cell can be.
+  double cell_reach_m() const { return cell_m * std::numbers::sqrt2 / 2; }
+  /// Calls f(id) for every id in the cells that may come within `r` of the
+  /// segment a-b: those of its bounds widened by r whose centre lies within r
+  /// and half a cell diagonal of its line (and border cells).
+  template <class F>
+  void for_each_near_segment(Vec2 a, Vec2 b, double r, F&& f) const {
+    const Vec2 d = b - a;
+    const double slack = (r + cell_reach_m()) * length(d) + 1e-9;
+    for_each_in_kept(
+        {std::min(a.x, b.x) - r, std::min(a.y, b.y) - r},
+        {std::max(a.x, b.x) + r, std::max(a.y, b.y) + r},
+        [&](Vec2 center) { return std::abs(cross(d, center - a)) <= slack; }, f);
   }
 
   // Points: an id in the cell holding p.
@@ -85,13 +94,18 @@ struct UniformGrid {
     for_each_cell(lo, hi, [id](std::vector<int>& c) { c.push_back(id); });
   }
 
- private:
+  /// The column and row of the cell holding x or y (clamped to the grid).
   int column(double x) const {
     return std::clamp(static_cast<int>(std::floor(x / cell_m)), 0, nx - 1);
   }
   int row(double y) const {
     return std::clamp(static_cast<int>(std::floor(y / cell_m)), 0, ny - 1);
   }
+  const std::vector<int>& cell(int x, int y) const {
+    return cells[static_cast<std::size_t>(y) * nx + x];
+  }
+
+ private:
   template <class F>
   void for_each_index(Vec2 lo, Vec2 hi, F&& f) const {
     const int x0 = column(lo.x), x1 = column(hi.x), y0 = row(lo.y), y1 = row(hi.y);

@@ -25,15 +25,51 @@ MetricsRecorder::MetricsRecorder(const World& world, double duration_s,
 double MetricsRecorder::mean_nearest_neighbour_m(const World& world) const {
   const int n = world.robot_count();
   if (n < 2) return 0;
-  double sum = 0;
-  for (int i = 0; i < n; ++i) {
+  const auto& sc = world.scenario();
+  auto distance2 = [&](int i, int k) {
     const auto& a = world.robot(i);
+    const auto& b = world.robot(k);
+    const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m;
+    return dx * dx + dy * dy;
+  };
+  bool inside = true;
+  for (int i = 0; i < n; ++i) {
+    const auto& r = world.robot(i);
+    inside = inside && r.x_m >= 0 && r.y_m >= 0 && r.x_m <= sc.arena_width_m &&
+             r.y_m <= sc.arena_height_m;
+  }
+  double sum = 0;
+  if (n <= 64 || !inside) {  // every pair
+    for (int i = 0; i < n; ++i) {
+      double best2 = 1e300;
+      for (int k = 0; k < n; ++k)
+        if (k != i) best2 = std::min(best2, distance2(i, k));
+      sum += std::sqrt(best2);
+    }
+    return sum / n;
+  }
+  // Robots in a grid of about two a cell; each one's nearest neighbour from rings
+  // of cells around its own, until the next ring lies beyond the nearest found
+  // (a cell k rings out is at least (k - 1) cells away). The same minimum as
+  // every pair gives, exactly.
+  const double cell_m = std::max(1.0, std::sqrt(2 * sc.arena_width_m * sc.arena_height_m / n));
+  if (nn_grid_.cell_m != cell_m || nn_grid_.cells.empty())
+    nn_grid_.reset(sc.arena_width_m, sc.arena_height_m, cell_m);
+  nn_grid_.clear();
+  for (int i = 0; i < n; ++i) nn_grid_.insert({world.robot(i).x_m, world.robot(i).y_m}, i);
+  for (int i = 0; i < n; ++i) {
+    const auto& r = world.robot(i);
+    const int cx = nn_grid_.column(r.x_m), cy = nn_grid_.row(r.y_m);
     double best2 = 1e300;
-    for (int k = 0; k < n; ++k) {
-      if (k == i) continue;
-      const auto& b = world.robot(k);
-      const double dx = a.x_m - b.x_m, dy = a.y_m - b.y_m;
-      best2 = std::min(best2, dx * dx + dy * dy);
+    for (int ring = 0; ring <= std::max(nn_grid_.nx, nn_grid_.ny); ++ring) {
+      const double gap_m = (ring - 1) * cell_m;
+      if (ring > 1 && best2 <= gap_m * gap_m) break;
+      for (int y = std::max(0, cy - ring); y <= std::min(nn_grid_.ny - 1, cy + ring); ++y)
+        for (int x = std::max(0, cx - ring); x <= std::min(nn_grid_.nx - 1, cx + ring); ++x) {
+          if (std::max(std::abs(x - cx), std::abs(y - cy)) != ring) continue;
+          for (const int k : nn_grid_.cell(x, y))
+            if (k != i) best2 = std::min(best2, distance2(i, k));
+        }
     }
     sum += std::sqrt(best2);
   }

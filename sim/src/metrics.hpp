@@ -12,6 +12,7 @@
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/world.hpp"
+#include "grid.hpp"
 
 namespace endoswarm::sim {
 
@@ -46,6 +47,7 @@ class MetricsRecorder {
   double nn_sum_m_ = 0;
   long long nn_samples_ = 0;
   nlohmann::json series_ = nlohmann::json::array();
+  mutable UniformGrid nn_grid_;  // robots by position, for the nearest neighbours
 };
 
 }  // namespace endoswarm::sim

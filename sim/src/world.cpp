@@ -107,10 +107,11 @@ struct Piece {
 
 struct Candidate {
   double distance_m;
-  double bearing_rad;
+  double bearing_rad;  // only when bearing_known (else computed if it is reported)
   BlobKind kind;
   int index;  // bin index for bins (its walls do not hide it), else the object's index
   Vec2 target;
+  bool bearing_known;
 };
 
 }  // namespace
@@ -131,9 +132,8 @@ struct World::Impl {
   std::vector<Piece> pieces;
   std::vector<Vec2> initial_rubbish;
   UniformGrid free_pieces, robot_grid;
-  // Each robot's box (corners counter-clockwise) and its bounds, as of the last refresh.
+  // Each robot's box (corners counter-clockwise), as of the last refresh.
   std::vector<std::array<Vec2, 4>> robot_boxes;
-  std::vector<std::pair<Vec2, Vec2>> robot_box_bounds;
   int collected = 0;
   long long ticks = 0;
 
@@ -152,7 +152,7 @@ struct World::Impl {
                                                      : sc.start_heading_rad;
       add_robot(i, sc.start_slots[i], heading);
     }
-    robot_grid.reset(sc.arena_width_m, sc.arena_height_m, std::max(1.0, sc.camera.range_m / 2));
+    robot_grid.reset(sc.arena_width_m, sc.arena_height_m, 2.0);
     refresh_robots();
   }
 
@@ -265,7 +265,6 @@ struct World::Impl {
   void refresh_robots() {
     robot_grid.clear();
     robot_boxes.resize(robots.size());
-    robot_box_bounds.resize(robots.size());
     const double hx = sc.robot.length_m / 2, hy = sc.robot.width_m / 2;
     for (std::size_t i = 0; i < robots.size(); ++i) {
       auto& r = robots[i];
@@ -278,15 +277,10 @@ struct World::Impl {
       r.battery_fraction = r.battery_j / sc.battery.capacity_j;
       robot_grid.insert({r.x_m, r.y_m}, static_cast<int>(i));
       const double cs = std::cos(r.theta_rad), sn = std::sin(r.theta_rad);
-      auto& box = robot_boxes[i];
-      Vec2 lo{r.x_m, r.y_m}, hi = lo;
       for (int k = 0; k < 4; ++k) {
         const double cx = (k == 1 || k == 2) ? hx : -hx, cy = k >= 2 ? hy : -hy;
-        box[k] = {r.x_m + cs * cx - sn * cy, r.y_m + sn * cx + cs * cy};
-        lo = {std::min(lo.x, box[k].x), std::min(lo.y, box[k].y)};
-        hi = {std::max(hi.x, box[k].x), std::max(hi.y, box[k].y)};
+        robot_boxes[i][k] = {r.x_m + cs * cx - sn * cy, r.y_m + sn * cx + cs * cy};
       }
-      robot_box_bounds[i] = {lo, hi};
     }
   }
 
@@ -314,10 +308,17 @@ struct World::Impl {
       const auto& o = occluders[id];
       if (!apart(o.lo, o.hi)) hit(ray_entry(origin, end, o.shape));
     });
-    // Robots are in the grid by their centres: widen the query by a box's half diagonal.
-    const double reach = std::hypot(sc.robot.length_m, sc.robot.width_m) / 2;
+    // Robots are in the grid by their centres: a box the ray meets before its
+    // nearest hit so far has its centre within half a diagonal (reach) of that part.
+    const double reach = std::hypot(sc.robot.length_m, sc.robot.width_m) / 2 + 1e-6;
+    const Vec2 d = end - origin;
     robot_grid.for_each_near_segment(origin, end, reach, [&](int id) {
-      if (id == i || apart(robot_box_bounds[id].first, robot_box_bounds[id].second)) return;
+      if (id == i) return;
+      const Vec2 c = Vec2{robots[id].x_m, robots[id].y_m} - origin;
+      const double along = dot(c, d);
+      if (along < -reach * max || along > (nearest * max + reach) * max ||
+          std::abs(cross(d, c)) > reach * max)
+        return;
       hit(ray_entry(origin, end, std::span<const Vec2>(robot_boxes[id])));
     });
     return std::clamp(nearest * max, sc.sonar.min_range_m, max);
@@ -360,29 +361,51 @@ struct World::Impl {
     const Vec2 eye{r.x_m, r.y_m};
     const double range = sc.camera.range_m, half_fov = sc.camera.fov_rad / 2;
     const double cs = std::cos(r.theta_rad), sn = std::sin(r.theta_rad);
-    // A conservative cone test before the exact one (cheap rejection of most candidates).
+    // A conservative cone test before the exact one (cheap rejection of most
+    // candidates), and a cone well inside the field of view whose candidates pass
+    // the exact test for sure (their bearing, an atan2, waits until it is reported).
     const bool narrow = half_fov < 1.5;
     const double cone_slope = narrow ? std::tan(half_fov) * 1.001 + 1e-9 : 0.0;
+    const double sure_slope = narrow && half_fov > 1e-3 ? std::tan(half_fov) * 0.999 : -1.0;
+    auto bearing_of = [&](Vec2 d) { return wrap_angle(std::atan2(d.y, d.x) - r.theta_rad); };
     auto consider = [&](BlobKind kind, int index, Vec2 target) {
       const Vec2 d = target - eye;
       const double dist2 = dot(d, d);
       if (dist2 > range * range || dist2 < 1e-18) return;
+      bool sure = false;
       if (narrow) {
-        const double ahead = cs * d.x + sn * d.y, side = cs * d.y - sn * d.x;
-        if (ahead <= 0 || std::abs(side) > cone_slope * ahead) return;
+        const double ahead = cs * d.x + sn * d.y, side = std::abs(cs * d.y - sn * d.x);
+        if (ahead <= 0 || side > cone_slope * ahead) return;
+        sure = side <= sure_slope * ahead;
       }
       const double dist = std::sqrt(dist2);
       if (dist > range) return;
-      const double bearing = wrap_angle(std::atan2(d.y, d.x) - r.theta_rad);
+      const double bearing = sure ? 0.0 : bearing_of(d);
       if (std::abs(bearing) > half_fov) return;
-      candidates.push_back({dist, bearing, kind, index, target});
+      candidates.push_back({dist, bearing, kind, index, target, !sure});
     };
-    // Everything the camera may see lies in its view's bounds, and so does every
-    // occluder that can hide it (each sight line lies in the view).
+    // Everything the camera may see lies in its view (the sector), and so does
+    // every occluder that can hide it (each sight line lies in the view): the
+    // cells of the view's bounds that come near the sector (below a half-turn
+    // field of view, the disc and the two half-planes bounding it, widened by
+    // half a cell's diagonal).
     const auto [view_lo, view_hi] = view_bounds(eye, r.theta_rad, half_fov, range);
-    free_pieces.for_each_in(view_lo, view_hi,
-                            [&](int id) { consider(BlobKind::rubbish, id, pieces[id].position); });
-    robot_grid.for_each_in(view_lo, view_hi, [&](int id) {
+    const double left = r.theta_rad + half_fov, right = r.theta_rad - half_fov;
+    const Vec2 left_out{-std::sin(left), std::cos(left)},
+        right_out{std::sin(right), -std::cos(right)};
+    auto near_view = [&](const UniformGrid& grid) {
+      const double slack = grid.cell_reach_m() + 0.01;
+      return [&, slack](Vec2 center) {
+        const Vec2 d = center - eye;
+        if (dot(d, d) > (range + slack) * (range + slack)) return false;
+        return half_fov >= std::numbers::pi / 2 ||
+               (dot(left_out, d) <= slack && dot(right_out, d) <= slack);
+      };
+    };
+    free_pieces.for_each_in_kept(view_lo, view_hi, near_view(free_pieces), [&](int id) {
+      consider(BlobKind::rubbish, id, pieces[id].position);
+    });
+    robot_grid.for_each_in_kept(view_lo, view_hi, near_view(robot_grid), [&](int id) {
       if (id == i) return;
       const Vec2 q{robots[id].x_m, robots[id].y_m};
       consider(BlobKind::robot, id, q);
@@ -404,7 +427,7 @@ struct World::Impl {
     nearby.clear();
     if (seen_stamp.size() < occluders.size()) seen_stamp.assign(occluders.size(), 0);
     ++stamp;
-    occluder_grid.for_each_in(view_lo, view_hi, [&](int id) {
+    occluder_grid.for_each_in_kept(view_lo, view_hi, near_view(occluder_grid), [&](int id) {
       if (seen_stamp[id] != stamp && !occluders[id].arena_wall)
         seen_stamp[id] = stamp, nearby.push_back(id);
     });
@@ -412,7 +435,8 @@ struct World::Impl {
     for (const auto& c : candidates) {
       if (p.blob_count == limit) break;
       if (occluded(eye, c, nearby)) continue;
-      p.blobs[p.blob_count++] = {c.kind, c.bearing_rad, c.distance_m};
+      const double bearing = c.bearing_known ? c.bearing_rad : bearing_of(c.target - eye);
+      p.blobs[p.blob_count++] = {c.kind, bearing, c.distance_m};
     }
   }
 
