@@ -628,6 +628,8 @@ struct World::Impl {
     if (robots[i].docked) robots[i].docked = false, docked_at[i] = -1;
   }
 
+  std::vector<Vec2> before;  // positions before the tick's physics (kept to reuse)
+
   void step(std::span<const Action> actions, std::vector<Event>& events) {
     const double t = time_s() + sc.timing.tick_s;
     for (std::size_t i = 0; i < robots.size(); ++i) {
@@ -641,7 +643,7 @@ struct World::Impl {
       dock(static_cast<int>(i), a, events, t);
       set_targets(static_cast<int>(i), a);
     }
-    std::vector<Vec2> before(robots.size());
+    before.resize(robots.size());
     for (std::size_t i = 0; i < robots.size(); ++i) before[i] = {robots[i].x_m, robots[i].y_m};
     physics(true);
     ++ticks;
