@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -162,6 +164,37 @@ TEST(Camera, SeesWhatIsInRangeAndFieldOfViewNearestFirst) {
   EXPECT_EQ(p.blobs[1].kind, BlobKind::charger);  // (8.5, 8.5): 28 degrees left, 7.38 m
   EXPECT_NEAR(p.blobs[1].distance_m, std::hypot(6.5, 3.5), 1e-5);
   EXPECT_GT(p.blobs[1].bearing_rad, 0);
+}
+
+TEST(Camera, EdgesOfTheFieldOfViewInEveryDirection) {
+  // Rubbish 2 m away at 29.9 and 30.1 degrees either side, and at 10 degrees
+  // left: the first three are seen with their exact bearings, the 30.1s are not,
+  // whichever way the robot faces (its view's grid cells change with heading).
+  for (const double heading_deg : {0.0, 45.0, 90.0, 150.0, 180.0, 235.0, 270.0, 330.0}) {
+    SCOPED_TRACE(heading_deg);
+    const double heading = heading_deg * pi / 180;
+    World w(room(), 1, 1);
+    w.place_robot(0, 3.0, 3.0, heading);
+    std::vector<std::array<double, 2>> rubbish;
+    for (const double deg : {29.9, -29.9, 10.0, 30.1, -30.1}) {
+      const double a = heading + deg * pi / 180;
+      rubbish.push_back({3.0 + 2.0 * std::cos(a), 3.0 + 2.0 * std::sin(a)});
+    }
+    w.set_rubbish(rubbish);
+    const auto p = w.sense(0);
+    std::vector<double> bearings_deg;
+    for (std::size_t b = 0; b < p.blob_count; ++b)
+      if (p.blobs[b].kind == BlobKind::rubbish) {
+        EXPECT_NEAR(p.blobs[b].distance_m, 2.0, 1e-6);
+        bearings_deg.push_back(p.blobs[b].bearing_rad * 180 / pi);
+      }
+    std::sort(bearings_deg.begin(), bearings_deg.end());
+    ASSERT_EQ(bearings_deg.size(), 3u);
+    // Box2D keeps the heading in a float: within 1e-4 degrees.
+    EXPECT_NEAR(bearings_deg[0], -29.9, 1e-4);
+    EXPECT_NEAR(bearings_deg[1], 10.0, 1e-4);
+    EXPECT_NEAR(bearings_deg[2], 29.9, 1e-4);
+  }
 }
 
 TEST(Camera, RangeLimit) {
