@@ -17,8 +17,13 @@ struct UniformGrid {
   int nx = 1, ny = 1;
   std::vector<std::vector<int>> cells;  // indices per cell, row-major
 
+  /// At most about this many cells: a huge arena gets larger cells (the cell
+  /// size changes only how much a query visits, never what it finds).
+  static constexpr double max_cells = 1 << 20;
+
   void reset(double width_m, double height_m, double cell) {
-    cell_m = cell;
+    cell_m =
+        std::max(cell, std::sqrt(std::max(width_m, 1.0) * std::max(height_m, 1.0) / max_cells));
     nx = std::max(1, static_cast<int>(std::ceil(width_m / cell_m)));
     ny = std::max(1, static_cast<int>(std::ceil(height_m / cell_m)));
     cells.assign(static_cast<std::size_t>(nx) * ny, {});

@@ -52,9 +52,10 @@ double MetricsRecorder::mean_nearest_neighbour_m(const World& world) const {
   // of cells around its own, until the next ring lies beyond the nearest found
   // (a cell k rings out is at least (k - 1) cells away). The same minimum as
   // every pair gives, exactly.
-  const double cell_m = std::max(1.0, std::sqrt(2 * sc.arena_width_m * sc.arena_height_m / n));
-  if (nn_grid_.cell_m != cell_m || nn_grid_.cells.empty())
-    nn_grid_.reset(sc.arena_width_m, sc.arena_height_m, cell_m);
+  if (nn_grid_.cells.empty())  // the arena and the robot count stay for the run
+    nn_grid_.reset(sc.arena_width_m, sc.arena_height_m,
+                   std::max(1.0, std::sqrt(2 * sc.arena_width_m * sc.arena_height_m / n)));
+  const double cell_m = nn_grid_.cell_m;
   nn_grid_.clear();
   for (int i = 0; i < n; ++i) nn_grid_.insert({world.robot(i).x_m, world.robot(i).y_m}, i);
   for (int i = 0; i < n; ++i) {
