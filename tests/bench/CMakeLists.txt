@@ -17,4 +17,5 @@ endoswarm_benchmark(bench_controller SOURCES controller_bench.cpp LIBS endoswarm
 endoswarm_benchmark(bench_sim SOURCES sim_bench.cpp LIBS endoswarm::sim)
 if(TARGET endoswarm_service)
   endoswarm_benchmark(bench_server SOURCES server_bench.cpp LIBS endoswarm::service)
+  endoswarm_benchmark(bench_live SOURCES live_bench.cpp LIBS endoswarm::service)
 endif()

@@ -10,6 +10,20 @@ export interface LiveHandle {
   close(): void;
 }
 
+/**
+ * What the open run view has cost since it opened (for the browser tests, which
+ * report it): frame messages received and their bytes, the time spent parsing
+ * them and handling them (charts, labels), and the canvas draws and their time.
+ */
+export const liveStats = {
+  frames_received: 0,
+  frame_bytes: 0,
+  parse_ms: 0,
+  handle_ms: 0,
+  draws: 0,
+  draw_ms: 0,
+};
+
 /** Opens a WebSocket to /ws next to the page, with the token when one is set. */
 export function openLiveSocket(): WebSocket {
   const url = new URL("ws", window.location.href);
@@ -79,6 +93,9 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   let replay: Replay | null = null;
   let socket: WebSocket | null = null;
   canvas.dataset.frames = "0";
+  for (const key of Object.keys(liveStats) as (keyof typeof liveStats)[]) liveStats[key] = 0;
+
+  let drawn: FrameMessage | null = null;
 
   const requestDraw = () => {
     if (drawPending || closed) return;
@@ -86,10 +103,14 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
     requestAnimationFrame(() => {
       drawPending = false;
       if (!world) return;
-      renderer.draw(world, frame, view);
+      drawn = frame;
+      const drawStart = performance.now();
+      renderer.draw(world, drawn, view);
+      liveStats.draw_ms += performance.now() - drawStart;
+      ++liveStats.draws;
       // What the drawn frame marks, for the browser tests.
       let beacons = 0, crashed = 0;
-      for (const r of frame?.robots ?? []) beacons += Number(r.beacon), crashed += Number(r.crashed);
+      for (const r of drawn?.robots ?? []) beacons += Number(r.beacon), crashed += Number(r.crashed);
       canvas.dataset.beacons = String(beacons);
       canvas.dataset.crashed = String(crashed);
       canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
@@ -141,7 +162,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   canvas.addEventListener("click", (event) => {
     const bounds = canvas.getBoundingClientRect();
     const picked = renderer.pick(
-      frame,
+      drawn,
       ((event.clientX - bounds.left) * canvas.width) / bounds.width,
       ((event.clientY - bounds.top) * canvas.height) / bounds.height,
     );
@@ -177,7 +198,15 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
     socket = openLiveSocket();
     socket.addEventListener("open", () => socket?.send(JSON.stringify({ type: "subscribe", run: runId })));
     socket.addEventListener("message", (event) => {
-      const message = JSON.parse(String(event.data));
+      const text = String(event.data);
+      const parseStart = performance.now();
+      const message = JSON.parse(text);
+      const parsed = performance.now();
+      if (message.type === "frame") {
+        ++liveStats.frames_received;
+        liveStats.frame_bytes += text.length;
+        liveStats.parse_ms += parsed - parseStart;
+      }
       switch (message.type) {
         case "world":
           setWorld(message as WorldMessage);
@@ -185,6 +214,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
           break;
         case "frame":
           if (!paused) showFrame(message as FrameMessage);
+          liveStats.handle_ms += performance.now() - parsed;
           break;
         case "event":
           addEvent(`${formatSeconds(message.t_s)} robot ${message.robot} ${message.kind}${message.success ? "" : " (failed)"}`);

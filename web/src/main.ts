@@ -5,7 +5,7 @@ import { setToken, token } from "./api";
 import { benchmarkArena } from "./bench";
 import { element } from "./dom";
 import { showExperiments } from "./experiments";
-import { showRun } from "./live";
+import { liveStats, showRun } from "./live";
 import { showResults } from "./results";
 import { showSubmit } from "./submit";
 
@@ -45,5 +45,5 @@ tokenInput.addEventListener("change", () => setToken(tokenInput.value.trim()));
 window.addEventListener("hashchange", route);
 route();
 
-// For the browser tests: the 1000-robot drawing benchmark.
-(window as unknown as { endoswarm: object }).endoswarm = { benchmarkArena };
+// For the browser tests: the 1000-robot drawing benchmark and the run view's costs.
+(window as unknown as { endoswarm: object }).endoswarm = { benchmarkArena, liveStats };

@@ -280,6 +280,7 @@ describe("dashboard", () => {
       const canvas = document.querySelector("#arena");
       const time = document.querySelector("#frame-time");
       const frames0 = Number(canvas.dataset.frames), t0 = Number(time.dataset.t);
+      const stats = window.endoswarm.liveStats, stats0 = { ...stats };
       let animationFrames = 0, longest = 0, last = performance.now();
       const start = last;
       await new Promise((resolve) => {
@@ -293,9 +294,16 @@ describe("dashboard", () => {
         requestAnimationFrame(step);
       });
       const wall_s = (performance.now() - start) / 1000;
+      const received = stats.frames_received - stats0.frames_received;
+      const draws = stats.draws - stats0.draws;
       return {
         wall_s,
+        frames_received_per_s: received / wall_s,
         frames_drawn_per_s: (Number(canvas.dataset.frames) - frames0) / wall_s,
+        mean_frame_kB: (stats.frame_bytes - stats0.frame_bytes) / Math.max(1, received) / 1000,
+        mean_parse_ms: (stats.parse_ms - stats0.parse_ms) / Math.max(1, received),
+        mean_handle_ms: (stats.handle_ms - stats0.handle_ms) / Math.max(1, received),
+        mean_draw_ms: (stats.draw_ms - stats0.draw_ms) / Math.max(1, draws),
         animation_frames_per_s: animationFrames / wall_s,
         longest_animation_frame_ms: longest,
         simulated_s_per_wall_s: (Number(time.dataset.t) - t0) / wall_s,
@@ -304,7 +312,9 @@ describe("dashboard", () => {
     });
     writeFileSync(path.join(screenshotDir, "fps-large1000-live.json"), JSON.stringify(result, null, 2));
     console.log(
-      `large1000 live (1000 robots, speed 1): ${result.frames_drawn_per_s.toFixed(1)} frames drawn/s, ` +
+      `large1000 live (1000 robots, speed 1): ${result.frames_received_per_s.toFixed(1)} frames received/s ` +
+        `(${result.mean_frame_kB.toFixed(0)} kB, parsed in ${result.mean_parse_ms.toFixed(2)} ms, handled in ${result.mean_handle_ms.toFixed(2)} ms), ` +
+        `${result.frames_drawn_per_s.toFixed(1)} frames drawn/s (${result.mean_draw_ms.toFixed(2)} ms each), ` +
         `${result.animation_frames_per_s.toFixed(1)} animation frames/s (longest ${result.longest_animation_frame_ms.toFixed(0)} ms), ` +
         `${result.simulated_s_per_wall_s.toFixed(2)} simulated s per wall s`,
     );
