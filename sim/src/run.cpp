@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "endoswarm/controller/fsm.hpp"
@@ -24,39 +25,100 @@ long long ticks_for(double t_s, double tick_s) {
   return static_cast<long long>(std::ceil(t_s / tick_s - 1e-9));
 }
 
-// One robot's frame entry (the WebSocket frame format).
-nlohmann::json robot_frame(int id, const RobotState& r, const controller::Snapshot& s,
-                           const std::vector<std::string>& glands) {
-  nlohmann::json hormones = nlohmann::json::object();
-  for (std::size_t g = 0; g < glands.size() && g < controller::max_glands; ++g)
-    hormones[glands[g]] = s.concentration[g];
-  return {{"id", id},
-          {"x", r.x_m},
-          {"y", r.y_m},
-          {"theta", r.theta_rad},
-          {"carrying", r.carrying},
-          {"beacon", r.beacon_on},
-          {"battery", r.battery_fraction},
-          {"behaviour", controller::fap_name(s.active_fap)},
-          {"hormones", hormones},
-          {"docked", r.docked},
-          {"crashed", r.crashed || r.battery_empty}};
-}
-
 using Controllers = std::vector<std::unique_ptr<controller::RobotController>>;
 
-nlohmann::json frame_json(const World& world, const Controllers& ctl,
-                          const std::vector<std::string>& glands) {
-  auto robots = nlohmann::json::array();
-  for (int i = 0; i < world.robot_count(); ++i)
-    robots.push_back(robot_frame(i, world.robot(i), ctl[i]->snapshot(), glands));
-  auto rubbish = nlohmann::json::array();
-  for (const auto& p : world.free_rubbish()) rubbish.push_back({p[0], p[1]});
-  return {{"t_s", world.time_s()},
-          {"collected", world.collected()},
-          {"robots", std::move(robots)},
-          {"rubbish", std::move(rubbish)}};
+// A live frame's numbers, rounded to what a viewer can see (1 mm, 1 mrad, 0.1 %
+// of battery, 1e-4 of a concentration): they print in a few digits instead of
+// 17, which halves a 1000-robot frame and its serialisation. Frames are a view;
+// results and traces keep full precision.
+double rounded(double value, double per_unit) {
+  return std::round(value * per_unit) / per_unit;
 }
+
+// Builds live frames (the WebSocket frame format, docs/live.md) into one document
+// kept from frame to frame: the first frame allocates every robot's object, later
+// ones overwrite its numbers, flags and behaviour name in place. At 1000 robots a
+// frame built afresh was ~20 000 allocations (and as many frees) on the run's thread.
+class FrameBuilder {
+ public:
+  FrameBuilder(const World& world, const std::vector<std::string>& glands) {
+    using nlohmann::json;
+    auto robots = json::array();
+    for (int i = 0; i < world.robot_count(); ++i) {
+      json hormones = json::object();
+      for (std::size_t g = 0; g < glands.size() && g < controller::max_glands; ++g)
+        hormones[glands[g]] = 0.0;
+      robots.push_back({{"id", i},
+                        {"x", 0.0},
+                        {"y", 0.0},
+                        {"theta", 0.0},
+                        {"carrying", false},
+                        {"beacon", false},
+                        {"battery", 0.0},
+                        {"behaviour", ""},
+                        {"hormones", std::move(hormones)},
+                        {"docked", false},
+                        {"crashed", false}});
+    }
+    frame_ = {{"t_s", 0.0},
+              {"collected", 0},
+              {"robots", std::move(robots)},
+              {"rubbish", json::array()}};
+    // Pointers to the values, stable from now on: nothing is added or removed.
+    for (auto& robot : frame_["robots"]) {
+      Slots slots{&robot["x"].get_ref<double&>(),
+                  &robot["y"].get_ref<double&>(),
+                  &robot["theta"].get_ref<double&>(),
+                  &robot["battery"].get_ref<double&>(),
+                  &robot["carrying"].get_ref<bool&>(),
+                  &robot["beacon"].get_ref<bool&>(),
+                  &robot["docked"].get_ref<bool&>(),
+                  &robot["crashed"].get_ref<bool&>(),
+                  &robot["behaviour"].get_ref<std::string&>(),
+                  {}};
+      auto& hormones = robot["hormones"];
+      for (std::size_t g = 0; g < glands.size() && g < controller::max_glands; ++g)
+        slots.hormones.push_back(&hormones[glands[g]].get_ref<double&>());
+      slots_.push_back(std::move(slots));
+    }
+  }
+
+  const nlohmann::json& build(const World& world, const Controllers& ctl) {
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      const auto& r = world.robot(static_cast<int>(i));
+      const auto& s = ctl[i]->snapshot();
+      auto& slot = slots_[i];
+      *slot.x = rounded(r.x_m, 1e3);
+      *slot.y = rounded(r.y_m, 1e3);
+      *slot.theta = rounded(r.theta_rad, 1e3);
+      *slot.battery = rounded(r.battery_fraction, 1e3);
+      *slot.carrying = r.carrying;
+      *slot.beacon = r.beacon_on;
+      *slot.docked = r.docked;
+      *slot.crashed = r.crashed || r.battery_empty;
+      *slot.behaviour = controller::fap_name(s.active_fap);
+      for (std::size_t g = 0; g < slot.hormones.size(); ++g)
+        *slot.hormones[g] = rounded(s.concentration[g], 1e4);
+    }
+    frame_["t_s"] = world.time_s();
+    frame_["collected"] = world.collected();
+    auto rubbish = nlohmann::json::array();
+    for (const auto& p : world.free_rubbish())
+      rubbish.push_back({rounded(p[0], 1e3), rounded(p[1], 1e3)});
+    frame_["rubbish"] = std::move(rubbish);
+    return frame_;
+  }
+
+ private:
+  struct Slots {
+    double *x, *y, *theta, *battery;
+    bool *carrying, *beacon, *docked, *crashed;
+    std::string* behaviour;
+    std::vector<double*> hormones;
+  };
+  nlohmann::json frame_;
+  std::vector<Slots> slots_;
+};
 
 TraceRow trace_row(const World& world, int i, const controller::Snapshot& s) {
   const auto& r = world.robot(i);
@@ -198,6 +260,11 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
   std::vector<controller::Action> actions(config.robots);
   const double frame_interval_s = observer ? std::max(0.0, observer->frame_interval_s()) : 0.0;
   auto next_frame = wall_start;
+  std::optional<FrameBuilder> frames;
+  const auto frame = [&]() -> const nlohmann::json& {
+    if (!frames) frames.emplace(world, result.gland_names);
+    return frames->build(world, controllers);
+  };
   if (observer) {
     auto w = world.world_json();
     w["glands"] = result.gland_names;
@@ -225,7 +292,7 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
       const auto now = Clock::now();
       if (now >= next_frame) {
         if (observer->frames_wanted())
-          observer->on_frame(frame_json(world, controllers, result.gland_names));
+          observer->on_frame(frame());
         observer->on_progress(static_cast<double>(done) / static_cast<double>(total_ticks));
         next_frame = now + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(frame_interval_s));
@@ -245,7 +312,7 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
       std::make_shared<const nlohmann::json>(metrics.finish(world, result.events));
   if (observer) {
     if (observer->frames_wanted())
-      observer->on_frame(frame_json(world, controllers, result.gland_names));
+      observer->on_frame(frame());
     observer->on_progress(result.cancelled ? static_cast<double>(tick) / total_ticks : 1.0);
   }
   result.wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
