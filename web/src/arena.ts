@@ -1,6 +1,12 @@
 // Draws the arena to scale on a canvas: walls, obstacles, bin, chargers, rubbish
 // and robots (heading, beacon glow, carried rubbish, battery, crashed marked).
-// Robots are batched into a few paths per colour so 1000 of them stay cheap.
+// What costs at 1000 robots is not the drawing calls but Chromium rasterising
+// them (in software without a GPU): thousands of anti-aliased arcs per frame. So
+// the floor, walls, obstacles, bins, chargers and rubbish are drawn once into a
+// background that is reused until the view or the rubbish changes, and robots
+// drawn small (under 5 px across the body's radius) are stamped from prerendered
+// sprites (body, heading in 32 directions, carried rubbish, beacon glow, crash
+// cross); larger ones are drawn as paths, batched per colour.
 import type { FrameMessage, Point, RobotFrame, WorldMessage } from "./api";
 
 export interface View {
@@ -34,6 +40,8 @@ export class ArenaRenderer {
   private scale = 1;
   private offsetX = 0;
   private offsetY = 0;
+  private background: { canvas: HTMLCanvasElement; key: string; world: WorldMessage; rubbish: Point[] } | null = null;
+  private sprites: Sprites | null = null;
 
   constructor(private readonly canvas: HTMLCanvasElement) {
     const context = canvas.getContext("2d", { alpha: false });
@@ -84,60 +92,20 @@ export class ArenaRenderer {
     const px = (x: number) => this.offsetX + x * s;
     const py = (y: number) => this.offsetY - y * s;
 
-    g.fillStyle = "#ddd";
-    g.fillRect(0, 0, width, height);
-    g.fillStyle = colours.floor;
-    g.fillRect(px(0), py(arenaH), arenaW * s, arenaH * s);
-    g.strokeStyle = colours.wall;
-    g.lineWidth = Math.max(2, 0.2 * s);
-    g.strokeRect(px(0), py(arenaH), arenaW * s, arenaH * s);
-
-    // Obstacles.
-    g.fillStyle = colours.obstacle;
-    g.beginPath();
-    for (const obstacle of world.obstacles) {
-      if (obstacle.shape === "circle") {
-        g.moveTo(px(obstacle.center_m[0]) + obstacle.radius_m * s, py(obstacle.center_m[1]));
-        g.arc(px(obstacle.center_m[0]), py(obstacle.center_m[1]), obstacle.radius_m * s, 0, 2 * Math.PI);
-      } else {
-        polygon(g, obstacle.vertices_m, px, py);
-      }
-    }
-    g.fill();
-
-    // Bins: the drop zone and its walls.
-    const bins = world.bins ?? (world.bin ? [world.bin] : []);
-    for (const bin of bins) {
-      const half = bin.size_m / 2;
-      g.fillStyle = colours.binFill;
-      g.fillRect(px(bin.center_m[0] - half), py(bin.center_m[1] + half), bin.size_m * s, bin.size_m * s);
-      g.fillStyle = colours.bin;
-      g.beginPath();
-      for (const wall of bin.walls_m ?? []) polygon(g, wall, px, py);
-      g.fill();
-    }
-
-    // Chargers.
-    g.strokeStyle = colours.charger;
-    g.fillStyle = "rgba(224,161,0,0.2)";
-    g.lineWidth = 2;
-    for (const charger of world.chargers) {
-      g.beginPath();
-      g.arc(px(charger.center_m[0]), py(charger.center_m[1]), charger.radius_m * s, 0, 2 * Math.PI);
-      g.fill();
-      g.stroke();
-    }
-
-    // Rubbish still on the floor (the frame's list when it has one).
+    // The background: drawn afresh only when the view or the rubbish changed.
     const rubbish = frame?.rubbish ?? world.rubbish;
-    const rubbishRadius = Math.max(2, 0.08 * s);
-    g.fillStyle = colours.rubbish;
-    g.beginPath();
-    for (const [x, y] of rubbish) {
-      g.moveTo(px(x) + rubbishRadius, py(y));
-      g.arc(px(x), py(y), rubbishRadius, 0, 2 * Math.PI);
+    const key = `${width}x${height} ${s} ${this.offsetX} ${this.offsetY}`;
+    const cached = this.background;
+    if (!cached || cached.key !== key || cached.world !== world || !samePoints(cached.rubbish, rubbish)) {
+      const canvas = cached?.canvas ?? document.createElement("canvas");
+      canvas.width = width;
+      canvas.height = height;
+      const background = canvas.getContext("2d", { alpha: false });
+      if (!background) throw new Error("no 2D canvas");
+      drawBackground(background, world, rubbish, width, height, s, px, py);
+      this.background = { canvas, key, world, rubbish };
     }
-    g.fill();
+    g.drawImage(this.background!.canvas, 0, 0);
 
     if (frame) this.drawRobots(world, frame, view, px, py);
   }
@@ -153,6 +121,11 @@ export class ArenaRenderer {
     const s = this.scale;
     const radius = Math.max(2.5, ((world.robot_size_m?.[0] ?? 0.45) / 2) * s);
     const robots = frame.robots;
+    if (radius < 5) {
+      this.stampRobots(robots, radius, px, py);
+      this.drawSelected(robots, view, radius, px, py);
+      return;
+    }
 
     // Beacon glow under everything.
     g.fillStyle = colours.beacon;
@@ -228,6 +201,33 @@ export class ArenaRenderer {
     }
     g.stroke();
 
+    this.drawSelected(robots, view, radius, px, py);
+  }
+
+  // Small robots from sprites: glows, then bodies, then crash crosses, each robot
+  // at a whole pixel (no resampling).
+  private stampRobots(robots: RobotFrame[], radius: number, px: (x: number) => number, py: (y: number) => number): void {
+    const g = this.context;
+    if (!this.sprites || this.sprites.radius !== radius) this.sprites = new Sprites(radius);
+    const sprites = this.sprites;
+    const cell = sprites.cell;
+    const half = cell / 2;
+    g.imageSmoothingEnabled = false;
+    for (const r of robots) {
+      if (r.beacon) g.drawImage(sprites.canvas, 0, sprites.glowRow * cell, cell, cell, Math.round(px(r.x) - half), Math.round(py(r.y) - half), cell, cell);
+    }
+    for (const r of robots) {
+      const row = r.carrying ? 1 : 0;
+      g.drawImage(sprites.canvas, sprites.column(r.theta) * cell, row * cell, cell, cell, Math.round(px(r.x) - half), Math.round(py(r.y) - half), cell, cell);
+    }
+    for (const r of robots) {
+      if (r.crashed) g.drawImage(sprites.canvas, cell, sprites.glowRow * cell, cell, cell, Math.round(px(r.x) - half), Math.round(py(r.y) - half), cell, cell);
+    }
+    g.imageSmoothingEnabled = true;
+  }
+
+  private drawSelected(robots: RobotFrame[], view: View, radius: number, px: (x: number) => number, py: (y: number) => number): void {
+    const g = this.context;
     // The selected robot: a ring.
     const selected = view.selectedRobot !== null ? robots.find((r) => r.id === view.selectedRobot) : undefined;
     if (selected) {
@@ -237,6 +237,148 @@ export class ArenaRenderer {
       g.arc(px(selected.x), py(selected.y), radius * 1.8, 0, 2 * Math.PI);
       g.stroke();
     }
+  }
+}
+
+// The floor, walls, obstacles, bins, chargers and the rubbish on the floor.
+function drawBackground(
+  g: CanvasRenderingContext2D,
+  world: WorldMessage,
+  rubbish: Point[],
+  width: number,
+  height: number,
+  s: number,
+  px: (x: number) => number,
+  py: (y: number) => number,
+): void {
+  const arenaW = world.arena.width_m;
+  const arenaH = world.arena.height_m;
+  g.fillStyle = "#ddd";
+  g.fillRect(0, 0, width, height);
+  g.fillStyle = colours.floor;
+  g.fillRect(px(0), py(arenaH), arenaW * s, arenaH * s);
+  g.strokeStyle = colours.wall;
+  g.lineWidth = Math.max(2, 0.2 * s);
+  g.strokeRect(px(0), py(arenaH), arenaW * s, arenaH * s);
+
+  // Obstacles.
+  g.fillStyle = colours.obstacle;
+  g.beginPath();
+  for (const obstacle of world.obstacles) {
+    if (obstacle.shape === "circle") {
+      g.moveTo(px(obstacle.center_m[0]) + obstacle.radius_m * s, py(obstacle.center_m[1]));
+      g.arc(px(obstacle.center_m[0]), py(obstacle.center_m[1]), obstacle.radius_m * s, 0, 2 * Math.PI);
+    } else {
+      polygon(g, obstacle.vertices_m, px, py);
+    }
+  }
+  g.fill();
+
+  // Bins: the drop zone and its walls.
+  const bins = world.bins ?? (world.bin ? [world.bin] : []);
+  for (const bin of bins) {
+    const half = bin.size_m / 2;
+    g.fillStyle = colours.binFill;
+    g.fillRect(px(bin.center_m[0] - half), py(bin.center_m[1] + half), bin.size_m * s, bin.size_m * s);
+    g.fillStyle = colours.bin;
+    g.beginPath();
+    for (const wall of bin.walls_m ?? []) polygon(g, wall, px, py);
+    g.fill();
+  }
+
+  // Chargers.
+  g.strokeStyle = colours.charger;
+  g.fillStyle = "rgba(224,161,0,0.2)";
+  g.lineWidth = 2;
+  for (const charger of world.chargers) {
+    g.beginPath();
+    g.arc(px(charger.center_m[0]), py(charger.center_m[1]), charger.radius_m * s, 0, 2 * Math.PI);
+    g.fill();
+    g.stroke();
+  }
+
+  // Rubbish still on the floor (the frame's list when it has one).
+  const rubbishRadius = Math.max(2, 0.08 * s);
+  g.fillStyle = colours.rubbish;
+  g.beginPath();
+  for (const [x, y] of rubbish) {
+    g.moveTo(px(x) + rubbishRadius, py(y));
+    g.arc(px(x), py(y), rubbishRadius, 0, 2 * Math.PI);
+  }
+  g.fill();
+}
+
+function samePoints(a: Point[], b: Point[]): boolean {
+  if (a === b) return true;
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; ++i) if (a[i][0] !== b[i][0] || a[i][1] !== b[i][1]) return false;
+  return true;
+}
+
+const headings = 32;
+
+// Prerendered robots of one size: row 0 a body and its heading line in each of
+// `headings` directions, row 1 the same carrying (purple, rubbish at the
+// gripper), row 2 the beacon glow (column 0) and the crash cross (column 1).
+class Sprites {
+  /** A bitmap, not a canvas: stamping from a canvas snapshots it on every call. */
+  readonly canvas: ImageBitmap;
+  readonly cell: number;
+  readonly glowRow = 2;
+
+  constructor(readonly radius: number) {
+    this.cell = Math.ceil(radius * 2.2) * 2 + 2;
+    const canvas = new OffscreenCanvas(this.cell * headings, this.cell * 3);
+    const g = canvas.getContext("2d");
+    if (!g) throw new Error("no 2D canvas");
+    const c = this.cell / 2;
+    for (let row = 0; row < 2; ++row) {
+      const carrying = row === 1;
+      for (let column = 0; column < headings; ++column) {
+        const theta = (column * 2 * Math.PI) / headings;
+        const x = column * this.cell + c;
+        const y = row * this.cell + c;
+        g.fillStyle = carrying ? colours.robotCarrying : colours.robot;
+        g.beginPath();
+        g.arc(x, y, radius, 0, 2 * Math.PI);
+        g.fill();
+        // y grows downwards on the canvas: the heading's sine is negated.
+        g.strokeStyle = colours.heading;
+        g.lineWidth = Math.max(1, radius / 4);
+        g.beginPath();
+        g.moveTo(x, y);
+        g.lineTo(x + Math.cos(theta) * radius, y - Math.sin(theta) * radius);
+        g.stroke();
+        if (carrying) {
+          const dot = Math.max(1.5, radius * 0.35);
+          g.fillStyle = colours.rubbish;
+          g.beginPath();
+          g.arc(x + Math.cos(theta) * radius * 1.15, y - Math.sin(theta) * radius * 1.15, dot, 0, 2 * Math.PI);
+          g.fill();
+        }
+      }
+    }
+    const y = this.glowRow * this.cell + c;
+    g.fillStyle = colours.beacon;
+    g.beginPath();
+    g.arc(c, y, radius * 2.2, 0, 2 * Math.PI);
+    g.fill();
+    const x = this.cell + c;
+    g.strokeStyle = colours.crashed;
+    g.lineWidth = Math.max(1.5, radius / 3);
+    g.beginPath();
+    g.moveTo(x - radius, y - radius);
+    g.lineTo(x + radius, y + radius);
+    g.moveTo(x + radius, y - radius);
+    g.lineTo(x - radius, y + radius);
+    g.stroke();
+    this.canvas = canvas.transferToImageBitmap();
+  }
+
+  /** The column of the direction nearest `theta`. */
+  column(theta: number): number {
+    const turns = theta / (2 * Math.PI);
+    return (((Math.round((turns - Math.floor(turns)) * headings)) % headings) + headings) % headings;
   }
 }
 

@@ -4,6 +4,7 @@
 import { api, ProblemError, token, type FrameMessage, type RobotFrame, type Trace, type WorldMessage } from "./api";
 import { ArenaRenderer, type View } from "./arena";
 import { HormoneCharts } from "./hormones";
+import { MotionSmoother } from "./motion";
 import { element, formatSeconds } from "./dom";
 
 export interface LiveHandle {
@@ -95,15 +96,20 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   canvas.dataset.frames = "0";
   for (const key of Object.keys(liveStats) as (keyof typeof liveStats)[]) liveStats[key] = 0;
 
+  // Live frames glide (motion.ts); replayed ones are drawn as they are.
+  const motion = new MotionSmoother();
+  let live = false;
   let drawn: FrameMessage | null = null;
 
   const requestDraw = () => {
     if (drawPending || closed) return;
     drawPending = true;
-    requestAnimationFrame(() => {
+    requestAnimationFrame((now) => {
       drawPending = false;
       if (!world) return;
+      let moving = false;
       drawn = frame;
+      if (live && frame) ({ frame: drawn, moving } = motion.at(now));
       const drawStart = performance.now();
       renderer.draw(world, drawn, view);
       liveStats.draw_ms += performance.now() - drawStart;
@@ -114,11 +120,13 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
       canvas.dataset.beacons = String(beacons);
       canvas.dataset.crashed = String(crashed);
       canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
+      if (moving && !paused) requestDraw();
     });
   };
 
   const showFrame = (next: FrameMessage) => {
     frame = next;
+    if (live) motion.push(next, performance.now());
     timeLabel.textContent = `t = ${next.t_s.toFixed(1)} s`;
     timeLabel.dataset.t = String(next.t_s);
     collectedLabel.textContent = `collected ${next.collected}`;
@@ -171,6 +179,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   slider.addEventListener("input", () => replay?.seek(Number(slider.value)));
 
   const startReplay = async () => {
+    live = false;
     state.textContent = "loading trace";
     // A run that just ended may still be committing its results: retry briefly.
     const [storedWorld, trace] = await retry(() => Promise.all([api.world(runId), api.trace(runId)]));
@@ -194,6 +203,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   };
 
   const startLive = () => {
+    live = true;
     root.dataset.mode = "live";
     socket = openLiveSocket();
     socket.addEventListener("open", () => socket?.send(JSON.stringify({ type: "subscribe", run: runId })));

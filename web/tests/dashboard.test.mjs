@@ -274,8 +274,16 @@ describe("dashboard", () => {
     const runId = Number(/#\/run\/(\d+)$/.exec(page.url())[1]);
     largeExperimentId = (await api("GET", `api/runs/${runId}`)).body.experiment_id;
     await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 1, null, { timeout: 120000 });
-    // Over 6 s of wall time: frames drawn (a new frame from the stream, at most
-    // 20/s), animation frames the page managed, and the simulated time covered.
+    // Over 6 s of wall time: frames received from the stream (at most one per
+    // simulated tick, so 10/s at 1×), canvas draws (robots gliding between frames:
+    // up to one per animation frame), the animation frames the page managed, the
+    // simulated time covered, and the cost of each step in the page.
+    // The page's main-thread time by kind (Chromium's own counters) over the same window.
+    const cdp = await page.context().newCDPSession(page);
+    await cdp.send("Performance.enable");
+    const metrics = async () =>
+      Object.fromEntries((await cdp.send("Performance.getMetrics")).metrics.map((m) => [m.name, m.value]));
+    const metrics0 = await metrics();
     const result = await page.evaluate(async () => {
       const canvas = document.querySelector("#arena");
       const time = document.querySelector("#frame-time");
@@ -310,13 +318,25 @@ describe("dashboard", () => {
         crashed_marked: Number(canvas.dataset.crashed),
       };
     });
+    const metrics1 = await metrics();
+    const busy = (name) => (metrics1[name] - metrics0[name]) / result.wall_s;
+    // Seconds of main-thread time per wall second: all tasks, scripts, layout, style.
+    result.main_thread = {
+      task_s_per_s: busy("TaskDuration"),
+      script_s_per_s: busy("ScriptDuration"),
+      layout_s_per_s: busy("LayoutDuration"),
+      style_s_per_s: busy("RecalcStyleDuration"),
+    };
+    await cdp.detach();
     writeFileSync(path.join(screenshotDir, "fps-large1000-live.json"), JSON.stringify(result, null, 2));
     console.log(
       `large1000 live (1000 robots, speed 1): ${result.frames_received_per_s.toFixed(1)} frames received/s ` +
         `(${result.mean_frame_kB.toFixed(0)} kB, parsed in ${result.mean_parse_ms.toFixed(2)} ms, handled in ${result.mean_handle_ms.toFixed(2)} ms), ` +
         `${result.frames_drawn_per_s.toFixed(1)} frames drawn/s (${result.mean_draw_ms.toFixed(2)} ms each), ` +
         `${result.animation_frames_per_s.toFixed(1)} animation frames/s (longest ${result.longest_animation_frame_ms.toFixed(0)} ms), ` +
-        `${result.simulated_s_per_wall_s.toFixed(2)} simulated s per wall s`,
+        `${result.simulated_s_per_wall_s.toFixed(2)} simulated s per wall s; main thread busy ` +
+        `${(100 * result.main_thread.task_s_per_s).toFixed(0)} % (script ${(100 * result.main_thread.script_s_per_s).toFixed(0)} %, ` +
+        `layout ${(100 * result.main_thread.layout_s_per_s).toFixed(0)} %, style ${(100 * result.main_thread.style_s_per_s).toFixed(0)} %)`,
     );
     await page.screenshot({ path: screenshotPath("09-large1000-live"), fullPage: true });
     // Reported, not asserted (shared machines); only that the stream was drawn.
