@@ -1,6 +1,6 @@
 // The live WebSocket: subscribe → world then frames in order, a client that never
-// reads does not hold up the producer, Origin and bearer-token checks, and a
-// finished run answered with its final state.
+// reads does not hold up the producer, Origin and bearer-token checks, a client
+// message over read_message_max, and a finished run answered with its final state.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -15,6 +15,7 @@ namespace {
 
 using testing::LiveTestClient;
 using testing::LiveTestServer;
+namespace websocket = boost::beast::websocket;
 using Clock = std::chrono::steady_clock;
 
 nlohmann::json small_world() {
@@ -200,6 +201,27 @@ TEST(LiveWebSocket, TokenIsEnforcedWhenSet) {
   EXPECT_EQ(query.connect(server.port(), "/ws?token=s3cret-token"), 101);
   query.send({{"type", "subscribe"}, {"lifecycle", true}});
   EXPECT_TRUE(query.read_until("subscribed"));
+}
+
+TEST(LiveWebSocket, AMessageOverReadMessageMaxClosesTheConnection) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveSessionOptions options;
+  options.read_message_max = 1024;
+  LiveTestServer server(hub, options);
+
+  // Just under the limit: an ordinary (if padded) message, answered.
+  LiveTestClient small;
+  ASSERT_EQ(small.connect(server.port()), 101);
+  small.send({{"type", "subscribe"}, {"lifecycle", true}, {"pad", std::string(900, 'x')}});
+  EXPECT_TRUE(small.read_until("subscribed"));
+
+  // Over it: the server closes with 1009 (message too big) and answers nothing.
+  LiveTestClient big;
+  ASSERT_EQ(big.connect(server.port()), 101);
+  big.send({{"type", "subscribe"}, {"lifecycle", true}, {"pad", std::string(2000, 'x')}});
+  EXPECT_FALSE(big.read_until("subscribed"));
+  EXPECT_EQ(big.last_error(), websocket::error::closed);
+  EXPECT_EQ(big.close_code(), websocket::close_code::too_big);
 }
 
 TEST(LiveWebSocket, FinishedRunIsAnsweredWithItsFinalState) {

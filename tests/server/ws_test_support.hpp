@@ -97,6 +97,13 @@ class LiveTestClient {
 
   void send(const nlohmann::json& message) { ws_.write(net::buffer(message.dump())); }
 
+  /// Why the last read ended without a message (websocket::error::closed when the
+  /// server closed the connection), and the close frame's code then.
+  beast::error_code last_error() const { return last_error_; }
+  websocket::close_code close_code() const {
+    return static_cast<websocket::close_code>(ws_.reason().code);
+  }
+
   /// The next message, or nullopt after `timeout` or on a closed connection.
   std::optional<nlohmann::json> read(std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     bool done = false;
@@ -113,6 +120,7 @@ class LiveTestClient {
       io_.run();
       return std::nullopt;
     }
+    last_error_ = result;
     if (result) return std::nullopt;
     auto message = nlohmann::json::parse(beast::buffers_to_string(buffer_.data()));
     buffer_.consume(buffer_.size());
@@ -132,6 +140,7 @@ class LiveTestClient {
   net::io_context io_;
   websocket::stream<beast::tcp_stream> ws_{io_};
   beast::flat_buffer buffer_;
+  beast::error_code last_error_;
 };
 
 }  // namespace endoswarm::service::testing
