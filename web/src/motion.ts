@@ -21,12 +21,6 @@ export class MotionSmoother {
   private lastArrival = -1;
   private gapMs = 100;
 
-  /** Forgets the motion (a new run, or a jump such as a replay seek). */
-  reset(): void {
-    this.target = this.shown = null;
-    this.lastArrival = -1;
-  }
-
   /** A frame from the stream, received at `now` (performance.now()). */
   push(frame: FrameMessage, now: number): void {
     const robots = frame.robots;
@@ -58,7 +52,8 @@ export class MotionSmoother {
   /** The frame to draw at `now` and whether the robots are still gliding. */
   at(now: number): { frame: FrameMessage | null; moving: boolean } {
     if (!this.shown) return { frame: null, moving: false };
-    const progress = this.glideMs > 0 ? Math.min(1, (now - this.start) / this.glideMs) : 1;
+    // (An animation frame's time can be a little before the frame's arrival.)
+    const progress = this.glideMs > 0 ? Math.min(1, Math.max(0, (now - this.start) / this.glideMs)) : 1;
     this.place(progress);
     return { frame: this.shown, moving: progress < 1 };
   }
