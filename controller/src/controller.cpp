@@ -218,15 +218,7 @@ MotorOutput Controller::run_networks(const Perception& p) {
   MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
   wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
   const AblationParams& off = params_->ablation;
-  if (off.is_disabled(Behaviour::wander)) {
-    wander_out = {};  // the restless spin is part of wander too
-  } else if (params_->wander.restless_s > 0.0 && still_s_ >= params_->wander.restless_s) {
-    // Restless: a robot held still by balanced taxes turns in place until it moves.
-    const double spin =
-        restless_sign_ * params_->wander.restless_turn_fraction * limits_.max_wheel_speed_mps;
-    wander_out.left_mps -= spin;
-    wander_out.right_mps += spin;
-  }
+  if (off.is_disabled(Behaviour::wander)) wander_out = {};
   MotorOutput sum = wander_out;
   for (std::size_t t = 0; t < taxis_count; ++t) {
     const auto taxis = static_cast<Taxis>(t);
@@ -288,15 +280,32 @@ Action Controller::tick(const Perception& p) {
   snapshot_.active_fap = fap_;
 
   const double max = limits_.max_wheel_speed_mps;
+  const bool free_to_wander = fap_ == Fap::none && !p.docked;
+  if (!free_to_wander) restless_left_s_ = 0.0;
+  if (restless_left_s_ > 0.0 && !params_->ablation.is_disabled(Behaviour::wander)) {
+    // Restless: a short turn in place that overrides the summed networks, so
+    // that no balance of taxes can hold it (a spin merely added to the sum was
+    // cancelled by obstacle avoid's turn, facing an arena corner, for good).
+    const double spin = restless_sign_ * params_->wander.restless_turn_fraction * max;
+    motor = {-spin, spin};
+    snapshot_.behaviour_output[index(Behaviour::wander)] = motor;
+    restless_left_s_ = std::max(0.0, restless_left_s_ - limits_.tick_s);
+  }
   if (!std::isfinite(motor.left_mps) || !std::isfinite(motor.right_mps)) motor = {};
   action.left_wheel_mps = std::clamp(motor.left_mps, -max, max);
   action.right_wheel_mps = std::clamp(motor.right_mps, -max, max);
 
-  // Standing still (networks driving, forward under 5% of max) makes wander restless.
+  // Standing still (networks driving, forward under 5% of max) for restless_s
+  // makes wander restless: a turn of restless_turn_s x [0.5, 1.5) in a random direction.
   const double forward = 0.5 * (action.left_wheel_mps + action.right_wheel_mps);
-  if (fap_ == Fap::none && !p.docked && std::abs(forward) < 0.05 * max) {
-    if (still_s_ == 0.0) restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
+  if (free_to_wander && restless_left_s_ == 0.0 && std::abs(forward) < 0.05 * max) {
     still_s_ += limits_.tick_s;
+    const WanderParams& w = params_->wander;
+    if (w.restless_s > 0.0 && still_s_ >= w.restless_s) {
+      restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
+      restless_left_s_ = w.restless_turn_s * (0.5 + uniform01(rng_));
+      still_s_ = 0.0;
+    }
   } else {
     still_s_ = 0.0;
   }

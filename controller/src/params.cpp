@@ -483,7 +483,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
   if (const json* w = r.object(document, "", "wander")) {
     r.only_keys(*w, "/wander",
                 {"forward_fraction", "turn_jitter_fraction", "turn_max_fraction", "hormone_damping",
-                 "restless_s", "restless_turn_fraction"});
+                 "restless_s", "restless_turn_fraction", "restless_turn_s"});
     auto& wander = params->wander;
     wander.forward_fraction = r.number(*w, "/wander", "forward_fraction", 0.0, 1.0);
     wander.turn_jitter_fraction = r.number(*w, "/wander", "turn_jitter_fraction", 0.0, 1.0);
@@ -491,6 +491,9 @@ std::shared_ptr<const Params> load_params(const json& document) {
     wander.hormone_damping = r.number(*w, "/wander", "hormone_damping", 0.0, infinity);
     wander.restless_s = r.number(*w, "/wander", "restless_s", 0.0, infinity);
     wander.restless_turn_fraction = r.number(*w, "/wander", "restless_turn_fraction", 0.0, 1.0);
+    // Optional (added to schema version 1 later; files without it keep 2 s).
+    if (w->contains("restless_turn_s"))
+      wander.restless_turn_s = r.number(*w, "/wander", "restless_turn_s", 0.0, 60.0);
   }
 
   if (const json* t = r.object(document, "", "taxes")) {

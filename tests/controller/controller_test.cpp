@@ -126,7 +126,8 @@ TEST(Wander, UnstimulatedRobotExploresAndHormonesDampIt) {
     const MotorOutput w = calm.snapshot().behaviour_output[at(Behaviour::wander)];
     calm_forward = w.left_mps + w.right_mps;
   }
-  EXPECT_NEAR(calm_forward, 2 * 0.5 * 0.5, 1e-12);  // forward_fraction * max speed, both wheels
+  // forward_fraction * max speed, both wheels
+  EXPECT_NEAR(calm_forward, 2 * default_params()->wander.forward_fraction * 0.5, 1e-12);
   Controller stirred(default_params(), BodyLimits{}, 9);
   p.sonar_left_m = p.sonar_right_m = 0.2;
   for (int t = 0; t < 20; ++t) stirred.tick(p);
@@ -149,6 +150,46 @@ TEST(Wander, RestlessAfterStandingStillTurnsInPlace) {
   const double spin = params->wander.restless_turn_fraction * BodyLimits{}.max_wheel_speed_mps;
   EXPECT_DOUBLE_EQ(std::abs(a.right_wheel_mps - a.left_wheel_mps), 2 * spin);
   EXPECT_DOUBLE_EQ(a.left_wheel_mps + a.right_wheel_mps, 0.0);  // in place
+}
+
+// Once restless, the turn takes the motors alone: obstacle echoes that make
+// avoid turn the other way cannot cancel it (a spin merely added to the sum
+// was balanced by avoid's turn facing an arena corner, and the robot stood
+// there for the rest of the run). It keeps one direction for
+// restless_turn_s x [0.5, 1.5), then the summed networks drive again.
+TEST(Wander, RestlessTurnOverridesTheNetworksForItsDuration) {
+  const auto params = params_with_overrides(
+      {{"wander", {{"forward_fraction", 0.0}, {"turn_jitter_fraction", 0.0}}}});
+  const double spin = params->wander.restless_turn_fraction * BodyLimits{}.max_wheel_speed_mps;
+  const auto spinning = [&](const Action& a) {
+    return a.left_wheel_mps == -a.right_wheel_mps && std::abs(a.right_wheel_mps) == spin;
+  };
+  for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+    Controller c(params, BodyLimits{}, seed);
+    Action a;
+    for (int t = 0; t < 100 && !spinning(a); ++t) a = c.tick(Perception{});
+    ASSERT_TRUE(spinning(a)) << seed;
+    const double direction = a.right_wheel_mps;
+    Perception echoes;  // avoid now turns and brakes
+    echoes.sonar_left_m = 0.6;
+    echoes.sonar_right_m = 0.7;
+    int turning_ticks = 1;
+    for (a = c.tick(echoes); spinning(a) && turning_ticks < 100; a = c.tick(echoes)) {
+      ++turning_ticks;
+      EXPECT_EQ(a.right_wheel_mps, direction) << seed;
+      EXPECT_EQ(c.snapshot().behaviour_output[at(Behaviour::wander)].right_mps, direction);
+      EXPECT_NE(c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)].left_mps, 0.0);
+    }
+    const double turn_s = turning_ticks * 0.1;
+    EXPECT_GE(turn_s, 0.5 * params->wander.restless_turn_s - 1e-9) << seed;
+    EXPECT_LE(turn_s, 1.5 * params->wander.restless_turn_s + 0.1 + 1e-9) << seed;
+    // After the turn, the networks' sum drives: avoid's own turn and brake
+    // (wander is 0 here), clamped to the wheels' limit, not the spin.
+    const MotorOutput avoid = c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)];
+    const double max = BodyLimits{}.max_wheel_speed_mps;
+    EXPECT_NEAR(a.left_wheel_mps, std::clamp(avoid.left_mps, -max, max), 1e-12) << seed;
+    EXPECT_NEAR(a.right_wheel_mps, std::clamp(avoid.right_mps, -max, max), 1e-12) << seed;
+  }
 }
 
 TEST(Determinism, SameSeedSameActionsDifferentSeedDifferentWander) {

@@ -90,7 +90,7 @@ std::uint64_t scripted_run_hash(int robots, int ticks, std::uint64_t seed) {
 TEST(Determinism, ScriptedWorld1RunMatchesTheCommittedHash) {
   const std::uint64_t hash = scripted_run_hash(5, 3000, 42);
   EXPECT_EQ(hash, scripted_run_hash(5, 3000, 42));
-  constexpr std::uint64_t committed = 0x5f9d959b835b90f1ULL;
+  constexpr std::uint64_t committed = 0xcfebb83d02c782f1ULL;
   EXPECT_EQ(hash, committed) << "hash 0x" << std::hex << hash;
 }
 

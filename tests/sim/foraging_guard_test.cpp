@@ -23,11 +23,12 @@ constexpr double guard_duration_s = 1200;
 const std::vector<int> guard_counts = {1, 3, 5};
 // --- thresholds ----------------------------------------------------------------
 // Median total collected at 1200 s: one robot at least this many...
-constexpr double min_one_robot_median = 1;
+constexpr double min_one_robot_median = 2;
 // ... and three robots at least this many more than one robot.
 constexpr double min_median_gain = 2;
-// Five robots collect at least this many in total (median).
-constexpr double min_five_robot_median = 5;
+// Five robots collect at least this many in total (median), and at least
+// min_median_gain more than three.
+constexpr double min_five_robot_median = 9;
 // The FSM baseline collects something too (its best run at 5 robots).
 constexpr int min_fsm_collected = 1;
 
@@ -56,11 +57,15 @@ TEST(ForagingGuard, MoreRobotsCollectMore) {
   EXPECT_GE(s.count(1)->total[0].median, min_one_robot_median);
   EXPECT_GE(s.count(3)->total[0].median, s.count(1)->total[0].median + min_median_gain);
   EXPECT_GE(s.count(5)->total[0].median, min_five_robot_median);
-  // The findings code agrees where this study can judge: per robot, collection falls.
+  EXPECT_GE(s.count(5)->total[0].median, s.count(3)->total[0].median + min_median_gain);
+  // Per robot, five collect less than one (figure 5's direction; between three
+  // and five the medians are within each other's spread in this small study).
+  EXPECT_LT(s.count(5)->per_robot[0].median, s.count(1)->per_robot[0].median);
+  // The findings code agrees where this study can judge.
   FindingThresholds t;
   t.early_s = t.late_s = guard_duration_s;
   for (const auto& f : evaluate_findings(s, t)) {
-    if (f.id == "per_robot_falls_300" || f.id == "beacon_used" ||
+    if (f.id == "beacon_used" ||
         f.id == "flocking_dispersion_measured") {
       EXPECT_EQ(f.verdict, Verdict::holds) << f.id << ": " << f.evidence;
     }

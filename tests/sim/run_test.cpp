@@ -4,13 +4,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/world.hpp"
+#include "test_scenarios.hpp"
 
 namespace endoswarm::sim {
 namespace {
@@ -85,6 +88,39 @@ TEST(Run, RecordsCheckpointsTraceAndMetrics) {
   for (const char* key : {"scenario", "robots", "seed", "duration_s", "checkpoints", "metrics",
                           "wall_s", "real_time_factor"})
     EXPECT_TRUE(j.contains(key)) << key;
+}
+
+// A robot that starts facing world1's south-west corner, 0.9 m from both walls:
+// obstacle avoid brakes and turns it, wander drives it on, and the two once
+// balanced for good (a restless spin added to the sum was cancelled by avoid's
+// turn; seen for 1000 s in 5-robot runs). The restless turn overrides the sum,
+// so the robot leaves the corner.
+TEST(Run, RobotFacingACornerTurnsOutOfIt) {
+  auto d = test::world1_document();
+  d["rubbish"]["count"] = 0;
+  d["start"] = {{"areas", nlohmann::json::array({{{"center_m", {1.12, 1.12}}, {"size_m", {0.75, 0.75}}}})},
+                {"spacing_m", 0.7},
+                {"heading_deg", -126}};
+  for (const std::uint64_t seed : {1, 2, 3, 4}) {
+    RunConfig c;
+    c.scenario = load_scenario(d);
+    c.robots = 1;
+    c.duration_s = 120;
+    c.seed = seed;
+    c.checkpoints_s = {120};
+    c.trace_interval_s = 1;
+    const auto r = run(c);
+    int still = 0, longest_still = 0;
+    double farthest_m = 0;
+    for (const auto& row : r.trace) {
+      still = std::abs(row.speed_mps) < 0.01 ? still + 1 : 0;
+      longest_still = std::max(longest_still, still);
+      farthest_m = std::max(farthest_m, std::hypot(row.x_m - 1.12, row.y_m - 1.12));
+    }
+    EXPECT_FALSE(r.trace.back().crashed) << seed;
+    EXPECT_LT(longest_still, 10) << "seconds standing still, seed " << seed;
+    EXPECT_GT(farthest_m, 3.0) << seed;
+  }
 }
 
 TEST(Run, SameConfigSameResultOnOneAndTwoThreads) {

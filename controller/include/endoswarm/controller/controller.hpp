@@ -108,6 +108,8 @@ class Controller final : public RobotController {
   // Seconds the robot has stood still, and the direction of its restless spin.
   double still_s_ = 0.0;
   double restless_sign_ = 1.0;
+  // Seconds left of the restless turn now under way (0 = none).
+  double restless_left_s_ = 0.0;
   // Held sonar nearness of obstacle avoid (TaxisParams::echo_hold).
   std::array<double, 2> held_echo_{};
   double seconds_since_pickup_ = 0.0;

@@ -141,6 +141,8 @@ struct WanderParams {
   double restless_s = 3.0;
   /// Turn command of that restless spin, fraction of max wheel speed (not damped).
   double restless_turn_fraction = 0.6;
+  /// Mean duration of a restless turn, seconds (each lasts 0.5 to 1.5 times it).
+  double restless_turn_s = 2.0;
 };
 
 /// Shared settings of the approach phase of every fixed action pattern.
