@@ -14,7 +14,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:6.48]
+set yrange [0:9.72]
 plot "world1-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig4b.svg"
@@ -23,7 +23,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:11.88]
+set yrange [0:20.52]
 plot "world1-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig5a.svg"
@@ -32,7 +32,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:2.16]
+set yrange [0:3.24]
 plot "world1-fig5a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig5b.svg"
@@ -41,7 +41,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:5.4]
+set yrange [0:6.48]
 plot "world1-fig5b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig4a.svg"
@@ -50,7 +50,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:4.32]
+set yrange [0:5.4]
 plot "world1-fsm-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig4b.svg"
@@ -59,7 +59,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:5.4]
+set yrange [0:6.48]
 plot "world1-fsm-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig5a.svg"
@@ -68,7 +68,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:1.62]
+set yrange [0:1.08]
 plot "world1-fsm-fig5a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig5b.svg"
@@ -77,7 +77,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:1.62]
+set yrange [0:4.32]
 plot "world1-fsm-fig5b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig4a.svg"
@@ -95,7 +95,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:2.16]
+set yrange [0:1.08]
 plot "world2-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig5a.svg"
@@ -122,5 +122,5 @@ set xlabel "behaviour disabled"
 set ylabel "pieces of rubbish collected"
 set xtics rotate by -35
 set xrange [0.5:13.5]
-set yrange [0:15.12]
+set yrange [0:19.44]
 plot "world1-ablation.dat" using (1):2:(0.5):1 with boxplot
