@@ -1,6 +1,7 @@
 // Service benchmarks: the API handler for GET /api/experiments/{id} (no
-// sockets), trace rows written per second, experiment submission, and the cost
-// of tracing a run (simulate, translate, write its trace rows to SQLite).
+// sockets), trace rows written per second, experiment submission, the cost
+// of tracing a run (simulate, translate, write its trace rows to SQLite) and
+// reading a whole trace back as JSON or CSV.
 //   build/release/tests/bench/bench_server
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>
@@ -148,6 +149,47 @@ BENCHMARK(BM_TracedRun)
     ->Args({1, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// Reading a whole stored trace as the dashboard's replay does: GET
+// /api/runs/{id}/trace of one world1 run of 5 robots for 1200 s through the
+// handler. First argument: the trace interval in tenths of a second; second:
+// 0 for JSON, 1 for ?format=csv.
+void BM_ReadTrace(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  service::WorkerPool workers(store, 1, no_run);
+  service::Api api(store, workers, {});
+  sim::RunConfig config;
+  config.scenario = sim::find_builtin_scenario("world1");
+  config.robots = 5;
+  config.duration_s = 1200;
+  config.checkpoints_s = {300, 1200};
+  config.seed = 1;
+  config.trace_interval_s = double(state.range(0)) / 10.0;
+  const std::vector<store::NewRun> runs = {{config.robots, 0, config.seed}};
+  store.create_experiment("read", "{}", runs, 1.0);
+  const auto claimed = store.claim_next_run(1.0);
+  const auto executed = service::executed_run(sim::run(config), std::nullopt);
+  store.write_traces(claimed->run.id, executed.traces);
+  store.finish_run_succeeded(claimed->run.id, executed.output, 2.0);
+  const std::string target = "/api/runs/" + std::to_string(claimed->run.id) + "/trace" +
+                             (state.range(1) != 0 ? "?format=csv" : "");
+  service::Request request(service::http::verb::get, target, 11);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    auto response = api.handle(request);
+    bytes += response.body().size();
+    benchmark::DoNotOptimize(response.body().data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(executed.traces.size()));
+  state.SetBytesProcessed(std::int64_t(bytes));
+  state.SetLabel("items = trace rows");
+}
+BENCHMARK(BM_ReadTrace)
+    ->Args({10, 0})
+    ->Args({10, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
