@@ -9,11 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <thread>
 
 #include "cli/commands.hpp"
+#include "cli/http_client.hpp"
 #include "service/service.hpp"
 
 namespace endoswarm::cli {
@@ -32,16 +32,6 @@ struct ServeFlags {
   double grace_s = 10;
   double read_timeout_s = 30;
 };
-
-std::string read_token(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("--token-file: cannot read '" + path + "'");
-  std::string token;
-  std::getline(in, token);
-  while (!token.empty() && (token.back() == '\r' || token.back() == ' ')) token.pop_back();
-  if (token.empty()) throw UsageError("--token-file: '" + path + "' holds no token");
-  return token;
-}
 
 // Standard output through stdio's buffer, flushed only when asked: request
 // lines cost no write(2) each (see configure_logging).
@@ -89,10 +79,7 @@ int serve(const ServeFlags& flags) {
   options.live.allowed_origins = flags.allow_origins;
   if (!flags.cors_origin.empty()) options.live.allowed_origins.push_back(flags.cors_origin);
   options.grace = std::chrono::milliseconds(static_cast<long long>(flags.grace_s * 1000));
-  if (!flags.token_file.empty())
-    options.api.token = read_token(flags.token_file);
-  else if (const char* token = std::getenv("ENDOSWARM_TOKEN"); token && *token)
-    options.api.token = token;
+  options.api.token = token_from(flags.token_file);
   if (!flags.web_root.empty() && std::filesystem::is_directory(flags.web_root))
     options.api.web_root = flags.web_root;
   else if (!flags.web_root.empty())
