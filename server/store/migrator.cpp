@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "endoswarm/embedded.hpp"
+#include "store/trace_samples.hpp"
 
 ENDOSWARM_DECLARE_EMBEDDED(endoswarm::store::data)
 
@@ -59,6 +60,8 @@ int latest_schema_version() {
 
 MigrationReport migrate(Connection& connection, std::span<const Migration> migrations) {
   const int latest = static_cast<int>(migrations.size());
+  // SQL functions that migrations call (0004 packs the old traces).
+  register_trace_functions(connection.handle());
   MigrationReport report;
   report.from_version = static_cast<int>(connection.scalar("PRAGMA user_version"));
   report.to_version = report.from_version;

@@ -5,7 +5,7 @@ namespace {
 
 [[noreturn]] void fail_statement(sqlite3_stmt* statement, std::string_view what) {
   sqlite3* db = sqlite3_db_handle(statement);
-  throw StoreError(std::string(what) + ": " + sqlite3_errmsg(db));
+  throw StoreError(std::string(what) + ": " + sqlite3_errmsg(db), sqlite3_extended_errcode(db));
 }
 
 void check_bind(sqlite3_stmt* statement, int rc) {
@@ -49,10 +49,11 @@ bool Statement::step() {
     sqlite3_reset(statement_);
     return false;
   }
-  const std::string message =
-      std::string("running a statement: ") + sqlite3_errmsg(sqlite3_db_handle(statement_));
+  sqlite3* db = sqlite3_db_handle(statement_);
+  const std::string message = std::string("running a statement: ") + sqlite3_errmsg(db);
+  const int code = sqlite3_extended_errcode(db);
   sqlite3_reset(statement_);
-  throw StoreError(message);
+  throw StoreError(message, code);
 }
 
 bool Statement::is_null(int column) const {
@@ -101,7 +102,7 @@ Connection::Connection(const std::string& path, OpenMode mode) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close_v2(db_);
     db_ = nullptr;
-    throw StoreError("cannot open database " + path + ": " + message);
+    throw StoreError("cannot open database " + path + ": " + message, rc);
   }
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, 5000);
@@ -113,16 +114,16 @@ Connection::~Connection() {
 }
 
 void Connection::fail(std::string_view what) const {
-  throw StoreError(std::string(what) + ": " + sqlite3_errmsg(db_));
+  throw StoreError(std::string(what) + ": " + sqlite3_errmsg(db_), sqlite3_extended_errcode(db_));
 }
 
 void Connection::exec(std::string_view sql) {
   char* error = nullptr;
   const std::string text(sql);
-  if (sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+  if (const int rc = sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &error); rc != SQLITE_OK) {
     const std::string message = error ? error : sqlite3_errmsg(db_);
     sqlite3_free(error);
-    throw StoreError(message);
+    throw StoreError(message, sqlite3_extended_errcode(db_));
   }
 }
 

@@ -19,7 +19,14 @@ namespace endoswarm::store {
 /// A database failure (I/O, constraint, corrupt file, refused schema).
 class StoreError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit StoreError(const std::string& message, int sqlite_code = 0)
+      : std::runtime_error(message), sqlite_code_(sqlite_code) {}
+  /// SQLite's extended result code (SQLITE_FULL, SQLITE_IOERR_WRITE, ...), or 0
+  /// when the failure is not SQLite's.
+  int sqlite_code() const { return sqlite_code_; }
+
+ private:
+  int sqlite_code_ = 0;
 };
 
 class Statement {

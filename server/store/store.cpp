@@ -1,9 +1,13 @@
 #include "store/store.hpp"
 
+#include <algorithm>
 #include <chrono>
-#include <cstring>
+#include <limits>
+#include <numeric>
+#include <type_traits>
 
 #include "store/migrator.hpp"
+#include "store/trace_samples.hpp"
 
 namespace endoswarm::store {
 namespace {
@@ -62,12 +66,6 @@ RunRow read_run(Statement& s) {
   row.result_json = s.optional_text(15);
   row.gland_names_json = s.optional_text(16);
   return row;
-}
-
-std::vector<double> unpack_doubles(std::string_view bytes) {
-  std::vector<double> values(bytes.size() / sizeof(double));
-  if (!values.empty()) std::memcpy(values.data(), bytes.data(), values.size() * sizeof(double));
-  return values;
 }
 
 void configure(Connection& connection) {
@@ -135,86 +133,157 @@ Store::ReaderLease Store::reader() {
   return ReaderLease(*this, std::move(connection));
 }
 
+namespace {
+// Failures of the storage itself, as opposed to a bad statement or argument.
+bool is_storage_failure(int sqlite_code) {
+  switch (sqlite_code & 0xff) {
+    case SQLITE_FULL:
+    case SQLITE_IOERR:
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+    case SQLITE_NOMEM:
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+    case SQLITE_PROTOCOL:
+      return true;
+    default:
+      return false;
+  }
+}
+}  // namespace
+
+template <class Body>
+auto Store::write(bool stores_data, Body&& body) {
+  std::lock_guard lock(writer_mutex_);
+  const auto succeeded = [&] {
+    if (!stores_data) return;
+    std::lock_guard failure(write_failure_mutex_);
+    write_failure_.reset();
+  };
+  try {
+    if constexpr (std::is_void_v<std::invoke_result_t<Body&>>) {
+      body();
+      succeeded();
+    } else {
+      auto result = body();
+      succeeded();
+      return result;
+    }
+  } catch (const StoreError& e) {
+    if (is_storage_failure(e.sqlite_code())) {
+      std::lock_guard failure(write_failure_mutex_);
+      write_failure_ = sqlite3_errstr(e.sqlite_code());
+    }
+    throw;
+  }
+}
+
+std::optional<std::string> Store::write_failure() const {
+  std::lock_guard lock(write_failure_mutex_);
+  return write_failure_;
+}
+
 std::int64_t Store::create_experiment(const std::string& name, const std::string& config_json,
                                       std::span<const NewRun> runs, double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  {
-    auto insert = writer_->prepare(
-        "INSERT INTO experiments (name, config_json, runs_total, created_at) VALUES (?, ?, ?, ?)");
-    insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size())).bind(4, now);
-    insert->run();
-  }
-  const std::int64_t id = writer_->last_insert_rowid();
-  auto insert_run = writer_->prepare(
-      "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at) VALUES (?,?,?,?,?)");
-  for (const auto& run : runs) {
-    insert_run->bind(1, id).bind(2, run.robots).bind(3, run.repetition);
-    insert_run->bind(4, static_cast<std::int64_t>(run.seed)).bind(5, now);
-    insert_run->run();
-  }
-  transaction.commit();
-  return id;
+  return write(true, [&]() -> std::int64_t {
+    WriteTransaction transaction(*writer_);
+    {
+      auto insert = writer_->prepare(
+          "INSERT INTO experiments (name, config_json, runs_total, created_at) VALUES (?, ?, ?, "
+          "?)");
+      insert->bind(1, name)
+          .bind(2, config_json)
+          .bind(3, static_cast<int>(runs.size()))
+          .bind(4, now);
+      insert->run();
+    }
+    const std::int64_t id = writer_->last_insert_rowid();
+    auto insert_run = writer_->prepare(
+        "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at) VALUES (?,?,?,?,?)");
+    for (const auto& run : runs) {
+      insert_run->bind(1, id).bind(2, run.robots).bind(3, run.repetition);
+      insert_run->bind(4, static_cast<std::int64_t>(run.seed)).bind(5, now);
+      insert_run->run();
+    }
+    transaction.commit();
+    return id;
+  });
 }
 
 std::optional<ClaimedRun> Store::claim_next_run(double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  std::optional<ClaimedRun> claimed;
-  {
-    auto claim = writer_->prepare(R"(
-      UPDATE runs SET status = 'running', started_at = ?1, attempts = attempts + 1, progress = 0
-      WHERE id = (SELECT r.id FROM runs r WHERE r.status = 'queued'
-                  ORDER BY r.experiment_id, r.id LIMIT 1)
-      RETURNING id, experiment_id, robots, repetition, seed, status, progress, attempts,
-                queued_at, started_at, finished_at, wall_s, simulated_s, error, metrics_json,
-                result_json, gland_names_json)");
-    claim->bind(1, now);
-    if (!claim->step()) return std::nullopt;
-    claimed.emplace();
-    claimed->run = read_run(*claim);
-    while (claim->step()) {
+  return write(false, [&]() -> std::optional<ClaimedRun> {
+    WriteTransaction transaction(*writer_);
+    std::optional<ClaimedRun> claimed;
+    {
+      auto claim = writer_->prepare(R"(
+        UPDATE runs SET status = 'running', started_at = ?1, attempts = attempts + 1, progress = 0
+        WHERE id = (SELECT r.id FROM runs r WHERE r.status = 'queued'
+                    ORDER BY r.experiment_id, r.id LIMIT 1)
+        RETURNING id, experiment_id, robots, repetition, seed, status, progress, attempts,
+                  queued_at, started_at, finished_at, wall_s, simulated_s, error, metrics_json,
+                  result_json, gland_names_json)");
+      claim->bind(1, now);
+      if (!claim->step()) return std::nullopt;
+      claimed.emplace();
+      claimed->run = read_run(*claim);
+      while (claim->step()) {
+      }
     }
-  }
-  {
-    auto config = writer_->prepare("SELECT config_json FROM experiments WHERE id = ?");
-    config->bind(1, claimed->run.experiment_id);
-    if (config->step()) claimed->experiment_config_json = config->text(0);
-  }
-  {
-    auto start = writer_->prepare(
-        "UPDATE experiments SET status = 'running', started_at = coalesce(started_at, ?2) "
-        "WHERE id = ?1 AND status = 'queued'");
-    start->bind(1, claimed->run.experiment_id).bind(2, now);
-    start->run();
-  }
-  transaction.commit();
-  return claimed;
+    {
+      auto config = writer_->prepare("SELECT config_json FROM experiments WHERE id = ?");
+      config->bind(1, claimed->run.experiment_id);
+      if (config->step()) claimed->experiment_config_json = config->text(0);
+    }
+    {
+      auto start = writer_->prepare(
+          "UPDATE experiments SET status = 'running', started_at = coalesce(started_at, ?2) "
+          "WHERE id = ?1 AND status = 'queued'");
+      start->bind(1, claimed->run.experiment_id).bind(2, now);
+      start->run();
+    }
+    transaction.commit();
+    return claimed;
+  });
 }
 
 void Store::write_traces(std::int64_t run_id, std::span<const TraceRowData> rows,
                          std::size_t batch_rows) {
-  std::size_t start = 0;
-  while (start < rows.size()) {
-    const std::size_t end = std::min(rows.size(), start + std::max<std::size_t>(batch_rows, 1));
-    std::lock_guard lock(writer_mutex_);
-    WriteTransaction transaction(*writer_);
-    auto insert = writer_->prepare(
-        "INSERT OR REPLACE INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, "
-        "battery, carrying, behaviour, activation, concentration, beacon, crashed) "
-        "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    for (std::size_t i = start; i < end; ++i) {
-      const auto& row = rows[i];
-      insert->bind(1, run_id).bind(2, row.t_s).bind(3, row.robot).bind(4, row.x_m);
-      insert->bind(5, row.y_m).bind(6, row.theta_rad).bind(7, row.speed_mps).bind(8, row.battery);
-      insert->bind(9, row.carrying ? 1 : 0).bind(10, row.behaviour);
-      insert->bind_blob(11, row.activation.data(), row.activation.size() * sizeof(double));
-      insert->bind_blob(12, row.concentration.data(), row.concentration.size() * sizeof(double));
-      insert->bind(13, row.beacon ? 1 : 0).bind(14, row.crashed ? 1 : 0);
-      insert->run();
-    }
-    transaction.commit();
-    start = end;
+  // Rows in (t_s, robot) order (they come so from a run), equal keys in the
+  // order given so that the last one wins, as one INSERT OR REPLACE each did.
+  const auto before = [&](std::size_t a, std::size_t b) {
+    return rows[a].t_s < rows[b].t_s ||
+           (rows[a].t_s == rows[b].t_s && rows[a].robot < rows[b].robot);
+  };
+  std::vector<std::size_t> order(rows.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (!std::is_sorted(order.begin(), order.end(), before))
+    std::stable_sort(order.begin(), order.end(), before);
+  const std::size_t batch = std::max<std::size_t>(batch_rows, 1);
+  std::string sample;
+  std::size_t next = 0;
+  while (next < order.size()) {
+    write(true, [&] {
+      WriteTransaction transaction(*writer_);
+      auto insert = writer_->prepare(
+          "INSERT OR REPLACE INTO trace_samples (run_id, t_s, robots) VALUES (?, ?, ?)");
+      std::size_t written = 0;
+      while (next < order.size() && written < batch) {
+        const double t_s = rows[order[next]].t_s;
+        begin_trace_sample(sample);
+        while (next < order.size() && rows[order[next]].t_s == t_s) {
+          std::size_t last = next;
+          while (last + 1 < order.size() && !before(order[last], order[last + 1])) ++last;
+          append_trace_robot(sample, rows[order[last]]);
+          written += last - next + 1;
+          next = last + 1;
+        }
+        insert->bind(1, run_id).bind(2, t_s).bind_blob(3, sample.data(), sample.size());
+        insert->run();
+      }
+      transaction.commit();
+    });
   }
 }
 
@@ -244,7 +313,7 @@ void Store::update_experiment_status(std::int64_t experiment_id, double now) {
 void Store::delete_run_outputs(std::int64_t run_id) {
   for (const char* sql :
        {"DELETE FROM checkpoints WHERE run_id = ?", "DELETE FROM events WHERE run_id = ?",
-        "DELETE FROM traces WHERE run_id = ?", "DELETE FROM run_worlds WHERE run_id = ?"}) {
+        "DELETE FROM trace_samples WHERE run_id = ?", "DELETE FROM run_worlds WHERE run_id = ?"}) {
     auto statement = writer_->prepare(sql);
     statement->bind(1, run_id);
     statement->run();
@@ -261,39 +330,41 @@ std::int64_t experiment_of(Connection& connection, std::int64_t run_id) {
 }  // namespace
 
 void Store::finish_run_succeeded(std::int64_t run_id, const RunOutput& output, double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  const std::int64_t experiment_id = experiment_of(*writer_, run_id);
-  write_run_succeeded(run_id, output, now);
-  update_experiment_status(experiment_id, now);
-  transaction.commit();
+  return write(true, [&]() -> void {
+    WriteTransaction transaction(*writer_);
+    const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+    write_run_succeeded(run_id, output, now);
+    update_experiment_status(experiment_id, now);
+    transaction.commit();
+  });
 }
 
 std::int64_t Store::import_experiment(const std::string& name, const std::string& config_json,
                                       std::span<const ImportedRun> runs, double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  {
-    auto insert = writer_->prepare(
-        "INSERT INTO experiments (name, config_json, runs_total, created_at, started_at) "
-        "VALUES (?, ?, ?, ?, ?)");
-    insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size()));
-    insert->bind(4, now).bind(5, now);
-    insert->run();
-  }
-  const std::int64_t id = writer_->last_insert_rowid();
-  auto insert_run = writer_->prepare(
-      "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at, started_at, "
-      "attempts) VALUES (?,?,?,?,?,?,1)");
-  for (const auto& run : runs) {
-    insert_run->bind(1, id).bind(2, run.run.robots).bind(3, run.run.repetition);
-    insert_run->bind(4, static_cast<std::int64_t>(run.run.seed)).bind(5, now).bind(6, now);
-    insert_run->run();
-    write_run_succeeded(writer_->last_insert_rowid(), run.output, now);
-  }
-  update_experiment_status(id, now);
-  transaction.commit();
-  return id;
+  return write(true, [&]() -> std::int64_t {
+    WriteTransaction transaction(*writer_);
+    {
+      auto insert = writer_->prepare(
+          "INSERT INTO experiments (name, config_json, runs_total, created_at, started_at) "
+          "VALUES (?, ?, ?, ?, ?)");
+      insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size()));
+      insert->bind(4, now).bind(5, now);
+      insert->run();
+    }
+    const std::int64_t id = writer_->last_insert_rowid();
+    auto insert_run = writer_->prepare(
+        "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at, started_at, "
+        "attempts) VALUES (?,?,?,?,?,?,1)");
+    for (const auto& run : runs) {
+      insert_run->bind(1, id).bind(2, run.run.robots).bind(3, run.run.repetition);
+      insert_run->bind(4, static_cast<std::int64_t>(run.run.seed)).bind(5, now).bind(6, now);
+      insert_run->run();
+      write_run_succeeded(writer_->last_insert_rowid(), run.output, now);
+    }
+    update_experiment_status(id, now);
+    transaction.commit();
+    return id;
+  });
 }
 
 void Store::write_run_succeeded(std::int64_t run_id, const RunOutput& output, double now) {
@@ -340,115 +411,121 @@ void Store::write_run_succeeded(std::int64_t run_id, const RunOutput& output, do
 }
 
 void Store::finish_run_failed(std::int64_t run_id, const std::string& error, double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  const std::int64_t experiment_id = experiment_of(*writer_, run_id);
-  delete_run_outputs(run_id);
-  auto update = writer_->prepare(
-      "UPDATE runs SET status = 'failed', finished_at = ?2, error = ?3 WHERE id = ?1");
-  update->bind(1, run_id).bind(2, now).bind(3, error);
-  update->run();
-  update_experiment_status(experiment_id, now);
-  transaction.commit();
+  return write(false, [&]() -> void {
+    WriteTransaction transaction(*writer_);
+    const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+    delete_run_outputs(run_id);
+    auto update = writer_->prepare(
+        "UPDATE runs SET status = 'failed', finished_at = ?2, error = ?3 WHERE id = ?1");
+    update->bind(1, run_id).bind(2, now).bind(3, error);
+    update->run();
+    update_experiment_status(experiment_id, now);
+    transaction.commit();
+  });
 }
 
 void Store::finish_run_cancelled(std::int64_t run_id, double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  const std::int64_t experiment_id = experiment_of(*writer_, run_id);
-  delete_run_outputs(run_id);
-  auto update = writer_->prepare(
-      "UPDATE runs SET status = 'cancelled', finished_at = ?2 WHERE id = ?1 "
-      "AND status IN ('queued', 'running')");
-  update->bind(1, run_id).bind(2, now);
-  update->run();
-  update_experiment_status(experiment_id, now);
-  transaction.commit();
+  return write(false, [&]() -> void {
+    WriteTransaction transaction(*writer_);
+    const std::int64_t experiment_id = experiment_of(*writer_, run_id);
+    delete_run_outputs(run_id);
+    auto update = writer_->prepare(
+        "UPDATE runs SET status = 'cancelled', finished_at = ?2 WHERE id = ?1 "
+        "AND status IN ('queued', 'running')");
+    update->bind(1, run_id).bind(2, now);
+    update->run();
+    update_experiment_status(experiment_id, now);
+    transaction.commit();
+  });
 }
 
 void Store::requeue_run(std::int64_t run_id) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  delete_run_outputs(run_id);
-  auto update = writer_->prepare(
-      "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ? "
-      "AND status = 'running'");
-  update->bind(1, run_id);
-  update->run();
-  transaction.commit();
+  return write(false, [&]() -> void {
+    WriteTransaction transaction(*writer_);
+    delete_run_outputs(run_id);
+    auto update = writer_->prepare(
+        "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ? "
+        "AND status = 'running'");
+    update->bind(1, run_id);
+    update->run();
+    transaction.commit();
+  });
 }
 
 int Store::requeue_abandoned_runs() {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  std::vector<std::int64_t> abandoned;
-  {
-    auto select = writer_->prepare("SELECT id FROM runs WHERE status = 'running'");
-    while (select->step()) abandoned.push_back(select->int64(0));
-  }
-  for (const auto id : abandoned) {
-    delete_run_outputs(id);
-    auto update = writer_->prepare(
-        "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ?");
-    update->bind(1, id);
-    update->run();
-  }
-  transaction.commit();
-  return static_cast<int>(abandoned.size());
+  return write(false, [&]() -> int {
+    WriteTransaction transaction(*writer_);
+    std::vector<std::int64_t> abandoned;
+    {
+      auto select = writer_->prepare("SELECT id FROM runs WHERE status = 'running'");
+      while (select->step()) abandoned.push_back(select->int64(0));
+    }
+    for (const auto id : abandoned) {
+      delete_run_outputs(id);
+      auto update = writer_->prepare(
+          "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ?");
+      update->bind(1, id);
+      update->run();
+    }
+    transaction.commit();
+    return static_cast<int>(abandoned.size());
+  });
 }
 
 CancelResult Store::cancel_experiment(std::int64_t experiment_id, double now) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  CancelResult result;
-  {
-    auto select = writer_->prepare("SELECT status FROM experiments WHERE id = ?");
-    select->bind(1, experiment_id);
-    if (!select->step()) return result;
-    result.status = select->text(0);
-  }
-  if (result.status != status_queued && result.status != status_running) {
-    result.outcome = CancelOutcome::already_finished;
+  return write(false, [&]() -> CancelResult {
+    WriteTransaction transaction(*writer_);
+    CancelResult result;
+    {
+      auto select = writer_->prepare("SELECT status FROM experiments WHERE id = ?");
+      select->bind(1, experiment_id);
+      if (!select->step()) return result;
+      result.status = select->text(0);
+    }
+    if (result.status != status_queued && result.status != status_running) {
+      result.outcome = CancelOutcome::already_finished;
+      return result;
+    }
+    {
+      auto mark = writer_->prepare("UPDATE experiments SET cancel_requested = 1 WHERE id = ?");
+      mark->bind(1, experiment_id);
+      mark->run();
+      auto queued = writer_->prepare(
+          "UPDATE runs SET status = 'cancelled', finished_at = ?2 "
+          "WHERE experiment_id = ?1 AND status = 'queued'");
+      queued->bind(1, experiment_id).bind(2, now);
+      queued->run();
+      auto running =
+          writer_->prepare("SELECT id FROM runs WHERE experiment_id = ? AND status = 'running'");
+      running->bind(1, experiment_id);
+      while (running->step()) result.running_run_ids.push_back(running->int64(0));
+    }
+    update_experiment_status(experiment_id, now);
+    transaction.commit();
+    result.outcome = CancelOutcome::cancelled;
+    result.status = result.running_run_ids.empty() ? status_cancelled : status_running;
     return result;
-  }
-  {
-    auto mark = writer_->prepare("UPDATE experiments SET cancel_requested = 1 WHERE id = ?");
-    mark->bind(1, experiment_id);
-    mark->run();
-    auto queued = writer_->prepare(
-        "UPDATE runs SET status = 'cancelled', finished_at = ?2 "
-        "WHERE experiment_id = ?1 AND status = 'queued'");
-    queued->bind(1, experiment_id).bind(2, now);
-    queued->run();
-    auto running =
-        writer_->prepare("SELECT id FROM runs WHERE experiment_id = ? AND status = 'running'");
-    running->bind(1, experiment_id);
-    while (running->step()) result.running_run_ids.push_back(running->int64(0));
-  }
-  update_experiment_status(experiment_id, now);
-  transaction.commit();
-  result.outcome = CancelOutcome::cancelled;
-  result.status = result.running_run_ids.empty() ? status_cancelled : status_running;
-  return result;
+  });
 }
 
 DeleteOutcome Store::delete_experiment(std::int64_t experiment_id) {
-  std::lock_guard lock(writer_mutex_);
-  WriteTransaction transaction(*writer_);
-  {
-    auto select = writer_->prepare(
-        "SELECT (SELECT count(*) FROM runs WHERE experiment_id = ?1 AND status = 'running') "
-        "FROM experiments WHERE id = ?1");
-    select->bind(1, experiment_id);
-    if (!select->step()) return DeleteOutcome::not_found;
-    if (select->int64(0) > 0) return DeleteOutcome::still_running;
-  }
-  // ON DELETE CASCADE removes runs, checkpoints, events, traces and worlds.
-  auto remove = writer_->prepare("DELETE FROM experiments WHERE id = ?");
-  remove->bind(1, experiment_id);
-  remove->run();
-  transaction.commit();
-  return DeleteOutcome::deleted;
+  return write(false, [&]() -> DeleteOutcome {
+    WriteTransaction transaction(*writer_);
+    {
+      auto select = writer_->prepare(
+          "SELECT (SELECT count(*) FROM runs WHERE experiment_id = ?1 AND status = 'running') "
+          "FROM experiments WHERE id = ?1");
+      select->bind(1, experiment_id);
+      if (!select->step()) return DeleteOutcome::not_found;
+      if (select->int64(0) > 0) return DeleteOutcome::still_running;
+    }
+    // ON DELETE CASCADE removes runs, checkpoints, events, traces and worlds.
+    auto remove = writer_->prepare("DELETE FROM experiments WHERE id = ?");
+    remove->bind(1, experiment_id);
+    remove->run();
+    transaction.commit();
+    return DeleteOutcome::deleted;
+  });
 }
 
 std::vector<ExperimentRow> Store::list_experiments(int limit, std::optional<std::int64_t> before_id,
@@ -537,30 +614,15 @@ std::vector<EventRow> Store::events(std::int64_t run_id) {
 void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
                            const std::function<void(const TraceRowData&)>& row) {
   auto connection = reader();
-  auto select = connection->prepare(R"(
-    SELECT t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, carrying, behaviour,
-           activation, concentration, beacon, crashed
-    FROM traces WHERE run_id = ?1 AND (?2 IS NULL OR robot = ?2)
-      AND (?3 IS NULL OR t_s >= ?3) AND (?4 IS NULL OR t_s <= ?4)
-    ORDER BY t_s, robot)");
-  select->bind(1, run_id).bind(2, query.robot).bind(3, query.from_s).bind(4, query.to_s);
+  auto select = connection->prepare(
+      "SELECT t_s, robots FROM trace_samples WHERE run_id = ?1 AND t_s >= ?2 AND t_s <= ?3 "
+      "ORDER BY t_s");
+  constexpr double unbounded = std::numeric_limits<double>::infinity();
+  select->bind(1, run_id).bind(2, query.from_s.value_or(-unbounded));
+  select->bind(3, query.to_s.value_or(unbounded));
   TraceRowData data;
-  while (select->step()) {
-    data.t_s = select->real(0);
-    data.robot = static_cast<int>(select->int64(1));
-    data.x_m = select->real(2);
-    data.y_m = select->real(3);
-    data.theta_rad = select->real(4);
-    data.speed_mps = select->real(5);
-    data.battery = select->real(6);
-    data.carrying = select->int64(7) != 0;
-    data.behaviour = select->text(8);
-    data.activation = unpack_doubles(select->blob(9));
-    data.concentration = unpack_doubles(select->blob(10));
-    data.beacon = select->int64(11) != 0;
-    data.crashed = select->int64(12) != 0;
-    row(data);
-  }
+  while (select->step())
+    for_each_trace_robot(select->real(0), select->blob(1), query.robot, data, row);
 }
 
 std::optional<std::string> Store::run_world(std::int64_t run_id) {

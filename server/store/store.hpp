@@ -52,7 +52,10 @@ class Store {
                                  std::span<const ImportedRun> runs, double now);
   /// Atomically moves the oldest queued run (oldest experiment first) to running.
   std::optional<ClaimedRun> claim_next_run(double now);
-  /// Writes trace rows of a running run in transactions of `batch_rows` rows.
+  /// Writes trace rows of a running run, packed one stored row per sample time
+  /// (all robots at t_s), in transactions of about `batch_rows` rows (whole
+  /// samples). Of rows with the same (t_s, robot) the last is kept; a sample
+  /// time written again by a later call is replaced with that call's rows.
   void write_traces(std::int64_t run_id, std::span<const TraceRowData> rows,
                     std::size_t batch_rows = 4096);
   /// Commits a run's results and its succeeded status in one transaction.
@@ -84,6 +87,10 @@ class Store {
   QueueStats queue_stats();
   /// A trivial query on a reader connection; false if the database fails.
   bool ping() noexcept;
+  /// Why the last write that was to store data (an experiment, a run's results
+  /// or trace) failed for want of storage, e.g. "database or disk is full"
+  /// (SQLite's text for the code); empty once such a write succeeds again.
+  std::optional<std::string> write_failure() const;
   /// The result of PRAGMA integrity_check ("ok" when sound).
   std::string integrity_check();
 
@@ -94,12 +101,18 @@ class Store {
   void delete_run_outputs(std::int64_t run_id);
   /// A run's results and succeeded status (writer lock and transaction held).
   void write_run_succeeded(std::int64_t run_id, const RunOutput& output, double now);
+  /// Runs `body` holding the writer lock, remembering a storage failure for
+  /// write_failure(); when `stores_data`, success forgets it.
+  template <class Body>
+  auto write(bool stores_data, Body&& body);
 
   std::string path_;
   std::mutex writer_mutex_;
   std::unique_ptr<Connection> writer_;
   std::mutex readers_mutex_;
   std::vector<std::unique_ptr<Connection>> idle_readers_;
+  mutable std::mutex write_failure_mutex_;
+  std::optional<std::string> write_failure_;
 };
 
 /// Seconds since the Unix epoch, as stored.

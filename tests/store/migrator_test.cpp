@@ -3,7 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "store/store.hpp"
 #include "store/temp_dir.hpp"
+#include "store/v3_traces.hpp"
 
 namespace endoswarm::store {
 namespace {
@@ -45,7 +47,8 @@ TEST(Migrator, CreatesAnEmptyDatabaseAtTheLatestVersion) {
   EXPECT_EQ(pragma(path, "user_version"), latest_schema_version());
   EXPECT_EQ(pragma(path, "application_id"), application_id);
   Connection connection(path, OpenMode::read_write);
-  for (const char* table : {"experiments", "runs", "checkpoints", "events", "traces", "run_worlds"})
+  for (const char* table :
+       {"experiments", "runs", "checkpoints", "events", "trace_samples", "run_worlds"})
     EXPECT_EQ(connection.scalar(std::string("SELECT count(*) FROM sqlite_schema WHERE name = '") +
                                 table + "'"),
               1)
@@ -85,19 +88,31 @@ TEST(Migrator, UpgradesFromEveryEarlierVersionKeepingData) {
   }
 }
 
+std::vector<TraceRowData> traces_of(Store& store, std::int64_t run_id) {
+  std::vector<TraceRowData> rows;
+  store.for_each_trace(run_id, {}, [&](const TraceRowData& row) { rows.push_back(row); });
+  return rows;
+}
+
+void insert_run(Connection& connection, int id, int robots) {
+  connection.exec(
+      "INSERT OR IGNORE INTO experiments (id, name, config_json, runs_total, created_at) "
+      "VALUES (1, 'old', '{}', 2, 1.0)");
+  connection.exec(
+      "INSERT INTO runs (id, experiment_id, robots, repetition, seed, queued_at) "
+      "VALUES (" +
+      std::to_string(id) + ", 1, " + std::to_string(robots) + ", " + std::to_string(id) +
+      ", 7, 1.0)");
+}
+
 TEST(Migrator, TracesFromBeforeTheFlagsReadAsBeaconOffAndNotCrashed) {
-  // Version 2 stored no beacon or crashed columns; 0003 adds them to existing rows.
+  // Version 2 stored no beacon or crashed columns; 0003 added them to existing rows.
   TempDir dir;
   const auto path = dir.file("v2.sqlite");
   migrate(path, builtin_migrations().first(2));
   {
     Connection connection(path, OpenMode::read_write);
-    connection.exec(
-        "INSERT INTO experiments (id, name, config_json, runs_total, created_at) "
-        "VALUES (1, 'old', '{}', 1, 1.0)");
-    connection.exec(
-        "INSERT INTO runs (id, experiment_id, robots, repetition, seed, queued_at) "
-        "VALUES (1, 1, 2, 0, 7, 1.0)");
+    insert_run(connection, 1, 2);
     connection.exec(
         "INSERT INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, "
         "carrying, behaviour, activation, concentration) "
@@ -105,16 +120,67 @@ TEST(Migrator, TracesFromBeforeTheFlagsReadAsBeaconOffAndNotCrashed) {
         "(1, 0.5, 1, 3, 4, 0, 0, 1, 0, 'networks', x'', x'')");
   }
   ASSERT_GE(latest_schema_version(), 3);
-  migrate(path);
-  Connection connection(path, OpenMode::read_write);
-  EXPECT_EQ(connection.scalar("SELECT count(*) FROM traces WHERE beacon = 0 AND crashed = 0"), 2);
-  EXPECT_EQ(connection.scalar("SELECT sum(carrying) FROM traces"), 1);
-  // New rows take both flags.
-  connection.exec(
-      "INSERT INTO traces (run_id, t_s, robot, x_m, y_m, theta_rad, speed_mps, battery, "
-      "carrying, beacon, crashed, behaviour, activation, concentration) "
-      "VALUES (1, 1.0, 0, 1, 2, 0, 0, 1, 0, 1, 1, 'networks', x'', x'')");
-  EXPECT_EQ(connection.scalar("SELECT count(*) FROM traces WHERE beacon = 1 AND crashed = 1"), 1);
+  Store store(path);
+  const auto rows = traces_of(store, 1);
+  ASSERT_EQ(rows.size(), 2u);
+  for (const auto& row : rows) {
+    EXPECT_FALSE(row.beacon);
+    EXPECT_FALSE(row.crashed);
+    EXPECT_TRUE(row.activation.empty());
+  }
+  EXPECT_TRUE(rows[0].carrying);
+  EXPECT_FALSE(rows[1].carrying);
+  EXPECT_EQ(rows[1].x_m, 3.0);
+}
+
+TEST(Migrator, Version3TracesArePackedOneRowPerSampleWithEveryValueKept) {
+  // 0004 replaces one row per robot and sample by one row per sample.
+  TempDir dir;
+  const auto path = dir.file("v3.sqlite");
+  migrate(path, builtin_migrations().first(3));
+  const auto three_robots = endoswarm::test::varied_trace_rows(3, 40);
+  const auto one_robot = endoswarm::test::varied_trace_rows(1, 7);
+  {
+    Connection connection(path, OpenMode::read_write);
+    insert_run(connection, 1, 3);
+    insert_run(connection, 2, 1);
+    // Inserted newest first: the migration orders them.
+    std::vector<TraceRowData> reversed(three_robots.rbegin(), three_robots.rend());
+    endoswarm::test::insert_v3_trace_rows(connection, 1, reversed);
+    endoswarm::test::insert_v3_trace_rows(connection, 2, one_robot);
+  }
+  Store store(path);
+  {
+    Connection connection(path, OpenMode::read_only);
+    EXPECT_EQ(connection.scalar("SELECT count(*) FROM sqlite_schema WHERE name = 'traces'"), 0);
+    EXPECT_EQ(connection.scalar("SELECT count(*) FROM trace_samples WHERE run_id = 1"), 40);
+    EXPECT_EQ(connection.scalar("SELECT count(*) FROM trace_samples WHERE run_id = 2"), 7);
+  }
+  for (const auto& [run_id, expected] : {std::pair{1, three_robots}, std::pair{2, one_robot}}) {
+    const auto rows = traces_of(store, run_id);
+    ASSERT_EQ(rows.size(), expected.size()) << "run " << run_id;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      SCOPED_TRACE("run " + std::to_string(run_id) + " row " + std::to_string(i));
+      EXPECT_EQ(rows[i].t_s, expected[i].t_s);
+      EXPECT_EQ(rows[i].robot, expected[i].robot);
+      EXPECT_EQ(rows[i].x_m, expected[i].x_m);
+      EXPECT_EQ(rows[i].y_m, expected[i].y_m);
+      EXPECT_EQ(rows[i].theta_rad, expected[i].theta_rad);
+      EXPECT_EQ(rows[i].speed_mps, expected[i].speed_mps);
+      EXPECT_EQ(rows[i].battery, expected[i].battery);
+      EXPECT_EQ(rows[i].carrying, expected[i].carrying);
+      EXPECT_EQ(rows[i].beacon, expected[i].beacon);
+      EXPECT_EQ(rows[i].crashed, expected[i].crashed);
+      EXPECT_EQ(rows[i].behaviour, expected[i].behaviour);
+      EXPECT_EQ(rows[i].activation, expected[i].activation);
+      EXPECT_EQ(rows[i].concentration, expected[i].concentration);
+    }
+  }
+  // Deleting the experiment still removes its packed traces (ON DELETE CASCADE).
+  EXPECT_EQ(store.delete_experiment(1), DeleteOutcome::deleted);
+  EXPECT_TRUE(traces_of(store, 1).empty());
+  Connection connection(path, OpenMode::read_only);
+  EXPECT_EQ(connection.scalar("SELECT count(*) FROM trace_samples"), 0);
 }
 
 TEST(Migrator, RefusesANewerDatabaseWithoutTouchingIt) {

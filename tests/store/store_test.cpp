@@ -155,6 +155,42 @@ TEST_F(StoreTest, TracesAreWrittenInBatchesAndFiltered) {
   EXPECT_DOUBLE_EQ(read.front().x_m, 4.25);
 }
 
+TEST_F(StoreTest, TraceRowsComeBackInTimeAndRobotOrderTheLastOfEqualKeysKept) {
+  store.create_experiment("a", "{}", runs_for({3}, 1), 1.0);
+  const auto run = store.claim_next_run(2.0);
+  const auto row = [](double t_s, int robot, double x_m) {
+    TraceRowData data;
+    data.t_s = t_s;
+    data.robot = robot;
+    data.x_m = x_m;
+    data.behaviour = "networks";
+    return data;
+  };
+  // Out of order, with (1.0, robot 2) twice: the later one wins, as it did when
+  // every row was an INSERT OR REPLACE of its own.
+  const std::vector<TraceRowData> rows = {row(1.0, 2, 1), row(0.0, 1, 2), row(1.0, 0, 3),
+                                          row(0.0, 0, 4), row(1.0, 2, 5), row(0.5, 2, 6)};
+  store.write_traces(run->run.id, rows, 2);
+  std::vector<std::pair<double, int>> keys;
+  std::vector<double> xs;
+  store.for_each_trace(run->run.id, {}, [&](const TraceRowData& read) {
+    keys.emplace_back(read.t_s, read.robot);
+    xs.push_back(read.x_m);
+  });
+  EXPECT_EQ(keys, (std::vector<std::pair<double, int>>{
+                      {0.0, 0}, {0.0, 1}, {0.5, 2}, {1.0, 0}, {1.0, 2}}));
+  EXPECT_EQ(xs, (std::vector<double>{4, 2, 6, 3, 5}));
+  // A sample written again replaces the earlier one.
+  store.write_traces(run->run.id, std::vector<TraceRowData>{row(0.5, 1, 7)});
+  int at_half = 0;
+  store.for_each_trace(run->run.id, {std::nullopt, 0.5, 0.5}, [&](const TraceRowData& read) {
+    ++at_half;
+    EXPECT_EQ(read.robot, 1);
+    EXPECT_EQ(read.x_m, 7);
+  });
+  EXPECT_EQ(at_half, 1);
+}
+
 TEST_F(StoreTest, CancelStopsQueuedRunsAndReportsRunningOnes) {
   const auto id = store.create_experiment("a", "{}", runs_for({1}, 3), 1.0);
   const auto running = store.claim_next_run(2.0);
