@@ -108,6 +108,33 @@ void BM_WriteTraceRows(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteTraceRows)->Unit(benchmark::kMillisecond);
 
+// Only the SQLite part of tracing: the trace of one world1 run of 5 robots
+// for 1200 s (simulated once) written to a new run each iteration, as the
+// worker writes it. Argument: the trace interval in tenths of a second.
+void BM_WriteRunTrace(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  sim::RunConfig config;
+  config.scenario = sim::find_builtin_scenario("world1");
+  config.robots = 5;
+  config.duration_s = 1200;
+  config.checkpoints_s = {300, 1200};
+  config.seed = 1;
+  config.trace_interval_s = double(state.range(0)) / 10.0;
+  const auto traces = service::executed_run(sim::run(config), std::nullopt).traces;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::vector<store::NewRun> runs = {{config.robots, 0, config.seed}};
+    store.create_experiment("write", "{}", runs, 1.0);
+    const auto claimed = store.claim_next_run(1.0);
+    state.ResumeTiming();
+    store.write_traces(claimed->run.id, traces);
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(traces.size()));
+  state.SetLabel("items = trace rows");
+}
+BENCHMARK(BM_WriteRunTrace)->Arg(10)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // One world1 run of 5 robots for 1200 s as a worker executes it: simulate,
 // translate the result into rows, write its trace to SQLite. The argument is
 // the trace interval in tenths of a second (0: untraced); compare the times
@@ -185,11 +212,7 @@ void BM_ReadTrace(benchmark::State& state) {
   state.SetBytesProcessed(std::int64_t(bytes));
   state.SetLabel("items = trace rows");
 }
-BENCHMARK(BM_ReadTrace)
-    ->Args({10, 0})
-    ->Args({10, 1})
-    ->Args({1, 0})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReadTrace)->Args({10, 0})->Args({10, 1})->Args({1, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
