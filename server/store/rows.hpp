@@ -91,6 +91,7 @@ struct TraceRowData {
   bool beacon = false, crashed = false;
   std::string behaviour;
   std::vector<double> activation, concentration;
+  bool operator==(const TraceRowData&) const = default;
 };
 
 /// Filters of a trace read; unset means no bound.

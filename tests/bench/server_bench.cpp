@@ -49,6 +49,18 @@ std::int64_t finished_experiment(store::Store& store) {
   return id;
 }
 
+// One world1 run of 5 robots for 1200 s, traced every `trace_interval_s`.
+sim::RunConfig world1_run(double trace_interval_s) {
+  sim::RunConfig config;
+  config.scenario = sim::find_builtin_scenario("world1");
+  config.robots = 5;
+  config.duration_s = 1200;
+  config.checkpoints_s = {300, 1200};
+  config.seed = 1;
+  config.trace_interval_s = trace_interval_s;
+  return config;
+}
+
 void BM_GetExperiment(benchmark::State& state) {
   spdlog::set_level(spdlog::level::off);
   store::Store store(temp_db());
@@ -114,13 +126,7 @@ BENCHMARK(BM_WriteTraceRows)->Unit(benchmark::kMillisecond);
 void BM_WriteRunTrace(benchmark::State& state) {
   spdlog::set_level(spdlog::level::off);
   store::Store store(temp_db());
-  sim::RunConfig config;
-  config.scenario = sim::find_builtin_scenario("world1");
-  config.robots = 5;
-  config.duration_s = 1200;
-  config.checkpoints_s = {300, 1200};
-  config.seed = 1;
-  config.trace_interval_s = double(state.range(0)) / 10.0;
+  const auto config = world1_run(double(state.range(0)) / 10.0);
   const auto traces = service::executed_run(sim::run(config), std::nullopt).traces;
   for (auto _ : state) {
     state.PauseTiming();
@@ -143,12 +149,7 @@ BENCHMARK(BM_WriteRunTrace)->Arg(10)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_TracedRun(benchmark::State& state) {
   spdlog::set_level(spdlog::level::off);
   store::Store store(temp_db());
-  sim::RunConfig config;
-  config.scenario = sim::find_builtin_scenario("world1");
-  config.robots = 5;
-  config.duration_s = 1200;
-  config.checkpoints_s = {300, 1200};
-  config.trace_interval_s = double(state.range(0)) / 10.0;
+  auto config = world1_run(double(state.range(0)) / 10.0);
   std::size_t rows = 0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
@@ -186,13 +187,7 @@ void BM_ReadTrace(benchmark::State& state) {
   store::Store store(temp_db());
   service::WorkerPool workers(store, 1, no_run);
   service::Api api(store, workers, {});
-  sim::RunConfig config;
-  config.scenario = sim::find_builtin_scenario("world1");
-  config.robots = 5;
-  config.duration_s = 1200;
-  config.checkpoints_s = {300, 1200};
-  config.seed = 1;
-  config.trace_interval_s = double(state.range(0)) / 10.0;
+  const auto config = world1_run(double(state.range(0)) / 10.0);
   const std::vector<store::NewRun> runs = {{config.robots, 0, config.seed}};
   store.create_experiment("read", "{}", runs, 1.0);
   const auto claimed = store.claim_next_run(1.0);

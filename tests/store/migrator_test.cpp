@@ -156,26 +156,9 @@ TEST(Migrator, Version3TracesArePackedOneRowPerSampleWithEveryValueKept) {
     EXPECT_EQ(connection.scalar("SELECT count(*) FROM trace_samples WHERE run_id = 1"), 40);
     EXPECT_EQ(connection.scalar("SELECT count(*) FROM trace_samples WHERE run_id = 2"), 7);
   }
-  for (const auto& [run_id, expected] : {std::pair{1, three_robots}, std::pair{2, one_robot}}) {
-    const auto rows = traces_of(store, run_id);
-    ASSERT_EQ(rows.size(), expected.size()) << "run " << run_id;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      SCOPED_TRACE("run " + std::to_string(run_id) + " row " + std::to_string(i));
-      EXPECT_EQ(rows[i].t_s, expected[i].t_s);
-      EXPECT_EQ(rows[i].robot, expected[i].robot);
-      EXPECT_EQ(rows[i].x_m, expected[i].x_m);
-      EXPECT_EQ(rows[i].y_m, expected[i].y_m);
-      EXPECT_EQ(rows[i].theta_rad, expected[i].theta_rad);
-      EXPECT_EQ(rows[i].speed_mps, expected[i].speed_mps);
-      EXPECT_EQ(rows[i].battery, expected[i].battery);
-      EXPECT_EQ(rows[i].carrying, expected[i].carrying);
-      EXPECT_EQ(rows[i].beacon, expected[i].beacon);
-      EXPECT_EQ(rows[i].crashed, expected[i].crashed);
-      EXPECT_EQ(rows[i].behaviour, expected[i].behaviour);
-      EXPECT_EQ(rows[i].activation, expected[i].activation);
-      EXPECT_EQ(rows[i].concentration, expected[i].concentration);
-    }
-  }
+  // Every value as inserted, bit for bit, in (t_s, robot) order.
+  EXPECT_TRUE(traces_of(store, 1) == three_robots);
+  EXPECT_TRUE(traces_of(store, 2) == one_robot);
   // Deleting the experiment still removes its packed traces (ON DELETE CASCADE).
   EXPECT_EQ(store.delete_experiment(1), DeleteOutcome::deleted);
   EXPECT_TRUE(traces_of(store, 1).empty());
