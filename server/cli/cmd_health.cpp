@@ -1,10 +1,6 @@
 // `endoswarm health --url http://HOST:PORT`: exits 0 only when GET
 // URL/api/health answers 200 with status "ok" (the container's HEALTHCHECK).
 #include <CLI/CLI.hpp>
-#include <boost/asio/connect.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -14,32 +10,15 @@
 namespace endoswarm::cli {
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace net = boost::asio;
-
 int check_health(const std::string& url, double timeout_s) {
   const auto target = parse_http_url(url);
   try {
-    net::io_context io;
-    beast::tcp_stream stream(io);
-    stream.expires_after(std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
-    net::ip::tcp::resolver resolver(io);
-    stream.connect(resolver.resolve(target.host, target.port));
-    http::request<http::empty_body> request(http::verb::get, "/api/health", 11);
-    request.set(http::field::host, target.host);
-    request.set(http::field::user_agent, "endoswarm-health");
-    http::write(stream, request);
-    beast::flat_buffer buffer;
-    http::response<http::string_body> response;
-    http::read(stream, buffer, response);
-    beast::error_code ec;
-    stream.socket().shutdown(net::ip::tcp::socket::shutdown_both, ec);
-    const auto body = nlohmann::json::parse(response.body(), nullptr, false);
-    const bool healthy = response.result() == http::status::ok && body.is_object() &&
-                         body.value("status", "") == "ok";
-    std::cout << (healthy ? "healthy" : "unhealthy") << ": " << response.result_int() << " "
-              << response.body() << "\n";
+    const auto answer = http_call(target, "GET", "/api/health", "", "", timeout_s);
+    const auto body = nlohmann::json::parse(answer.body, nullptr, false);
+    const bool healthy =
+        answer.status == 200 && body.is_object() && body.value("status", "") == "ok";
+    std::cout << (healthy ? "healthy" : "unhealthy") << ": " << answer.status << " " << answer.body
+              << "\n";
     return healthy ? exit_ok : exit_failure;
   } catch (const std::exception& e) {
     std::cerr << "endoswarm health: " << url << " did not answer: " << e.what() << "\n";

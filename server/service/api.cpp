@@ -862,13 +862,20 @@ Response Routes::default_params() {
 }
 
 Response Routes::health() {
-  const bool database_ok = api_.store_.ping();
+  // Unhealthy when the database cannot be read, or when the last write that was
+  // to store data failed for want of storage (a full disk) and none has
+  // succeeded since: reads still answer then, but results are being lost.
+  const bool readable = api_.store_.ping();
+  const auto write_failure = api_.store_.write_failure();
+  const bool database_ok = readable && !write_failure;
   json body = {{"status", database_ok ? "ok" : "unhealthy"},
-               {"database", database_ok ? "ok" : "failing"},
+               {"database", !readable       ? std::string("failing")
+                            : write_failure ? "error: " + *write_failure
+                                            : std::string("ok")},
                {"schema_version", store::latest_schema_version()},
                {"workers", api_.workers_.size()},
                {"busy_workers", api_.workers_.busy()}};
-  if (database_ok) {
+  if (readable) {
     try {
       const auto stats = api_.store_.queue_stats();
       body["queue_depth"] = stats.queued;

@@ -207,8 +207,13 @@ TEST(Chaos, AFullDiskFailsRunsWithAReasonAndTheServiceRecovers) {
               failed, experiment["status"].get<std::string>().c_str());
   EXPECT_GT(failed, 0);
   EXPECT_NE(server.log().find("full"), std::string::npos);
-  // Still up and answering.
+  // Still up and answering reads, but health says why results are being lost
+  // (the last run's trace did not fit; recording its failure did not clear that).
   EXPECT_EQ(server.get("/api/experiments/" + std::to_string(id)).status, 200);
+  const auto sick = server.get("/api/health");
+  EXPECT_EQ(sick.status, 503) << sick.body;
+  EXPECT_EQ(sick.json()["status"], "unhealthy");
+  EXPECT_EQ(sick.json()["database"], "error: database or disk is full") << sick.body;
 
   // The fault goes away: the same process stores new runs again.
   ASSERT_TRUE(disk.resize("64m"));
@@ -220,7 +225,10 @@ TEST(Chaos, AFullDiskFailsRunsWithAReasonAndTheServiceRecovers) {
   const auto again_id = again.json()["id"].get<std::int64_t>();
   ASSERT_EQ(wait_for_experiment(server, again_id)["status"], "succeeded");
   expect_each_run_succeeded_once(server, again_id, 2);
-  EXPECT_EQ(server.get("/api/health").status, 200);
+  // Storing succeeded again: healthy again.
+  const auto well = server.get("/api/health");
+  EXPECT_EQ(well.status, 200) << well.body;
+  EXPECT_EQ(well.json()["database"], "ok");
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(30s), 0) << server.log();
   EXPECT_EQ(sqlite_integrity(db), "ok\n");
