@@ -191,12 +191,10 @@ std::int64_t Store::create_experiment(const std::string& name, const std::string
     WriteTransaction transaction(*writer_);
     {
       auto insert = writer_->prepare(
-          "INSERT INTO experiments (name, config_json, runs_total, created_at) VALUES (?, ?, ?, "
-          "?)");
-      insert->bind(1, name)
-          .bind(2, config_json)
-          .bind(3, static_cast<int>(runs.size()))
-          .bind(4, now);
+          "INSERT INTO experiments (name, config_json, runs_total, created_at) "
+          "VALUES (?, ?, ?, ?)");
+      insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size()));
+      insert->bind(4, now);
       insert->run();
     }
     const std::int64_t id = writer_->last_insert_rowid();
