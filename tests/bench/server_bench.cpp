@@ -1,6 +1,7 @@
 // Service benchmarks: the API handler for GET /api/experiments/{id} (no
-// sockets), trace rows written per second, experiment submission, and the cost
-// of tracing a run (simulate, translate, write its trace rows to SQLite).
+// sockets), trace rows written per second, experiment submission, the cost
+// of tracing a run (simulate, translate, write its trace rows to SQLite) and
+// reading a whole trace back as JSON or CSV.
 //   build/release/tests/bench/bench_server
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>
@@ -46,6 +47,18 @@ std::int64_t finished_experiment(store::Store& store) {
     store.finish_run_succeeded(claimed->run.id, output, 3.0);
   }
   return id;
+}
+
+// One world1 run of 5 robots for 1200 s, traced every `trace_interval_s`.
+sim::RunConfig world1_run(double trace_interval_s) {
+  sim::RunConfig config;
+  config.scenario = sim::find_builtin_scenario("world1");
+  config.robots = 5;
+  config.duration_s = 1200;
+  config.checkpoints_s = {300, 1200};
+  config.seed = 1;
+  config.trace_interval_s = trace_interval_s;
+  return config;
 }
 
 void BM_GetExperiment(benchmark::State& state) {
@@ -107,6 +120,27 @@ void BM_WriteTraceRows(benchmark::State& state) {
 }
 BENCHMARK(BM_WriteTraceRows)->Unit(benchmark::kMillisecond);
 
+// Only the SQLite part of tracing: the trace of one world1 run of 5 robots
+// for 1200 s (simulated once) written to a new run each iteration, as the
+// worker writes it. Argument: the trace interval in tenths of a second.
+void BM_WriteRunTrace(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  const auto config = world1_run(double(state.range(0)) / 10.0);
+  const auto traces = service::executed_run(sim::run(config), std::nullopt).traces;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const std::vector<store::NewRun> runs = {{config.robots, 0, config.seed}};
+    store.create_experiment("write", "{}", runs, 1.0);
+    const auto claimed = store.claim_next_run(1.0);
+    state.ResumeTiming();
+    store.write_traces(claimed->run.id, traces);
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(traces.size()));
+  state.SetLabel("items = trace rows");
+}
+BENCHMARK(BM_WriteRunTrace)->Arg(10)->Arg(1)->Unit(benchmark::kMillisecond);
+
 // One world1 run of 5 robots for 1200 s as a worker executes it: simulate,
 // translate the result into rows, write its trace to SQLite. The argument is
 // the trace interval in tenths of a second (0: untraced); compare the times
@@ -115,12 +149,7 @@ BENCHMARK(BM_WriteTraceRows)->Unit(benchmark::kMillisecond);
 void BM_TracedRun(benchmark::State& state) {
   spdlog::set_level(spdlog::level::off);
   store::Store store(temp_db());
-  sim::RunConfig config;
-  config.scenario = sim::find_builtin_scenario("world1");
-  config.robots = 5;
-  config.duration_s = 1200;
-  config.checkpoints_s = {300, 1200};
-  config.trace_interval_s = double(state.range(0)) / 10.0;
+  auto config = world1_run(double(state.range(0)) / 10.0);
   std::size_t rows = 0;
   std::uint64_t seed = 1;
   for (auto _ : state) {
@@ -148,6 +177,37 @@ BENCHMARK(BM_TracedRun)
     ->Args({1, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// Reading a whole stored trace as the dashboard's replay does: GET
+// /api/runs/{id}/trace of one world1 run of 5 robots for 1200 s through the
+// handler. First argument: the trace interval in tenths of a second; second:
+// 0 for JSON, 1 for ?format=csv.
+void BM_ReadTrace(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::off);
+  store::Store store(temp_db());
+  service::WorkerPool workers(store, 1, no_run);
+  service::Api api(store, workers, {});
+  const auto config = world1_run(double(state.range(0)) / 10.0);
+  const std::vector<store::NewRun> runs = {{config.robots, 0, config.seed}};
+  store.create_experiment("read", "{}", runs, 1.0);
+  const auto claimed = store.claim_next_run(1.0);
+  const auto executed = service::executed_run(sim::run(config), std::nullopt);
+  store.write_traces(claimed->run.id, executed.traces);
+  store.finish_run_succeeded(claimed->run.id, executed.output, 2.0);
+  const std::string target = "/api/runs/" + std::to_string(claimed->run.id) + "/trace" +
+                             (state.range(1) != 0 ? "?format=csv" : "");
+  service::Request request(service::http::verb::get, target, 11);
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    auto response = api.handle(request);
+    bytes += response.body().size();
+    benchmark::DoNotOptimize(response.body().data());
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(executed.traces.size()));
+  state.SetBytesProcessed(std::int64_t(bytes));
+  state.SetLabel("items = trace rows");
+}
+BENCHMARK(BM_ReadTrace)->Args({10, 0})->Args({10, 1})->Args({1, 0})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
