@@ -109,10 +109,23 @@ void Controller::start_fap_if_stimulated(const Perception& p) {
     start(Fap::pickup, *rubbish);
 }
 
+void Controller::start_look_around() {
+  // Look around: with a piece in the gripper, wander turns in place (as when
+  // restless) until the bin or a lit beacon is in view, at most look_around_s.
+  blind_carry_s_ = 0.0;
+  if (params_->wander.look_around_s <= 0.0) return;
+  restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
+  restless_left_s_ = params_->wander.look_around_s;
+  looking_around_ = true;
+}
+
 void Controller::end_fap(bool success) {
   snapshot_.ended_fap = fap_;
   snapshot_.ended_success = success;
-  if (fap_ == Fap::pickup && success) seconds_since_pickup_ = 0.0;
+  if (fap_ == Fap::pickup && success) {
+    seconds_since_pickup_ = 0.0;
+    start_look_around();
+  }
   if (!success) {
     const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
                            : fap_ == Fap::drop ? params_->drop
@@ -281,7 +294,19 @@ Action Controller::tick(const Perception& p) {
 
   const double max = limits_.max_wheel_speed_mps;
   const bool free_to_wander = fap_ == Fap::none && !p.docked;
+  const bool bin_in_view =
+      nearest_blob(p, BlobKind::bin) != nullptr || nearest_blob(p, BlobKind::beacon) != nullptr;
+  if (looking_around_ && bin_in_view) restless_left_s_ = 0.0;  // found what it looked for
   if (!free_to_wander) restless_left_s_ = 0.0;
+  if (restless_left_s_ == 0.0) looking_around_ = false;
+  // Carrying with neither the bin nor a beacon in view for look_around_every_s: look again.
+  const double every_s = params_->wander.look_around_every_s;
+  if (p.carrying && free_to_wander && !bin_in_view && restless_left_s_ == 0.0 && every_s > 0.0) {
+    blind_carry_s_ += limits_.tick_s;
+    if (blind_carry_s_ >= every_s) start_look_around();
+  } else if (!p.carrying || bin_in_view) {
+    blind_carry_s_ = 0.0;
+  }
   if (restless_left_s_ > 0.0 && !params_->ablation.is_disabled(Behaviour::wander)) {
     // Restless: a short turn in place that overrides the summed networks, so
     // that no balance of taxes can hold it (a spin merely added to the sum was

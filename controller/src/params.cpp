@@ -483,7 +483,8 @@ std::shared_ptr<const Params> load_params(const json& document) {
   if (const json* w = r.object(document, "", "wander")) {
     r.only_keys(*w, "/wander",
                 {"forward_fraction", "turn_jitter_fraction", "turn_max_fraction", "hormone_damping",
-                 "restless_s", "restless_turn_fraction", "restless_turn_s"});
+                 "restless_s", "restless_turn_fraction", "restless_turn_s", "look_around_s",
+                 "look_around_every_s"});
     auto& wander = params->wander;
     wander.forward_fraction = r.number(*w, "/wander", "forward_fraction", 0.0, 1.0);
     wander.turn_jitter_fraction = r.number(*w, "/wander", "turn_jitter_fraction", 0.0, 1.0);
@@ -494,6 +495,10 @@ std::shared_ptr<const Params> load_params(const json& document) {
     // Optional (added to schema version 1 later; files without it keep 2 s).
     if (w->contains("restless_turn_s"))
       wander.restless_turn_s = r.number(*w, "/wander", "restless_turn_s", 0.0, 60.0);
+    if (w->contains("look_around_s"))
+      wander.look_around_s = r.number(*w, "/wander", "look_around_s", 0.0, 60.0);
+    if (w->contains("look_around_every_s"))
+      wander.look_around_every_s = r.number(*w, "/wander", "look_around_every_s", 0.0, 3600.0);
   }
 
   if (const json* t = r.object(document, "", "taxes")) {

@@ -249,6 +249,53 @@ TEST(Pickup, ApproachesGripsAndSucceeds) {
   EXPECT_EQ(c.snapshot().ended_fap, Fap::none);
 }
 
+// After a pickup, wander looks around: it turns in place (the restless turn,
+// overriding the networks) until the bin or a lit beacon comes into view, at
+// most look_around_s. Carrying with neither in view for look_around_every_s,
+// it looks again; with the bin in view it does not.
+TEST(Wander, LooksAroundAfterAPickupAndAgainWhileTheBinIsOutOfView) {
+  const auto params = certain_params();
+  const WanderParams& w = params->wander;
+  ASSERT_GT(w.look_around_s, 0.0);
+  ASSERT_GT(w.look_around_every_s, 0.0);
+  const double spin = w.restless_turn_fraction * BodyLimits{}.max_wheel_speed_mps;
+  const auto spinning = [&](const Action& a) {
+    return a.left_wheel_mps == -a.right_wheel_mps && std::abs(a.right_wheel_mps) == spin;
+  };
+  const auto pick_up = [&](Controller& c) {
+    ASSERT_EQ(c.tick(with_blob({}, BlobKind::rubbish, 0.0, 0.3)).gripper, GripperCommand::close);
+  };
+  Perception carrying;
+  carrying.carrying = true;
+  carrying.last_gripper = AttemptOutcome::succeeded;
+
+  // Nothing in view: a whole look, then driving, then another look.
+  Controller c(params, BodyLimits{}, 5);
+  pick_up(c);
+  Action a = c.tick(carrying);
+  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
+  carrying.last_gripper = AttemptOutcome::none;
+  int look_ticks = 0;
+  for (; spinning(a) && look_ticks < 1000; a = c.tick(carrying)) ++look_ticks;
+  EXPECT_EQ(look_ticks, static_cast<int>(std::ceil(w.look_around_s / 0.1 - 1e-9)));
+  int drive_ticks = 0;
+  for (; !spinning(a) && drive_ticks < 1000; a = c.tick(carrying)) ++drive_ticks;
+  EXPECT_NEAR(drive_ticks * 0.1, w.look_around_every_s, 0.15);
+
+  // The bin comes into view during the look: the turn stops at once, and no
+  // new look starts while it stays in view.
+  Controller d(params, BodyLimits{}, 5);
+  pick_up(d);
+  carrying.last_gripper = AttemptOutcome::succeeded;
+  ASSERT_TRUE(spinning(d.tick(carrying)));
+  const Perception bin_ahead = [&] {
+    Perception p = with_blob({}, BlobKind::bin, 0.1, 5.0);
+    p.carrying = true;
+    return p;
+  }();
+  for (int t = 0; t < 200; ++t) EXPECT_FALSE(spinning(d.tick(bin_ahead))) << t;
+}
+
 TEST(Pickup, FailedGripEndsAsFailedAndIsRestimulatedAtOnce) {
   Controller c(certain_params(), BodyLimits{}, 1);
   const Perception reach = with_blob({}, BlobKind::rubbish, 0.0, 0.3);

@@ -23,12 +23,11 @@ constexpr double guard_duration_s = 1200;
 const std::vector<int> guard_counts = {1, 3, 5};
 // --- thresholds ----------------------------------------------------------------
 // Median total collected at 1200 s: one robot at least this many...
-constexpr double min_one_robot_median = 2;
+constexpr double min_one_robot_median = 4;
 // ... and three robots at least this many more than one robot.
-constexpr double min_median_gain = 2;
-// Five robots collect at least this many in total (median), and at least
-// min_median_gain more than three.
-constexpr double min_five_robot_median = 9;
+constexpr double min_median_gain = 4;
+// Five robots collect at least this many in total (median), and no fewer than three.
+constexpr double min_five_robot_median = 14;
 // The FSM baseline collects something too (its best run at 5 robots).
 constexpr int min_fsm_collected = 1;
 
@@ -57,7 +56,7 @@ TEST(ForagingGuard, MoreRobotsCollectMore) {
   EXPECT_GE(s.count(1)->total[0].median, min_one_robot_median);
   EXPECT_GE(s.count(3)->total[0].median, s.count(1)->total[0].median + min_median_gain);
   EXPECT_GE(s.count(5)->total[0].median, min_five_robot_median);
-  EXPECT_GE(s.count(5)->total[0].median, s.count(3)->total[0].median + min_median_gain);
+  EXPECT_GE(s.count(5)->total[0].median, s.count(3)->total[0].median);
   // Per robot, five collect less than one (figure 5's direction; between three
   // and five the medians are within each other's spread in this small study).
   EXPECT_LT(s.count(5)->per_robot[0].median, s.count(1)->per_robot[0].median);

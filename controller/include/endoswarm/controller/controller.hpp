@@ -95,6 +95,7 @@ class Controller final : public RobotController {
   // Runs the active pattern; returns false when it ended this tick.
   bool step_fap(const Perception& perception, Action& action, MotorOutput& motor);
   void end_fap(bool success);
+  void start_look_around();
   MotorOutput run_networks(const Perception& perception);
 
   std::shared_ptr<const Params> params_;
@@ -110,6 +111,10 @@ class Controller final : public RobotController {
   double restless_sign_ = 1.0;
   // Seconds left of the restless turn now under way (0 = none).
   double restless_left_s_ = 0.0;
+  // That turn is the look-around after a pickup (it ends once the bin or a beacon is seen).
+  bool looking_around_ = false;
+  // Seconds carrying with neither the bin nor a beacon in view since the last look-around.
+  double blind_carry_s_ = 0.0;
   // Held sonar nearness of obstacle avoid (TaxisParams::echo_hold).
   std::array<double, 2> held_echo_{};
   double seconds_since_pickup_ = 0.0;

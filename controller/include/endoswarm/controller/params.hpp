@@ -143,6 +143,12 @@ struct WanderParams {
   double restless_turn_fraction = 0.6;
   /// Mean duration of a restless turn, seconds (each lasts 0.5 to 1.5 times it).
   double restless_turn_s = 2.0;
+  /// After a successful pickup, seconds of turning in place (restless_turn_fraction)
+  /// that end early once the bin or a lit beacon is in view; 0 = no look-around.
+  double look_around_s = 0.0;
+  /// Carrying with neither the bin nor a lit beacon in view for this many
+  /// seconds, the robot looks around again; 0 = only after a pickup.
+  double look_around_every_s = 0.0;
 };
 
 /// Shared settings of the approach phase of every fixed action pattern.
