@@ -220,7 +220,13 @@ TEST(LiveWebSocket, AMessageOverReadMessageMaxClosesTheConnection) {
   ASSERT_EQ(big.connect(server.port()), 101);
   big.send({{"type", "subscribe"}, {"lifecycle", true}, {"pad", std::string(2000, 'x')}});
   EXPECT_FALSE(big.read_until("subscribed"));
-  EXPECT_EQ(big.last_error(), websocket::error::closed);
+  // The read ends with the close frame (error::closed), or, when the server's
+  // teardown has already closed the socket by the time the client's own
+  // teardown shuts it down, with ENOTCONN from that shutdown; either way the
+  // close frame arrived, with its code.
+  EXPECT_TRUE(big.last_error() == websocket::error::closed ||
+              big.last_error() == boost::system::errc::not_connected)
+      << big.last_error().message();
   EXPECT_EQ(big.close_code(), websocket::close_code::too_big);
 }
 
