@@ -295,6 +295,7 @@ void read_start(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
   if (areas->empty()) r.fail("/start/areas", "must list at least one area");
   const auto solids = sc.solid_shapes();
   std::vector<std::vector<Vec2>> slots_by_area;
+  std::vector<std::size_t> start_area_index;  // of each accepted area in /start/areas
   for (std::size_t i = 0; i < areas->size(); ++i) {
     const auto& a = (*areas)[i];
     const std::string p = at("/start/areas", i);
@@ -330,7 +331,20 @@ void read_start(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
       r.fail(p, "is not free: it overlaps an obstacle, a bin or a charger");
       continue;
     }
+    // Areas that overlap would put robots of both on top of each other (their
+    // lattices are not aligned); areas that only touch keep spacing_m between them.
+    bool overlaps_area = false;
+    for (std::size_t k = 0; k < sc.start_areas.size() && !overlaps_area; ++k) {
+      const auto& [olo, ohi] = sc.start_areas[k];
+      if (lo.x < ohi.x && olo.x < hi.x && lo.y < ohi.y && olo.y < hi.y) {
+        r.fail(p, "overlaps start area " + std::to_string(start_area_index[k]) +
+                      " (robots of the two would start on top of each other)");
+        overlaps_area = true;
+      }
+    }
+    if (overlaps_area) continue;
     sc.start_areas.push_back({lo, hi});
+    start_area_index.push_back(i);
     // Lattice points, nearest the area's centre first.
     std::vector<Vec2> slots;
     const int nx = static_cast<int>(std::floor(size->x / *spacing));

@@ -89,6 +89,21 @@ TEST(Scenario, StartAreaMustBeFreeAndRubbishMustFit) {
   EXPECT_TRUE(has_problem(problems_of(d), "/rubbish/count"));
 }
 
+TEST(Scenario, StartAreasMustNotOverlapEachOther) {
+  // A second area beside the room's (x 0.5-3.5, y 0.5-3.5): overlapping it would
+  // start robots of both on top of each other; touching it keeps them apart.
+  auto d = test::room_document();
+  d["start"]["areas"].push_back({{"center_m", {4.0, 2.0}}, {"size_m", {3.0, 3.0}}});
+  const auto problems = problems_of(d);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].path, "/start/areas/1");
+  EXPECT_NE(problems[0].message.find("start area 0"), std::string::npos) << problems[0].message;
+  d["start"]["areas"][1]["center_m"] = {5.0, 2.0};
+  const auto scenario = load_scenario(d);
+  World world(scenario, 32, 1);  // both areas full: 4 x 4 places each
+  EXPECT_GE(test::nearest_robot_distance_m(world), 0.7 - 1e-5);  // spacing_m, Box2D floats
+}
+
 TEST(Scenario, SonarMountBinMarkerAndStuckTimeAreChecked) {
   auto d = test::room_document();
   d["sonar"]["lateral_offset_m"] = 0.25;  // more than half the robot's 0.38 m width

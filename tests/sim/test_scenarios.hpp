@@ -1,11 +1,14 @@
 // Small scenarios for sim tests: world1's settings with a chosen layout.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "endoswarm/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
+#include "endoswarm/sim/world.hpp"
 
 namespace endoswarm::sim::test {
 
@@ -38,6 +41,16 @@ inline nlohmann::json room_document() {
       {"spacing_m", 0.7},
       {"heading_deg", 0}};
   return d;
+}
+
+/// The smallest distance between two robots' centres, in metres.
+inline double nearest_robot_distance_m(const World& world) {
+  double nearest_m = 1e300;
+  for (int i = 0; i < world.robot_count(); ++i)
+    for (int j = i + 1; j < world.robot_count(); ++j)
+      nearest_m = std::min(nearest_m, std::hypot(world.robot(i).x_m - world.robot(j).x_m,
+                                                 world.robot(i).y_m - world.robot(j).y_m));
+  return nearest_m;
 }
 
 }  // namespace endoswarm::sim::test
