@@ -26,6 +26,11 @@ double steer_towards(double sin_b, double cos_b) noexcept {
 
 bool taxis_inputs(Taxis taxis, const Perception& p, double range_m,
                   std::span<double> inputs) noexcept {
+  return taxis_inputs(taxis, p, nearest_blobs(p), range_m, inputs);
+}
+
+bool taxis_inputs(Taxis taxis, const Perception& p, const NearestBlobs& nearest, double range_m,
+                  std::span<double> inputs) noexcept {
   const Blob* target = nullptr;
   switch (taxis) {
     case Taxis::obstacle_avoid: {
@@ -38,17 +43,17 @@ bool taxis_inputs(Taxis taxis, const Perception& p, double range_m,
     }
     case Taxis::separation:
     case Taxis::cohesion:
-      target = nearest_blob(p, BlobKind::robot);
+      target = nearest[BlobKind::robot];
       break;
     case Taxis::seek_rubbish:
-      target = nearest_blob(p, BlobKind::rubbish);
+      target = nearest[BlobKind::rubbish];
       break;
     case Taxis::seek_power:
-      target = nearest_blob(p, BlobKind::charger);
+      target = nearest[BlobKind::charger];
       break;
     case Taxis::seek_bin:
-      target = nearest_blob(p, BlobKind::bin);
-      if (!target) target = nearest_blob(p, BlobKind::beacon);
+      target = nearest[BlobKind::bin];
+      if (!target) target = nearest[BlobKind::beacon];
       break;
   }
   if (!target) return false;

@@ -63,11 +63,11 @@ Controller::Controller(std::shared_ptr<const Params> params, BodyLimits limits, 
   snapshot_.gland_count = std::min(params_->glands.size(), max_glands);
 }
 
-void Controller::update_glands(const Perception& p) {
+void Controller::update_glands(const Perception& p, const NearestBlobs& nearest) {
   const InternalState state{seconds_since_pickup_};
   for (std::size_t g = 0; g < snapshot_.gland_count; ++g) {
     const GlandParams& gland = params_->glands[g];
-    const double a = gland_activation(gland.activation, p, state);
+    const double a = gland_activation(gland.activation, p, nearest, state);
     // Ablation "hormone modulation disabled": c_g is held constant whatever a_g is.
     concentration_[g] = params_->ablation.constant_hormones
                             ? params_->ablation.constant_concentration[g]
@@ -77,7 +77,7 @@ void Controller::update_glands(const Perception& p) {
   }
 }
 
-void Controller::start_fap_if_stimulated(const Perception& p) {
+void Controller::start_fap_if_stimulated(const Perception& p, const NearestBlobs& nearest) {
   const auto start = [&](Fap fap, const Blob& target) {
     fap_ = fap;
     fap_phase_ = FapPhase::approach;
@@ -90,21 +90,21 @@ void Controller::start_fap_if_stimulated(const Perception& p) {
   const AblationParams& off = params_->ablation;
   if (!off.is_disabled(Behaviour::recharge) &&
       p.battery_fraction < params_->recharge.below_fraction && !resting(Fap::recharge)) {
-    const Blob* charger = nearest_blob(p, BlobKind::charger);
+    const Blob* charger = nearest[BlobKind::charger];
     if (charger && charger->distance_m <= params_->recharge.fap.trigger_m) {
       start(Fap::recharge, *charger);
       return;
     }
   }
   if (p.carrying) {
-    const Blob* bin = nearest_blob(p, BlobKind::bin);
+    const Blob* bin = nearest[BlobKind::bin];
     if (bin && bin->distance_m <= params_->drop.trigger_m && !resting(Fap::drop) &&
         !off.is_disabled(Behaviour::drop_rubbish))
       start(Fap::drop, *bin);
     return;
   }
   if (off.is_disabled(Behaviour::pickup_rubbish)) return;
-  const Blob* rubbish = nearest_blob(p, BlobKind::rubbish);
+  const Blob* rubbish = nearest[BlobKind::rubbish];
   if (rubbish && rubbish->distance_m <= params_->pickup.trigger_m && !resting(Fap::pickup))
     start(Fap::pickup, *rubbish);
 }
@@ -123,7 +123,8 @@ void Controller::end_fap(bool success) {
   fap_phase_ = FapPhase::approach;
 }
 
-bool Controller::step_fap(const Perception& p, Action& action, MotorOutput& motor) {
+bool Controller::step_fap(const Perception& p, const NearestBlobs& nearest, Action& action,
+                          MotorOutput& motor) {
   const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
                          : fap_ == Fap::drop ? params_->drop
                                              : params_->recharge.fap;
@@ -183,7 +184,7 @@ bool Controller::step_fap(const Perception& p, Action& action, MotorOutput& moto
   const BlobKind kind = fap_ == Fap::pickup ? BlobKind::rubbish
                         : fap_ == Fap::drop ? BlobKind::bin
                                             : BlobKind::charger;
-  const Blob* target = nearest_blob(p, kind);
+  const Blob* target = nearest[kind];
   if (target) {
     fap_bearing_rad_ = target->bearing_rad;
     fap_distance_m_ = target->distance_m;
@@ -207,7 +208,7 @@ bool Controller::step_fap(const Perception& p, Action& action, MotorOutput& moto
   return true;
 }
 
-MotorOutput Controller::run_networks(const Perception& p) {
+MotorOutput Controller::run_networks(const Perception& p, const NearestBlobs& nearest) {
   std::array<double, max_network_inputs> inputs{};
   std::array<double, network_output_count> outputs{};
   const std::span<const double> concentrations(concentration_.data(), snapshot_.gland_count);
@@ -227,7 +228,7 @@ MotorOutput Controller::run_networks(const Perception& p) {
     out = {};
     if (off.is_disabled(taxis_behaviour(taxis))) continue;
     bool stimulated =
-        taxis_inputs(taxis, p, tp.range_m, std::span(inputs).first(tp.network.inputs));
+        taxis_inputs(taxis, p, nearest, tp.range_m, std::span(inputs).first(tp.network.inputs));
     if (taxis == Taxis::obstacle_avoid && tp.echo_hold > 0.0) {
       // Hold each echo for a few ticks: a narrow sonar ray loses an oblique obstacle quickly.
       for (std::size_t side = 0; side < 2; ++side) {
@@ -254,24 +255,25 @@ Action Controller::tick(const Perception& p) {
   snapshot_.ended_success = false;
   seconds_since_pickup_ += limits_.tick_s;
   for (double& rest : refractory_s_) rest = std::max(0.0, rest - limits_.tick_s);
-  update_glands(p);
+  const NearestBlobs nearest = nearest_blobs(p);
+  update_glands(p, nearest);
 
   Action action;
   // Reflex: the beacon is lit exactly while the bin is in sight.
-  action.beacon_on = !params_->ablation.is_disabled(Behaviour::signal_bin) &&
-                     nearest_blob(p, BlobKind::bin) != nullptr;
+  action.beacon_on =
+      !params_->ablation.is_disabled(Behaviour::signal_bin) && nearest[BlobKind::bin] != nullptr;
   snapshot_.beacon_on = action.beacon_on;
 
   // The networks and wander always compute their suggestion (kept in the snapshot).
-  MotorOutput motor = run_networks(p);
+  MotorOutput motor = run_networks(p, nearest);
 
   for (Fap f : {Fap::pickup, Fap::drop, Fap::recharge})
     snapshot_.behaviour_output[index(fap_behaviour(f))] = {};
-  if (fap_ == Fap::none) start_fap_if_stimulated(p);
+  if (fap_ == Fap::none) start_fap_if_stimulated(p, nearest);
   if (fap_ != Fap::none) {
     const Fap running = fap_;
     MotorOutput fap_motor{};
-    if (step_fap(p, action, fap_motor)) {
+    if (step_fap(p, nearest, action, fap_motor)) {
       // An active pattern inhibits every other motor command.
       motor = fap_motor;
       snapshot_.behaviour_output[index(fap_behaviour(running))] = fap_motor;

@@ -9,6 +9,7 @@
 #include <span>
 
 #include "endoswarm/controller/controller.hpp"
+#include "endoswarm/controller/glands.hpp"
 #include "endoswarm/controller/interface.hpp"
 #include "endoswarm/controller/params.hpp"
 
@@ -28,6 +29,9 @@ struct WheelFractions {
 ///   rubbish; seek_power a charger; seek_bin the bin, else the nearest lit beacon.
 bool taxis_inputs(Taxis taxis, const Perception& perception, double range_m,
                   std::span<double> inputs) noexcept;
+/// taxis_inputs with the perception's nearest blobs already found.
+bool taxis_inputs(Taxis taxis, const Perception& perception, const NearestBlobs& nearest,
+                  double range_m, std::span<double> inputs) noexcept;
 
 /// The response each network is trained to give at full hormone (c = 1).
 WheelFractions target_response(Taxis taxis, std::span<const double> inputs) noexcept;

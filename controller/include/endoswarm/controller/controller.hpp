@@ -16,6 +16,7 @@
 namespace endoswarm::controller {
 
 struct Params;
+struct NearestBlobs;
 
 /// Most glands a parameter file may declare (fixed so snapshots are flat).
 inline constexpr std::size_t max_glands = 8;
@@ -90,12 +91,14 @@ class Controller final : public RobotController {
   // Phase of the active fixed action pattern.
   enum class FapPhase : std::uint8_t { approach, awaiting_outcome, charging };
 
-  void update_glands(const Perception& perception);
-  void start_fap_if_stimulated(const Perception& perception);
+  // Each takes the perception's nearest blob of every kind, found once per tick.
+  void update_glands(const Perception& perception, const NearestBlobs& nearest);
+  void start_fap_if_stimulated(const Perception& perception, const NearestBlobs& nearest);
   // Runs the active pattern; returns false when it ended this tick.
-  bool step_fap(const Perception& perception, Action& action, MotorOutput& motor);
+  bool step_fap(const Perception& perception, const NearestBlobs& nearest, Action& action,
+                MotorOutput& motor);
   void end_fap(bool success);
-  MotorOutput run_networks(const Perception& perception);
+  MotorOutput run_networks(const Perception& perception, const NearestBlobs& nearest);
 
   std::shared_ptr<const Params> params_;
   BodyLimits limits_;

@@ -2,6 +2,9 @@
 // hormone concentration (eq. 3) and the gland activation functions a_g(t).
 #pragma once
 
+#include <array>
+#include <cstddef>
+
 #include "endoswarm/controller/interface.hpp"
 #include "endoswarm/controller/params.hpp"
 
@@ -31,6 +34,21 @@ double gland_activation(const ActivationSettings& settings, const Perception& pe
 
 /// The nearest blob of a kind (blobs are nearest first), or nullptr.
 const Blob* nearest_blob(const Perception& perception, BlobKind kind) noexcept;
+
+/// The nearest blob of every kind (nullptr when none is in sight), exactly as
+/// nearest_blob finds each, in one pass over the blobs: a controller tick asks
+/// for them a dozen times.
+struct NearestBlobs {
+  std::array<const Blob*, 5> of{};  // by BlobKind
+  const Blob* operator[](BlobKind kind) const noexcept {
+    return of[static_cast<std::size_t>(kind)];
+  }
+};
+NearestBlobs nearest_blobs(const Perception& perception) noexcept;
+
+/// gland_activation with the perception's nearest blobs already found.
+double gland_activation(const ActivationSettings& settings, const Perception& perception,
+                        const NearestBlobs& nearest, const InternalState& state) noexcept;
 
 /// 1 at distance 0 falling linearly to 0 at range_m (clamped).
 double nearness(double distance_m, double range_m) noexcept;
