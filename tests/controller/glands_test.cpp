@@ -152,5 +152,19 @@ TEST(GlandActivation, RobotProximityUsesTheNearestRobot) {
   EXPECT_DOUBLE_EQ(gland_activation(s, p, {}), 0.75);
 }
 
+TEST(NearestBlobs, AreWhatNearestBlobFindsForEveryKindTiesToTheFirst) {
+  Perception p;
+  const Blob blobs[] = {{BlobKind::robot, 0.1, 2.0},   {BlobKind::rubbish, 0.2, 1.5},
+                        {BlobKind::robot, -0.3, 1.0},  {BlobKind::robot, 0.4, 1.0},
+                        {BlobKind::beacon, -0.3, 1.0}, {BlobKind::rubbish, 0.0, 3.0}};
+  for (const Blob& b : blobs) p.blobs[p.blob_count++] = b;
+  const NearestBlobs nearest = nearest_blobs(p);
+  for (const BlobKind kind :
+       {BlobKind::rubbish, BlobKind::bin, BlobKind::charger, BlobKind::robot, BlobKind::beacon})
+    EXPECT_EQ(nearest[kind], nearest_blob(p, kind)) << static_cast<int>(kind);
+  EXPECT_EQ(nearest[BlobKind::robot], &p.blobs[2]);  // the first of the two at 1 m
+  EXPECT_EQ(nearest[BlobKind::bin], nullptr);
+}
+
 }  // namespace
 }  // namespace endoswarm::controller
