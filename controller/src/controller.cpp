@@ -109,13 +109,17 @@ void Controller::start_fap_if_stimulated(const Perception& p, const NearestBlobs
     start(Fap::pickup, *rubbish);
 }
 
+void Controller::start_turn_in_place(double seconds, bool varied) {
+  restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
+  restless_left_s_ = varied ? seconds * (0.5 + uniform01(rng_)) : seconds;
+}
+
 void Controller::start_look_around() {
   // Look around: with a piece in the gripper, wander turns in place (as when
   // restless) until the bin or a lit beacon is in view, at most look_around_s.
   blind_carry_s_ = 0.0;
   if (params_->wander.look_around_s <= 0.0) return;
-  restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
-  restless_left_s_ = params_->wander.look_around_s;
+  start_turn_in_place(params_->wander.look_around_s, false);
   looking_around_ = true;
 }
 
@@ -329,8 +333,7 @@ Action Controller::tick(const Perception& p) {
     still_s_ += limits_.tick_s;
     const WanderParams& w = params_->wander;
     if (w.restless_s > 0.0 && still_s_ >= w.restless_s) {
-      restless_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
-      restless_left_s_ = w.restless_turn_s * (0.5 + uniform01(rng_));
+      start_turn_in_place(w.restless_turn_s, true);
       still_s_ = 0.0;
     }
   } else {

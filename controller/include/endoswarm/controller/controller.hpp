@@ -98,6 +98,9 @@ class Controller final : public RobotController {
   bool step_fap(const Perception& perception, const NearestBlobs& nearest, Action& action,
                 MotorOutput& motor);
   void end_fap(bool success);
+  // The restless and look-around turn: a random direction, for `seconds`
+  // (varied: 0.5 to 1.5 times it, drawn after the direction).
+  void start_turn_in_place(double seconds, bool varied);
   void start_look_around();
   MotorOutput run_networks(const Perception& perception, const NearestBlobs& nearest);
 
