@@ -140,6 +140,21 @@ void Controller::end_fap(bool success) {
   fap_phase_ = FapPhase::approach;
 }
 
+bool Controller::must_yield(const Perception& p, const Blob& target) const noexcept {
+  const double yield_m = params_->approach.yield_m;
+  if (yield_m <= 0.0) return false;
+  const double tx = target.distance_m * std::cos(target.bearing_rad);
+  const double ty = target.distance_m * std::sin(target.bearing_rad);
+  for (std::size_t b = 0; b < p.blob_count; ++b) {
+    const Blob& other = p.blobs[b];
+    if (other.kind != BlobKind::robot || other.distance_m > yield_m) continue;
+    const double ox = other.distance_m * std::cos(other.bearing_rad);
+    const double oy = other.distance_m * std::sin(other.bearing_rad);
+    if (std::hypot(tx - ox, ty - oy) < target.distance_m) return true;
+  }
+  return false;
+}
+
 bool Controller::step_fap(const Perception& p, const NearestBlobs& nearest, Action& action,
                           MotorOutput& motor) {
   const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
@@ -219,6 +234,7 @@ bool Controller::step_fap(const Perception& p, const NearestBlobs& nearest, Acti
     fap_phase_ = FapPhase::awaiting_outcome;
     return true;
   }
+  if (target && must_yield(p, *target)) return true;  // motor stays zero: waiting, not pushing
   const WheelFractions w = approach(params_->approach, fap_bearing_rad_, fap_distance_m_,
                                     std::min(p.sonar_left_m, p.sonar_right_m));
   motor = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};

@@ -524,11 +524,14 @@ std::shared_ptr<const Params> load_params(const json& document) {
   }
 
   if (const json* a = r.object(document, "", "approach")) {
-    r.only_keys(*a, "/approach", {"speed_fraction", "turn_gain", "slow_m", "stop_sonar_m"});
+    r.only_keys(*a, "/approach",
+                {"speed_fraction", "turn_gain", "slow_m", "stop_sonar_m", "yield_m"});
     params->approach.speed_fraction = r.number(*a, "/approach", "speed_fraction", 0.0, 1.0);
     params->approach.turn_gain = r.number(*a, "/approach", "turn_gain", 0.0, infinity);
     params->approach.slow_m = r.number(*a, "/approach", "slow_m", 1e-6, infinity);
     params->approach.stop_sonar_m = r.number(*a, "/approach", "stop_sonar_m", 0.0, infinity);
+    if (a->contains("yield_m"))
+      params->approach.yield_m = r.number(*a, "/approach", "yield_m", 0.0, 100.0);
   }
 
   if (const json* f = r.object(document, "", "faps")) {

@@ -587,12 +587,15 @@ struct World::Impl {
                           crashes.crashed.end());
     for (const int i : crashes.crashed) ++robots[i].contacts;
     if (sc.crash_stuck_s > 0) {
-      // A contact is a crash only once it has lasted stuck_s: the robot could not
-      // steer out of it (as a Pioneer stalled in Stage stays stalled).
+      // A contact is a crash only once the robot has pushed into it for stuck_s:
+      // it could not steer out (as a Pioneer stalled in Stage stays stalled). A
+      // robot that commands no motion is not stalled, whoever touches it: one
+      // that waits, or is docked, does not crash when another drives into it.
       crashes.crashed.clear();
       for (std::size_t i = 0; i < robots.size(); ++i) {
         auto& r = robots[i];
-        if (stopped(r) || r.stalled_until_s > t) {
+        const bool pushing = target_speed_mps[i] != 0.0 || target_turn_radps[i] != 0.0;
+        if (stopped(r) || r.stalled_until_s > t || !pushing) {
           r.contact_s = 0;
           continue;
         }

@@ -98,6 +98,9 @@ class Controller final : public RobotController {
   bool step_fap(const Perception& perception, const NearestBlobs& nearest, Action& action,
                 MotorOutput& motor);
   void end_fap(bool success);
+  // Whether a robot in view within approach.yield_m is nearer the pattern's
+  // target than this one (then the pattern waits for it).
+  bool must_yield(const Perception& perception, const Blob& target) const noexcept;
   // The restless and look-around turn: a random direction, for `seconds`
   // (varied: 0.5 to 1.5 times it, drawn after the direction).
   void start_turn_in_place(double seconds, bool varied);

@@ -163,6 +163,11 @@ struct ApproachParams {
   /// a pattern, which inhibits obstacle avoidance, does not drive into a wall;
   /// forward speed falls linearly from twice this range, metres.
   double stop_sonar_m = 0.15;
+  /// A robot the camera sees within this range that is nearer the pattern's
+  /// target than this robot makes it wait (no motion at all) until that robot
+  /// has moved on, metres; 0 disables. Keeps two patterns from meeting head on
+  /// in the bin's doorway. Optional in a parameter file (default 0).
+  double yield_m = 0.0;
 };
 
 struct FapParams {
