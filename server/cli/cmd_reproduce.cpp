@@ -48,6 +48,7 @@ struct ReproduceOptions {
   std::string params_file;
   std::string controller = "neural_endocrine";
   bool no_ablation = false, no_baseline = false;
+  std::string check_seeds;  // e.g. "2-8": the main study again on these study seeds
 };
 
 double seconds_since(Clock::time_point start) {
@@ -89,6 +90,14 @@ std::vector<sim::StudyRun> study(const sim::RunConfig& base, const std::vector<i
   return sim::run_study(base, s);
 }
 
+sim::StudySummary summarize_runs(const std::vector<sim::StudyRun>& runs,
+                                 const sim::RunConfig& base) {
+  int rubbish = 20;
+  if (!runs.empty() && runs.front().metrics)
+    rubbish = runs.front().metrics->value("rubbish_total", 20);
+  return sim::summarize(runs, base.checkpoints_s, rubbish, base.duration_s);
+}
+
 ReportStudy make_study(std::string key, std::string title, const sim::RunConfig& base,
                        const std::vector<int>& counts, const ReproduceOptions& o, int threads,
                        Progress& progress, const sim::FindingThresholds& thresholds) {
@@ -100,10 +109,7 @@ ReportStudy make_study(std::string key, std::string title, const sim::RunConfig&
   const auto start = Clock::now();
   s.runs = study(base, counts, o, threads, progress.stage(s.title));
   s.wall_s = seconds_since(start);
-  int rubbish = 20;
-  if (!s.runs.empty() && s.runs.front().metrics)
-    rubbish = s.runs.front().metrics->value("rubbish_total", 20);
-  s.summary = sim::summarize(s.runs, base.checkpoints_s, rubbish, base.duration_s);
+  s.summary = summarize_runs(s.runs, base);
   s.findings = sim::evaluate_findings(s.summary, thresholds);
   return s;
 }
@@ -151,10 +157,16 @@ void add_reproduce_command(CLI::App& app, Context& context) {
       ->capture_default_str();
   cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)");
   cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str();
+  cmd->add_option("--check-seeds", o->check_seeds,
+                  "Study seeds on which to run the main study again and judge its findings, "
+                  "e.g. 2-8 (a table of which hold where)");
   cmd->add_flag("--no-ablation", o->no_ablation, "Skip the ablation");
   cmd->add_flag("--no-baseline", o->no_baseline, "Skip the FSM baseline");
   cmd->callback([o, &context] {
     const auto counts = parse_int_set("--robots", o->robots, 1, 1000);
+    const auto check_seeds = o->check_seeds.empty()
+                                 ? std::vector<int>{}
+                                 : parse_int_set("--check-seeds", o->check_seeds, 0, 1 << 30);
     if (o->runs < 1 || o->runs > 1000)
       throw UsageError("--runs: must be from 1 to 1000 (got " + std::to_string(o->runs) + ")");
     if (!(o->duration_s > 0) || o->duration_s > 86400)
@@ -204,7 +216,7 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     const bool baseline = !o->no_baseline && kind == sim::ControllerKind::neural_endocrine;
     const std::size_t per_study = counts.size() * static_cast<std::size_t>(o->runs);
     const std::size_t total =
-        per_study * (1 + (baseline ? 1 : 0) + (world2 ? 1 : 0)) +
+        per_study * (1 + check_seeds.size() + (baseline ? 1 : 0) + (world2 ? 1 : 0)) +
         (ablation ? (controller::behaviour_count + 2) * static_cast<std::size_t>(o->runs) : 0);
     Progress progress(total);
     const auto start = Clock::now();
@@ -224,6 +236,18 @@ void add_reproduce_command(CLI::App& app, Context& context) {
         kind == sim::ControllerKind::fsm ? "FSM baseline" : "neural-endocrine";
     report.main = make_study(name, name + ", " + controller_title, base, counts, *o, threads,
                              progress, thresholds);
+
+    for (const int seed : check_seeds) {
+      auto again = *o;
+      again.seed = static_cast<std::uint64_t>(seed);
+      const auto check_start = Clock::now();
+      const auto runs = study(base, counts, again, threads, progress.stage("seed " + std::to_string(seed)));
+      SeedCheck check;
+      check.seed = again.seed;
+      check.findings = sim::evaluate_findings(summarize_runs(runs, base), thresholds);
+      check.wall_s = seconds_since(check_start);
+      report.seed_checks.push_back(std::move(check));
+    }
 
     if (ablation) {
       auto variant = [&](std::string vname, std::string description, nlohmann::json switches) {
@@ -280,6 +304,12 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     for (const auto& f : report.main.findings)
       std::cout << "  " << sim::verdict_text(f.verdict) << ": " << f.id << " — " << f.evidence
                 << '\n';
+    for (const auto& c : report.seed_checks) {
+      std::size_t held = 0;
+      for (const auto& f : c.findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
+      std::cout << "  seed " << c.seed << ": " << held << " of " << c.findings.size()
+                << " findings hold\n";
+    }
     context.exit_code = exit_ok;
   });
 }

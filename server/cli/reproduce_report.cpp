@@ -150,6 +150,41 @@ void findings_table(std::ostream& md, const std::vector<sim::Finding>& findings)
        << " |\n";
 }
 
+// Each finding of the main study, held or not on its seed and on every --check-seeds seed.
+void seed_checks_section(std::ostream& md, const Report& r) {
+  md << "### The findings on other seeds\n\n"
+     << "The main study again with study seeds";
+  for (std::size_t i = 0; i < r.seed_checks.size(); ++i)
+    md << (i == 0 ? " " : ", ") << r.seed_checks[i].seed;
+  md << " (`--check-seeds`; each seed gives other rubbish, start headings and controller draws "
+        "for every run). ✓ holds, ✗ does not.\n\n| finding | seed "
+     << r.seed;
+  for (const auto& c : r.seed_checks) md << " | " << c.seed;
+  md << " | holds on |\n|---|---";
+  for (std::size_t i = 0; i < r.seed_checks.size(); ++i) md << "|---";
+  md << "|---|\n";
+  std::size_t all = 0, held_all = 0;
+  for (std::size_t f = 0; f < r.main.findings.size(); ++f) {
+    const auto mark = [](const sim::Finding& x) {
+      return x.verdict == sim::Verdict::holds           ? "✓"
+             : x.verdict == sim::Verdict::does_not_hold ? "✗"
+                                                        : "–";
+    };
+    std::size_t held = r.main.findings[f].verdict == sim::Verdict::holds ? 1 : 0;
+    md << "| `" << r.main.findings[f].id << "` | " << mark(r.main.findings[f]);
+    for (const auto& c : r.seed_checks) {
+      const bool has = f < c.findings.size();
+      md << " | " << (has ? mark(c.findings[f]) : "–");
+      if (has && c.findings[f].verdict == sim::Verdict::holds) ++held;
+    }
+    const std::size_t seeds = 1 + r.seed_checks.size();
+    md << " | " << held << " of " << seeds << " |\n";
+    all += seeds;
+    held_all += held;
+  }
+  md << "\nIn all, " << held_all << " of " << all << " verdicts hold.\n\n";
+}
+
 void stats_table(std::ostream& md, const ReportStudy& s) {
   md << "| robots | t (s) | n | total: min | q1 | median | q3 | max | per robot: min | q1 | "
         "median | q3 | max |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -275,7 +310,9 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
        << "Scenario `" << s.scenario << "`, controller `" << sim::controller_kind_name(s.controller)
        << "`, " << s.runs.size() << " runs, " << num(s.wall_s, 1) << " s wall.\n\n### Findings\n\n";
     findings_table(md, s.findings);
-    md << "\n### Rubbish collected\n\n";
+    md << "\n";
+    if (&s == &r.main && !r.seed_checks.empty()) seed_checks_section(md, r);
+    md << "### Rubbish collected\n\n";
     stats_table(md, s);
     md << "\n";
     for (const auto& f : figs) {

@@ -32,6 +32,13 @@ struct AblationVariant {
   std::vector<sim::StudyRun> runs;
 };
 
+/// The main study again on another study seed: only its findings are kept.
+struct SeedCheck {
+  std::uint64_t seed = 0;
+  std::vector<sim::Finding> findings;
+  double wall_s = 0;
+};
+
 struct Report {
   std::uint64_t seed = 1;
   int runs_per_count = 10;
@@ -45,6 +52,7 @@ struct Report {
   int ablation_robots = 5;
   std::vector<AblationVariant> ablation;  // the first is the full model
   nlohmann::json constant_hormones;       // the constants of the "hormones constant" variant
+  std::vector<SeedCheck> seed_checks;     // --check-seeds: the main study's findings elsewhere
   double wall_s = 0;
 };
 

@@ -74,7 +74,7 @@ TEST(Coordination, ActiveFapInhibitsEveryOtherMotorCommand) {
   Controller c(certain_params(), BodyLimits{}, 1);
   Perception p;
   p.sonar_left_m = 0.5;  // obstacle avoid would turn right
-  p = with_blob(p, BlobKind::robot, 0.5, 0.5);
+  p = with_blob(p, BlobKind::robot, -0.5, 1.2);   // separation would act; not nearer the rubbish
   p = with_blob(p, BlobKind::rubbish, 0.4, 0.7);  // within pickup trigger, not in reach
   const Action a = c.tick(p);
   const Snapshot& s = c.snapshot();
@@ -84,6 +84,39 @@ TEST(Coordination, ActiveFapInhibitsEveryOtherMotorCommand) {
   EXPECT_DOUBLE_EQ(a.left_wheel_mps, fap.left_mps);
   EXPECT_DOUBLE_EQ(a.right_wheel_mps, fap.right_mps);
   EXPECT_GT(a.right_wheel_mps, a.left_wheel_mps);  // turning left towards the rubbish
+}
+
+TEST(Coordination, PatternWaitsForARobotInViewNearerItsTarget) {
+  // approach.yield_m 1.0: a robot seen within 1 m that is nearer the rubbish
+  // than this one stops the pickup pattern dead (no forward, no turn).
+  const auto params = certain_params();
+  ASSERT_DOUBLE_EQ(params->approach.yield_m, 1.0);
+  const Perception target = with_blob(Perception{}, BlobKind::rubbish, 0.3, 0.7);
+  const Perception blocked = with_blob(target, BlobKind::robot, 0.25, 0.45);  // 0.26 m from it
+  const Perception aside = with_blob(target, BlobKind::robot, -0.8, 0.9);     // 0.85 m from it
+  const Perception far = with_blob(target, BlobKind::robot, 0.3, 1.1);        // beyond yield_m
+
+  Controller waiting(params, BodyLimits{}, 1);
+  const Action a = waiting.tick(blocked);
+  ASSERT_EQ(waiting.snapshot().active_fap, Fap::pickup);
+  EXPECT_EQ(a.left_wheel_mps, 0.0);
+  EXPECT_EQ(a.right_wheel_mps, 0.0);
+  // Waiting is not giving up: once the other robot has gone, the pattern drives on.
+  const Action b = waiting.tick(target);
+  EXPECT_EQ(waiting.snapshot().active_fap, Fap::pickup);
+  EXPECT_GT(b.left_wheel_mps + b.right_wheel_mps, 0.0);
+  EXPECT_GT(b.right_wheel_mps, b.left_wheel_mps);  // turning left, to the rubbish
+
+  for (const Perception& p : {aside, far}) {
+    Controller driving(params, BodyLimits{}, 1);
+    const Action d = driving.tick(p);
+    ASSERT_EQ(driving.snapshot().active_fap, Fap::pickup);
+    EXPECT_GT(d.left_wheel_mps + d.right_wheel_mps, 0.0);
+  }
+  Controller never(params_with_overrides({{"approach", {{"yield_m", 0.0}}}}), BodyLimits{}, 1);
+  const Action e = never.tick(blocked);
+  ASSERT_EQ(never.snapshot().active_fap, Fap::pickup);
+  EXPECT_GT(e.left_wheel_mps + e.right_wheel_mps, 0.0);
 }
 
 TEST(Coordination, ObstacleEchoIsHeldForAFewTicks) {

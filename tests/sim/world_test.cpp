@@ -405,6 +405,23 @@ TEST(Crash, AContactIsACrashOnlyOnceItLastsStuckSeconds) {
   EXPECT_EQ(count(events, EventKind::crash, true), 1);
 }
 
+TEST(Crash, OnlyTheRobotThatPushesCrashes) {
+  // stuck_s 2: robot 1 stands still (commands nothing) while robot 0 drives
+  // into it for 4 s. Robot 0 is stalled and crashes; robot 1 is not.
+  World w(room({{"crash", {{"policy", "disable"}, {"stall_s", 5.0}, {"stuck_s", 2.0}}}}), 2, 1);
+  w.place_robot(0, 1.0, 3.0, 0.0);
+  w.place_robot(1, 2.0, 3.0, pi / 2);
+  Action forward, still;
+  forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
+  const std::vector<Action> actions{forward, still};
+  std::vector<Event> events;
+  for (int i = 0; i < 60; ++i) w.step(actions, events);
+  EXPECT_GE(w.robot(1).contacts, 1);  // it was touched ...
+  EXPECT_FALSE(w.robot(1).crashed);   // ... but never pushed
+  EXPECT_TRUE(w.robot(0).crashed);
+  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+}
+
 TEST(Crash, StallAndRecoverPolicy) {
   World w(room({{"crash", {{"policy", "stall_and_recover"}, {"stall_s", 1.0}}}}), 1, 1);
   w.place_robot(0, 3.5, 5.0, 0.0);
