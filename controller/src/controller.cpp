@@ -130,12 +130,11 @@ void Controller::end_fap(bool success) {
     seconds_since_pickup_ = 0.0;
     start_look_around();
   }
-  if (!success) {
-    const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
-                           : fap_ == Fap::drop ? params_->drop
-                                               : params_->recharge.fap;
-    refractory_s_[static_cast<std::size_t>(fap_)] = fap.refractory_s;
-  }
+  const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
+                         : fap_ == Fap::drop ? params_->drop
+                                             : params_->recharge.fap;
+  if (success && fap.turn_after_s > 0.0) start_turn_in_place(fap.turn_after_s, false);
+  if (!success) refractory_s_[static_cast<std::size_t>(fap_)] = fap.refractory_s;
   fap_ = Fap::none;
   fap_phase_ = FapPhase::approach;
 }

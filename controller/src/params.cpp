@@ -347,6 +347,8 @@ void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
   fap.timeout_s = r.number(*f, path, "timeout_s", 1e-6, infinity);
   if (f->contains("refractory_s"))
     fap.refractory_s = r.number(*f, path, "refractory_s", 0.0, 3600.0);
+  if (f->contains("turn_after_s"))
+    fap.turn_after_s = r.number(*f, path, "turn_after_s", 0.0, 60.0);
   if (fap.act_m > fap.trigger_m)
     r.problem(path + "/act_m", "must not exceed trigger_m (" + Reader::format(fap.trigger_m) + ")");
 }
@@ -538,7 +540,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
     r.only_keys(*f, "/faps", {"pickup", "drop", "recharge"});
     const json* unused = nullptr;
     read_fap(r, *f, "pickup", params->pickup, {}, &unused);
-    read_fap(r, *f, "drop", params->drop, {}, &unused);
+    read_fap(r, *f, "drop", params->drop, {"turn_after_s"}, &unused);
     const json* recharge = nullptr;
     read_fap(r, *f, "recharge", params->recharge.fap, {"below_fraction", "full_fraction"},
              &recharge);

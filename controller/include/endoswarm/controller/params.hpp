@@ -184,6 +184,11 @@ struct FapParams {
   /// After a failed attempt or a timeout, seconds before the pattern may be
   /// stimulated again (0 = at once); keeps a blocked robot from retrying every tick.
   double refractory_s = 0.0;
+  /// After a successful attempt, seconds of turning in place (as wander's
+  /// restless turn) before the networks drive again, 0 = none. Only the drop
+  /// pattern takes it ("turn_after_s", optional): a robot that has dropped its
+  /// piece inside the bin turns to face the doorway it came in by.
+  double turn_after_s = 0.0;
 };
 
 struct RechargeParams {
