@@ -115,4 +115,18 @@ WheelFractions approach(const ApproachParams& a, double bearing_rad, double dist
   return {forward - turn, forward + turn};
 }
 
+bool robot_nearer_target(const Perception& p, const Blob& target, double yield_m) noexcept {
+  if (yield_m <= 0.0) return false;
+  const double tx = target.distance_m * std::cos(target.bearing_rad);
+  const double ty = target.distance_m * std::sin(target.bearing_rad);
+  for (std::size_t b = 0; b < p.blob_count; ++b) {
+    const Blob& other = p.blobs[b];
+    if (other.kind != BlobKind::robot || other.distance_m > yield_m) continue;
+    const double ox = other.distance_m * std::cos(other.bearing_rad);
+    const double oy = other.distance_m * std::sin(other.bearing_rad);
+    if (std::hypot(tx - ox, ty - oy) < target.distance_m) return true;
+  }
+  return false;
+}
+
 }  // namespace endoswarm::controller

@@ -12,18 +12,31 @@
 namespace endoswarm::controller {
 namespace {
 
-// Sonar range under which search turns away from the nearer echo, metres
-// (the obstacle gland's range in default.json is 1.5 m; 0.6 m keeps the FSM
-// from shying away from the bin ring it must pass through).
-constexpr double avoid_m = 0.6;
-// Turn command of that avoidance, fraction of the maximum wheel speed.
+// Sonar range under which an echo steers the robot away, metres: about two
+// seconds of cruising, so the turn has room to clear a corner of the bin ring
+// before the body touches it (the front sonars do not see what is beside the
+// robot). The obstacle gland's range in default.json is 1.5 m.
+constexpr double avoid_m = 1.2;
+// Turn command of that avoidance at its strongest, fraction of the maximum wheel speed.
 constexpr double avoid_turn = 0.5;
+// Nearness (1 - echo / avoid_m) at which the avoidance turn reaches avoid_turn
+// and the forward drive has stopped: from an echo at a third of avoid_m the
+// robot only turns in place.
+constexpr double avoid_full_nearness = 0.67;
+// Forward drive while steering to a target beyond the final approach, fraction
+// of the maximum wheel speed (the patterns' approach speed, 0.3, is for the last metre).
+constexpr double cruise_fraction = 0.6;
+// Turn per radian of bearing while cruising, and its limit (fractions).
+constexpr double cruise_turn_gain = 0.6;
+constexpr double cruise_turn_max = 0.4;
+// An echo within this of a target's distance is the target or what stands
+// behind it (the bin's walls round its mark, a wall behind a piece), not an
+// obstacle on the way, metres.
+constexpr double target_clearance_m = 0.5;
 // Seconds a target may stay out of sight before the state gives up on it.
 constexpr double lost_s = 2.0;
 // Seconds of wandering after giving up, so the robot does not lock onto the same target.
 constexpr double ignore_after_abandon_s = 3.0;
-// A target farther than this is approached with sonar avoidance blended in, metres.
-constexpr double avoid_while_far_m = 1.0;
 
 std::size_t index(Behaviour b) {
   return static_cast<std::size_t>(b);
@@ -39,6 +52,8 @@ std::string_view fsm_state_name(FsmState state) noexcept {
       return "approach_rubbish";
     case FsmState::grasp:
       return "grasp";
+    case FsmState::look_around:
+      return "look_around";
     case FsmState::go_to_bin:
       return "go_to_bin";
     case FsmState::drop:
@@ -65,43 +80,62 @@ void FsmController::enter(FsmState next) {
   unseen_s_ = 0.0;
 }
 
+bool FsmController::avoid(const Perception& p, double ignore_beyond_m, double& forward,
+                          double& turn) {
+  const double limit = std::min(avoid_m, ignore_beyond_m);
+  const auto nearness = [&](double echo_m) { return echo_m < limit ? 1.0 - echo_m / avoid_m : 0.0; };
+  const double near_left = nearness(p.sonar_left_m), near_right = nearness(p.sonar_right_m);
+  const double near = std::max(near_left, near_right);
+  if (near <= 0.0) {
+    avoiding_ = false;
+    return false;
+  }
+  // Turn away from the nearer echo; keep the direction until clear, so a robot
+  // facing a wall squarely (or a corner, echoes swapping) does not dither.
+  if (!avoiding_) avoid_sign_ = near_left > near_right ? -1.0 : 1.0;
+  avoiding_ = true;
+  const double strength = std::min(1.0, near / avoid_full_nearness);
+  forward *= 1.0 - strength;
+  turn = (1.0 - strength) * turn + strength * avoid_sign_ * avoid_turn;
+  return true;
+}
+
 void FsmController::wander(const Perception& p, double& left, double& right) {
   const WanderParams& w = params_->wander;
-  const double nearest = std::min(p.sonar_left_m, p.sonar_right_m);
-  if (nearest < avoid_m) {
-    // Turn away from the nearer echo; keep the direction until clear, so a
-    // robot facing a wall squarely does not dither.
-    if (!avoiding_) avoid_sign_ = p.sonar_left_m < p.sonar_right_m ? -1.0 : 1.0;
-    avoiding_ = true;
-    const double forward = w.forward_fraction * std::clamp(nearest / avoid_m - 0.5, 0.0, 1.0);
-    left = forward - avoid_sign_ * avoid_turn;
-    right = forward + avoid_sign_ * avoid_turn;
-    snapshot_.behaviour_output[index(Behaviour::obstacle_avoid)] = {
-        left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
-    return;
-  }
-  avoiding_ = false;
   // Random-walk turn, as the neural-endocrine wander without hormone damping.
   const double jitter = w.turn_jitter_fraction * (2.0 * uniform01(rng_) - 1.0);
   wander_turn_ = std::clamp(wander_turn_ + jitter, -w.turn_max_fraction, w.turn_max_fraction);
-  left = w.forward_fraction - wander_turn_;
-  right = w.forward_fraction + wander_turn_;
-  snapshot_.behaviour_output[index(Behaviour::wander)] = {left * limits_.max_wheel_speed_mps,
-                                                          right * limits_.max_wheel_speed_mps};
+  double forward = w.forward_fraction, turn = wander_turn_;
+  const bool avoiding = avoid(p, p.sonar_max_m, forward, turn);
+  left = forward - turn;
+  right = forward + turn;
+  snapshot_.behaviour_output[index(avoiding ? Behaviour::obstacle_avoid : Behaviour::wander)] = {
+      left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
 }
 
-void FsmController::steer_to(double bearing_rad, double distance_m, const Perception& p,
-                             double& left, double& right) const {
-  const double nearest = std::min(p.sonar_left_m, p.sonar_right_m);
-  const WheelFractions w = approach(params_->approach, bearing_rad, distance_m, nearest);
-  left = w.left;
-  right = w.right;
-  if (distance_m > avoid_while_far_m && nearest < avoid_m) {
-    const double sign = p.sonar_left_m < p.sonar_right_m ? -1.0 : 1.0;
-    const double turn = avoid_turn * (1.0 - nearest / avoid_m);
-    left -= sign * turn;
-    right += sign * turn;
+bool FsmController::steer_to(const Blob& target, double final_m, const Perception& p,
+                             double& left, double& right) {
+  if (target.distance_m <= final_m) {
+    // The last stretch as the patterns do it: wait for a robot nearer the
+    // target, else the approach movement (slow, stopping short of an echo).
+    avoiding_ = false;
+    if (robot_nearer_target(p, target, params_->approach.yield_m)) {
+      left = right = 0.0;
+      return false;
+    }
+    const WheelFractions w = approach(params_->approach, target.bearing_rad, target.distance_m,
+                                      std::min(p.sonar_left_m, p.sonar_right_m));
+    left = w.left;
+    right = w.right;
+    return true;
   }
+  const double facing = std::max(0.0, std::cos(target.bearing_rad));
+  double forward = cruise_fraction * facing * facing;
+  double turn = std::clamp(cruise_turn_gain * target.bearing_rad, -cruise_turn_max, cruise_turn_max);
+  avoid(p, target.distance_m - target_clearance_m, forward, turn);
+  left = forward - turn;
+  right = forward + turn;
+  return true;
 }
 
 Action FsmController::tick(const Perception& p) {
@@ -120,6 +154,7 @@ Action FsmController::tick(const Perception& p) {
   const Blob* charger = nearest_blob(p, BlobKind::charger);
   const Blob* beacon = nearest_blob(p, BlobKind::beacon);
   const RechargeParams& rc = params_->recharge;
+  const WanderParams& wp = params_->wander;
 
   auto end_pattern = [&](Fap fap, bool success) {
     snapshot_.ended_fap = fap;
@@ -128,6 +163,12 @@ Action FsmController::tick(const Perception& p) {
   auto abandon = [&] {
     ignore_s_ = ignore_after_abandon_s;
     enter(FsmState::search);
+  };
+  // Carrying: look around first when neither the bin nor a beacon is in view.
+  auto carry = [&] {
+    blind_s_ = 0.0;
+    enter(bin || beacon || wp.look_around_s <= 0.0 ? FsmState::go_to_bin : FsmState::look_around);
+    look_sign_ = uniform01(rng_) < 0.5 ? -1.0 : 1.0;
   };
   // An attempt in reach succeeds with the pattern's probability, as in the neural-endocrine FAPs.
   auto in_reach = [](const Blob* target, const FapParams& f) {
@@ -145,7 +186,7 @@ Action FsmController::tick(const Perception& p) {
   // Transitions that depend only on what is seen or held.
   if (state_ == FsmState::search) {
     if (p.carrying)
-      enter(FsmState::go_to_bin);
+      carry();
     else if (rubbish && ignore_s_ == 0.0)
       enter(FsmState::approach_rubbish);
   }
@@ -158,7 +199,7 @@ Action FsmController::tick(const Perception& p) {
 
     case FsmState::approach_rubbish: {
       if (p.carrying) {
-        enter(FsmState::go_to_bin);
+        carry();
         break;
       }
       unseen_s_ = rubbish ? 0.0 : unseen_s_ + dt;
@@ -182,7 +223,7 @@ Action FsmController::tick(const Perception& p) {
         enter(FsmState::grasp);
         break;
       }
-      steer_to(rubbish->bearing_rad, rubbish->distance_m, p, left, right);
+      steer_to(*rubbish, params_->pickup.trigger_m, p, left, right);
       snapshot_.behaviour_output[index(Behaviour::seek_rubbish)] = {
           left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       break;
@@ -191,10 +232,26 @@ Action FsmController::tick(const Perception& p) {
     case FsmState::grasp:
       if (p.carrying || p.last_gripper == AttemptOutcome::succeeded) {
         end_pattern(Fap::pickup, true);
-        enter(FsmState::go_to_bin);
+        carry();
       } else if (p.last_gripper == AttemptOutcome::failed || state_s_ > params_->pickup.timeout_s) {
         end_pattern(Fap::pickup, false);
         abandon();
+      }
+      break;
+
+    case FsmState::look_around:
+      // Turn in place, as the neural-endocrine wander's look-around, until the
+      // bin or a lit beacon is in view or look_around_s has passed.
+      if (!p.carrying) {
+        enter(FsmState::search);
+      } else if (bin || beacon || state_s_ > wp.look_around_s) {
+        blind_s_ = 0.0;
+        enter(FsmState::go_to_bin);
+      } else {
+        left = -look_sign_ * wp.restless_turn_fraction;
+        right = look_sign_ * wp.restless_turn_fraction;
+        snapshot_.behaviour_output[index(Behaviour::wander)] = {
+            left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       }
       break;
 
@@ -214,10 +271,14 @@ Action FsmController::tick(const Perception& p) {
       }
       const Blob* target = bin ? bin : beacon;
       if (!target) {
+        // Blind: wander, and look around again every look_around_every_s.
+        blind_s_ += dt;
+        if (wp.look_around_every_s > 0.0 && blind_s_ >= wp.look_around_every_s) carry();
         wander(p, left, right);
         break;
       }
-      steer_to(target->bearing_rad, target->distance_m, p, left, right);
+      blind_s_ = 0.0;
+      steer_to(*target, bin ? params_->drop.trigger_m : 0.0, p, left, right);
       snapshot_.behaviour_output[index(Behaviour::seek_bin)] = {
           left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       break;
@@ -251,7 +312,7 @@ Action FsmController::tick(const Perception& p) {
         enter(FsmState::dock);
         break;
       }
-      steer_to(charger->bearing_rad, charger->distance_m, p, left, right);
+      steer_to(*charger, rc.fap.trigger_m, p, left, right);
       snapshot_.behaviour_output[index(Behaviour::seek_power)] = {
           left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       break;
@@ -270,7 +331,10 @@ Action FsmController::tick(const Perception& p) {
       if (p.battery_fraction >= rc.full_fraction) {
         action.undock = true;
         end_pattern(Fap::recharge, true);
-        enter(p.carrying ? FsmState::go_to_bin : FsmState::search);
+        if (p.carrying)
+          carry();
+        else
+          enter(FsmState::search);
       } else if (!p.docked) {
         end_pattern(Fap::recharge, false);
         enter(FsmState::seek_charger);

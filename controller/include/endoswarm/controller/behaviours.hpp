@@ -52,4 +52,9 @@ WheelFractions wander(const WanderParams& params, double total_concentration, do
 WheelFractions approach(const ApproachParams& params, double bearing_rad, double distance_m,
                         double nearest_sonar_m) noexcept;
 
+/// Whether a robot in view within yield_m is nearer `target` than this robot
+/// is (so this one waits rather than push past it); false when yield_m <= 0.
+bool robot_nearer_target(const Perception& perception, const Blob& target,
+                         double yield_m) noexcept;
+
 }  // namespace endoswarm::controller

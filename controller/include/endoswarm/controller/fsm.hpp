@@ -21,13 +21,14 @@ enum class FsmState : std::uint8_t {
   search,            // wander, avoiding obstacles with the sonars
   approach_rubbish,  // steer to the nearest rubbish in sight
   grasp,             // gripper closed, waiting for the body's outcome
+  look_around,       // carrying, bin and beacons out of view: turn in place to find one
   go_to_bin,         // carrying: steer to the bin, else to a lit beacon, else wander
   drop,              // gripper opened at the bin, waiting for the outcome
   seek_charger,      // battery low: steer to a charger in sight, else wander
   dock,              // dock requested, waiting for the outcome
   charge,            // docked until the battery is full
 };
-inline constexpr std::size_t fsm_state_count = 8;
+inline constexpr std::size_t fsm_state_count = 9;
 std::string_view fsm_state_name(FsmState state) noexcept;
 
 class FsmController final : public RobotController {
@@ -42,11 +43,16 @@ class FsmController final : public RobotController {
 
  private:
   void enter(FsmState next);
-  // Steering towards a target at (bearing, distance), with sonar avoidance when
-  // the target is still far; fractions of the maximum wheel speed.
-  void steer_to(double bearing_rad, double distance_m, const Perception& p, double& left,
-                double& right) const;
+  // Steering towards `target`: beyond `final_m` at cruise speed with sonar
+  // avoidance of echoes nearer than the target, within it the patterns' approach;
+  // waits (no motion) for a robot in view nearer the target. Fractions of the
+  // maximum wheel speed.
+  bool steer_to(const Blob& target, double final_m, const Perception& p, double& left,
+                double& right);
   void wander(const Perception& p, double& left, double& right);
+  // Sonar avoidance of echoes nearer than `ignore_beyond_m`: adds its turn and
+  // brake to (forward, turn); false when no echo is near.
+  bool avoid(const Perception& p, double ignore_beyond_m, double& forward, double& turn);
 
   std::shared_ptr<const Params> params_;
   BodyLimits limits_;
@@ -56,7 +62,9 @@ class FsmController final : public RobotController {
   double state_s_ = 0.0;   // seconds in the current state
   double unseen_s_ = 0.0;  // seconds the current target has been out of sight
   double ignore_s_ = 0.0;  // after giving up on a target: seconds to wander before the next
+  double blind_s_ = 0.0;    // seconds carrying with neither the bin nor a beacon in view
   double wander_turn_ = 0.0;
+  double look_sign_ = 1.0;   // direction of the current look-around turn
   double avoid_sign_ = 1.0;  // direction of the current avoidance turn (kept while it lasts)
   bool avoiding_ = false;
 };
