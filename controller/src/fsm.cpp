@@ -33,6 +33,11 @@ constexpr double cruise_turn_max = 0.4;
 // behind it (the bin's walls round its mark, a wall behind a piece), not an
 // obstacle on the way, metres.
 constexpr double target_clearance_m = 0.5;
+// A robot in view nearer than this is avoided as an echo would be, metres
+// (centre to centre; two bodies touch from about 0.4 m): the sonars miss a
+// robot between their rays or crossing from the side, and most crashes of five
+// robots were two robots meeting near the bin's doorway.
+constexpr double robot_avoid_m = 1.2;
 // Seconds a target may stay out of sight before the state gives up on it.
 constexpr double lost_s = 2.0;
 // Seconds of wandering after giving up, so the robot does not lock onto the same target.
@@ -84,7 +89,14 @@ bool FsmController::avoid(const Perception& p, double ignore_beyond_m, double& f
                           double& turn) {
   const double limit = std::min(avoid_m, ignore_beyond_m);
   const auto nearness = [&](double echo_m) { return echo_m < limit ? 1.0 - echo_m / avoid_m : 0.0; };
-  const double near_left = nearness(p.sonar_left_m), near_right = nearness(p.sonar_right_m);
+  double near_left = nearness(p.sonar_left_m), near_right = nearness(p.sonar_right_m);
+  for (std::size_t b = 0; b < p.blob_count; ++b) {
+    const Blob& other = p.blobs[b];
+    // Whatever the target (a lit beacon is a robot), a robot this near is in the way.
+    if (other.kind != BlobKind::robot || other.distance_m >= robot_avoid_m) continue;
+    double& side = other.bearing_rad > 0.0 ? near_left : near_right;
+    side = std::max(side, 1.0 - other.distance_m / robot_avoid_m);
+  }
   const double near = std::max(near_left, near_right);
   if (near <= 0.0) {
     avoiding_ = false;
