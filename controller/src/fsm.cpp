@@ -85,12 +85,12 @@ void FsmController::enter(FsmState next) {
   unseen_s_ = 0.0;
 }
 
-bool FsmController::avoid(const Perception& p, double ignore_beyond_m, double& forward,
-                          double& turn) {
+bool FsmController::avoid(const Perception& p, double ignore_beyond_m, bool robots,
+                          double& forward, double& turn) {
   const double limit = std::min(avoid_m, ignore_beyond_m);
   const auto nearness = [&](double echo_m) { return echo_m < limit ? 1.0 - echo_m / avoid_m : 0.0; };
   double near_left = nearness(p.sonar_left_m), near_right = nearness(p.sonar_right_m);
-  for (std::size_t b = 0; b < p.blob_count; ++b) {
+  for (std::size_t b = 0; robots && b < p.blob_count; ++b) {
     const Blob& other = p.blobs[b];
     // Whatever the target (a lit beacon is a robot), a robot this near is in the way.
     if (other.kind != BlobKind::robot || other.distance_m >= robot_avoid_m) continue;
@@ -118,7 +118,7 @@ void FsmController::wander(const Perception& p, double& left, double& right) {
   const double jitter = w.turn_jitter_fraction * (2.0 * uniform01(rng_) - 1.0);
   wander_turn_ = std::clamp(wander_turn_ + jitter, -w.turn_max_fraction, w.turn_max_fraction);
   double forward = w.forward_fraction, turn = wander_turn_;
-  const bool avoiding = avoid(p, p.sonar_max_m, forward, turn);
+  const bool avoiding = avoid(p, p.sonar_max_m, true, forward, turn);
   left = forward - turn;
   right = forward + turn;
   snapshot_.behaviour_output[index(avoiding ? Behaviour::obstacle_avoid : Behaviour::wander)] = {
@@ -129,22 +129,26 @@ bool FsmController::steer_to(const Blob& target, double final_m, const Perceptio
                              double& left, double& right) {
   if (target.distance_m <= final_m) {
     // The last stretch as the patterns do it: wait for a robot nearer the
-    // target, else the approach movement (slow, stopping short of an echo).
-    avoiding_ = false;
+    // target, else the approach movement (slow, stopping short of an echo),
+    // still turning from an echo well short of the target (a doorpost when the
+    // bin is approached at a slant).
     if (robot_nearer_target(p, target, params_->approach.yield_m)) {
+      avoiding_ = false;
       left = right = 0.0;
       return false;
     }
     const WheelFractions w = approach(params_->approach, target.bearing_rad, target.distance_m,
                                       std::min(p.sonar_left_m, p.sonar_right_m));
-    left = w.left;
-    right = w.right;
+    double forward = 0.5 * (w.left + w.right), turn = 0.5 * (w.right - w.left);
+    avoid(p, target.distance_m - target_clearance_m, false, forward, turn);
+    left = forward - turn;
+    right = forward + turn;
     return true;
   }
   const double facing = std::max(0.0, std::cos(target.bearing_rad));
   double forward = cruise_fraction * facing * facing;
   double turn = std::clamp(cruise_turn_gain * target.bearing_rad, -cruise_turn_max, cruise_turn_max);
-  avoid(p, target.distance_m - target_clearance_m, forward, turn);
+  avoid(p, target.distance_m - target_clearance_m, true, forward, turn);
   left = forward - turn;
   right = forward + turn;
   return true;

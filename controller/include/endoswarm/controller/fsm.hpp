@@ -50,9 +50,11 @@ class FsmController final : public RobotController {
   bool steer_to(const Blob& target, double final_m, const Perception& p, double& left,
                 double& right);
   void wander(const Perception& p, double& left, double& right);
-  // Sonar avoidance of echoes nearer than `ignore_beyond_m`: adds its turn and
-  // brake to (forward, turn); false when no echo is near.
-  bool avoid(const Perception& p, double ignore_beyond_m, double& forward, double& turn);
+  // Sonar avoidance of echoes nearer than `ignore_beyond_m` (and, with
+  // `robots`, of robots in view as echoes): adds its turn and brake to
+  // (forward, turn); false when nothing is near.
+  bool avoid(const Perception& p, double ignore_beyond_m, bool robots, double& forward,
+             double& turn);
 
   std::shared_ptr<const Params> params_;
   BodyLimits limits_;
