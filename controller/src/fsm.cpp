@@ -33,6 +33,10 @@ constexpr double cruise_turn_max = 0.4;
 // behind it (the bin's walls round its mark, a wall behind a piece), not an
 // obstacle on the way, metres.
 constexpr double target_clearance_m = 0.5;
+// Fraction of an echo's nearness kept from one tick to the next (about half a
+// second; 0.9, obstacle avoid's, made five robots collect 13.5 instead of 18 on
+// seed 1, shying from the doorway; 0.7 crashed more).
+constexpr double echo_hold = 0.8;
 // A robot in view nearer than this is avoided as an echo would be, metres
 // (centre to centre; two bodies touch from about 0.4 m): the sonars miss a
 // robot between their rays or crossing from the side, and most crashes of five
@@ -89,7 +93,12 @@ bool FsmController::avoid(const Perception& p, double ignore_beyond_m, bool robo
                           double& forward, double& turn) {
   const double limit = std::min(avoid_m, ignore_beyond_m);
   const auto nearness = [&](double echo_m) { return echo_m < limit ? 1.0 - echo_m / avoid_m : 0.0; };
-  double near_left = nearness(p.sonar_left_m), near_right = nearness(p.sonar_right_m);
+  // Each echo is held a while, decaying by echo_hold a tick (as obstacle
+  // avoid's echo_hold): a narrow ray loses an oblique obstacle that the robot
+  // then passes beside, and wander must not turn straight back into it.
+  held_echo_[0] = std::max(nearness(p.sonar_left_m), held_echo_[0]);
+  held_echo_[1] = std::max(nearness(p.sonar_right_m), held_echo_[1]);
+  double near_left = held_echo_[0], near_right = held_echo_[1];
   for (std::size_t b = 0; robots && b < p.blob_count; ++b) {
     const Blob& other = p.blobs[b];
     // Whatever the target (a lit beacon is a robot), a robot this near is in the way.
@@ -158,6 +167,7 @@ Action FsmController::tick(const Perception& p) {
   const double dt = limits_.tick_s;
   state_s_ += dt;
   ignore_s_ = std::max(0.0, ignore_s_ - dt);
+  for (double& held : held_echo_) held = held * echo_hold < 1e-3 ? 0.0 : held * echo_hold;
   snapshot_.ended_fap = Fap::none;
   snapshot_.ended_success = false;
   snapshot_.behaviour_output = {};

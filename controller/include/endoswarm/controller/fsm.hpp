@@ -5,6 +5,7 @@
 // so that only the coordination differs. No glands, no networks.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <random>
@@ -69,6 +70,7 @@ class FsmController final : public RobotController {
   double look_sign_ = 1.0;   // direction of the current look-around turn
   double avoid_sign_ = 1.0;  // direction of the current avoidance turn (kept while it lasts)
   bool avoiding_ = false;
+  std::array<double, 2> held_echo_{};  // held nearness of the left and right echo
 };
 
 }  // namespace endoswarm::controller
