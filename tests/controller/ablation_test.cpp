@@ -148,13 +148,15 @@ TEST(Fsm, ForagesThroughItsStates) {
   p.carrying = true;
   p.last_gripper = AttemptOutcome::succeeded;
   c.tick(p);
-  EXPECT_EQ(c.state(), FsmState::go_to_bin);
+  EXPECT_EQ(c.state(), FsmState::look_around);  // neither the bin nor a beacon in view
   EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
   EXPECT_TRUE(c.snapshot().ended_success);
 
   Perception carrying;
   carrying.carrying = true;
   carrying = with_blob(carrying, BlobKind::bin, 0.0, 0.3);
+  c.tick(carrying);
+  EXPECT_EQ(c.state(), FsmState::go_to_bin);  // found it
   a = c.tick(carrying);
   EXPECT_TRUE(a.beacon_on);
   EXPECT_EQ(a.gripper, GripperCommand::open);
@@ -185,6 +187,62 @@ TEST(Fsm, AvoidsAnObstacleAhead) {
   p.sonar_left_m = 0.2;  // obstacle on the left
   const Action a = c.tick(p);
   EXPECT_GT(a.left_wheel_mps, a.right_wheel_mps);  // turns right, away from it
+}
+
+// Carrying with neither the bin nor a beacon in view: turn in place (at most
+// look_around_s), then wander, and look again every look_around_every_s.
+TEST(Fsm, LooksAroundWhenCarryingBlind) {
+  const auto params = default_params();
+  const BodyLimits limits;
+  FsmController c(params, limits, 5);
+  Perception blind;
+  blind.carrying = true;
+  Action a = c.tick(blind);
+  EXPECT_EQ(c.state(), FsmState::look_around);
+  EXPECT_NE(a.left_wheel_mps, 0.0);
+  EXPECT_DOUBLE_EQ(a.left_wheel_mps, -a.right_wheel_mps);  // in place
+  const int look_ticks = static_cast<int>(params->wander.look_around_s / limits.tick_s);
+  for (int t = 0; t < look_ticks + 1; ++t) c.tick(blind);
+  EXPECT_EQ(c.state(), FsmState::go_to_bin);  // gave up looking: wanders forward
+  a = c.tick(blind);
+  EXPECT_GT(a.left_wheel_mps + a.right_wheel_mps, 0.0);
+  const int blind_ticks = static_cast<int>(params->wander.look_around_every_s / limits.tick_s);
+  for (int t = 0; t < blind_ticks && c.state() == FsmState::go_to_bin; ++t) c.tick(blind);
+  EXPECT_EQ(c.state(), FsmState::look_around);  // looks again
+  c.tick(with_blob(blind, BlobKind::beacon, 0.3, 4.0));
+  EXPECT_EQ(c.state(), FsmState::go_to_bin);  // a lit beacon ends the look
+}
+
+// Within the drop's trigger distance, a robot in view nearer the bin is waited
+// for (no motion); the same scene without it drives on.
+TEST(Fsm, WaitsForARobotNearerTheBin) {
+  Perception p;
+  p.carrying = true;
+  p = with_blob(p, BlobKind::bin, 0.0, 0.9);
+  FsmController alone(default_params(), BodyLimits{}, 9);
+  const Action go = alone.tick(p);
+  EXPECT_GT(go.left_wheel_mps + go.right_wheel_mps, 0.0);
+  FsmController behind(default_params(), BodyLimits{}, 9);
+  const Action wait = behind.tick(with_blob(p, BlobKind::robot, 0.05, 0.5));
+  EXPECT_EQ(behind.state(), FsmState::go_to_bin);
+  EXPECT_EQ(wait.left_wheel_mps, 0.0);
+  EXPECT_EQ(wait.right_wheel_mps, 0.0);
+}
+
+// A robot in view close ahead is avoided as an echo would be, even when it is
+// the lit beacon being followed.
+TEST(Fsm, AvoidsARobotInView) {
+  FsmController c(default_params(), BodyLimits{}, 3);
+  Action a = c.tick(with_blob({}, BlobKind::robot, 0.2, 0.5));  // ahead, a little to the left
+  EXPECT_GT(a.left_wheel_mps, a.right_wheel_mps);               // turns right, away from it
+  Perception carrying;
+  carrying.carrying = true;
+  carrying = with_blob(carrying, BlobKind::robot, -0.2, 0.5);
+  carrying = with_blob(carrying, BlobKind::beacon, -0.2, 0.5);
+  FsmController follower(default_params(), BodyLimits{}, 3);
+  a = follower.tick(carrying);
+  EXPECT_EQ(follower.state(), FsmState::go_to_bin);
+  EXPECT_GT(a.right_wheel_mps, a.left_wheel_mps);  // turns left, away from the beacon's robot
 }
 
 TEST(Fsm, SameSeedSameActions) {

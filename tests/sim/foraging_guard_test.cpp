@@ -3,7 +3,7 @@
 // breaks foraging fails CI. The thresholds are constants here, set from the
 // model as calibrated so far (docs/reproduction.md has the full study): on seed
 // 1 the medians at 1200 s are 3, 7 and 8.5 for 1, 3 and 5 robots, and the
-// FSM's best 5-robot run collects 1. The model does not yet reach the paper's
+// FSM's 5-robot median is 17.5. The model does not yet reach the paper's
 // levels (issue 7 stays open), so the guard checks direction, not the paper.
 #include <gtest/gtest.h>
 
@@ -28,8 +28,10 @@ constexpr double min_one_robot_median = 4;
 constexpr double min_median_gain = 4;
 // Five robots collect at least this many in total (median), and no fewer than three.
 constexpr double min_five_robot_median = 14;
-// The FSM baseline collects something too (its best run at 5 robots).
-constexpr int min_fsm_collected = 1;
+// The FSM baseline forages too: five robots collect at least this many in total
+// (median; 17.5 on this seed, runs 14 to 20, since it avoids robots in view,
+// holds echoes, looks around and yields; 2.5 before).
+constexpr double min_fsm_five_robot_median = 10;
 
 StudySummary reduced_study(ControllerKind controller, const std::vector<int>& counts) {
   RunConfig base;
@@ -75,7 +77,7 @@ TEST(ForagingGuard, FsmBaselineForages) {
   const auto s = reduced_study(ControllerKind::fsm, {5});
   std::printf("guard: FSM 5 robots, median %.1f, max %.1f\n", s.counts.front().total[0].median,
               s.counts.front().total[0].max);
-  EXPECT_GE(s.counts.front().total[0].max, min_fsm_collected);
+  EXPECT_GE(s.counts.front().total[0].median, min_fsm_five_robot_median);
 }
 
 }  // namespace
