@@ -12,7 +12,7 @@
 namespace endoswarm::controller {
 namespace {
 
-// Sonar range under which an echo steers the robot away, metres: about two
+// Sonar range under which an echo steers the robot away, metres: about four
 // seconds of cruising, so the turn has room to clear a corner of the bin ring
 // before the body touches it (the front sonars do not see what is beside the
 // robot). The obstacle gland's range in default.json is 1.5 m.
@@ -134,7 +134,7 @@ void FsmController::wander(const Perception& p, double& left, double& right) {
       left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
 }
 
-bool FsmController::steer_to(const Blob& target, double final_m, const Perception& p,
+void FsmController::steer_to(const Blob& target, double final_m, const Perception& p,
                              double& left, double& right) {
   if (target.distance_m <= final_m) {
     // The last stretch as the patterns do it: wait for a robot nearer the
@@ -144,7 +144,7 @@ bool FsmController::steer_to(const Blob& target, double final_m, const Perceptio
     if (robot_nearer_target(p, target, params_->approach.yield_m)) {
       avoiding_ = false;
       left = right = 0.0;
-      return false;
+      return;
     }
     const WheelFractions w = approach(params_->approach, target.bearing_rad, target.distance_m,
                                       std::min(p.sonar_left_m, p.sonar_right_m));
@@ -152,7 +152,7 @@ bool FsmController::steer_to(const Blob& target, double final_m, const Perceptio
     avoid(p, target.distance_m - target_clearance_m, false, forward, turn);
     left = forward - turn;
     right = forward + turn;
-    return true;
+    return;
   }
   const double facing = std::max(0.0, std::cos(target.bearing_rad));
   double forward = cruise_fraction * facing * facing;
@@ -160,7 +160,6 @@ bool FsmController::steer_to(const Blob& target, double final_m, const Perceptio
   avoid(p, target.distance_m - target_clearance_m, true, forward, turn);
   left = forward - turn;
   right = forward + turn;
-  return true;
 }
 
 Action FsmController::tick(const Perception& p) {

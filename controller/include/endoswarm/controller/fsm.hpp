@@ -1,8 +1,9 @@
 // The baseline the paper did not compare against: a plain finite-state-machine
 // forager with the same sensors (Perception) and body (Action) as the
-// neural-endocrine controller, and the same fixed-action-pattern reach, success
-// probabilities, timeouts and battery thresholds (read from the same Params),
-// so that only the coordination differs. No glands, no networks.
+// neural-endocrine controller, and the same fixed-action-pattern reach, trigger
+// distances, success probabilities, timeouts, approach and yield, look-around
+// times and battery thresholds (read from the same Params), so that only the
+// coordination differs. No glands, no networks, no positions or map.
 #pragma once
 
 #include <array>
@@ -34,8 +35,9 @@ std::string_view fsm_state_name(FsmState state) noexcept;
 
 class FsmController final : public RobotController {
  public:
-  /// Uses params' wander forward speed, approach, faps and recharge thresholds;
-  /// `seed` drives the wander turn and attempt success draws.
+  /// Uses params' wander (speed, turn, look-around), approach, faps and recharge
+  /// thresholds; `seed` drives the wander and look-around turns and the attempt
+  /// success draws.
   FsmController(std::shared_ptr<const Params> params, BodyLimits limits, std::uint64_t seed);
 
   Action tick(const Perception& perception) override;
@@ -44,11 +46,12 @@ class FsmController final : public RobotController {
 
  private:
   void enter(FsmState next);
-  // Steering towards `target`: beyond `final_m` at cruise speed with sonar
-  // avoidance of echoes nearer than the target, within it the patterns' approach;
-  // waits (no motion) for a robot in view nearer the target. Fractions of the
-  // maximum wheel speed.
-  bool steer_to(const Blob& target, double final_m, const Perception& p, double& left,
+  // Steering towards `target`: beyond `final_m` at cruise speed with avoidance
+  // of echoes well short of the target and of robots in view; within it the
+  // patterns' approach, still turning from echoes well short of the target, and
+  // waiting (no motion) for a robot in view nearer the target.
+  // Fractions of the maximum wheel speed.
+  void steer_to(const Blob& target, double final_m, const Perception& p, double& left,
                 double& right);
   void wander(const Perception& p, double& left, double& right);
   // Sonar avoidance of echoes nearer than `ignore_beyond_m` (and, with
