@@ -140,18 +140,7 @@ void Controller::end_fap(bool success) {
 }
 
 bool Controller::must_yield(const Perception& p, const Blob& target) const noexcept {
-  const double yield_m = params_->approach.yield_m;
-  if (yield_m <= 0.0) return false;
-  const double tx = target.distance_m * std::cos(target.bearing_rad);
-  const double ty = target.distance_m * std::sin(target.bearing_rad);
-  for (std::size_t b = 0; b < p.blob_count; ++b) {
-    const Blob& other = p.blobs[b];
-    if (other.kind != BlobKind::robot || other.distance_m > yield_m) continue;
-    const double ox = other.distance_m * std::cos(other.bearing_rad);
-    const double oy = other.distance_m * std::sin(other.bearing_rad);
-    if (std::hypot(tx - ox, ty - oy) < target.distance_m) return true;
-  }
-  return false;
+  return robot_nearer_target(p, target, params_->approach.yield_m);
 }
 
 bool Controller::step_fap(const Perception& p, const NearestBlobs& nearest, Action& action,

@@ -206,6 +206,7 @@ nlohmann::json hand_set_document() {
   drop["trigger_m"] = 1.0;  // 0.25 m before the doorway (the bin is seen 0.75 m inside it)
   drop["act_m"] = 0.35;
   drop["success_probability"] = 0.95;
+  drop["turn_after_s"] = 2.6;  // about 180 degrees: face the doorway it came in by
   json recharge = fap;
   recharge["trigger_m"] = 1.5;
   recharge["act_m"] = 0.5;
@@ -233,7 +234,7 @@ nlohmann::json hand_set_document() {
         {"seek_power", taxis("energy", 8.0, 3)},
         {"seek_bin", taxis("delivery", 8.0, 3)}}},
       {"approach",
-       {{"speed_fraction", 0.3}, {"turn_gain", 0.6}, {"slow_m", 0.5}, {"stop_sonar_m", 0.15},
+       {{"speed_fraction", 0.5}, {"turn_gain", 0.6}, {"slow_m", 0.5}, {"stop_sonar_m", 0.15},
         {"yield_m", 1.0}}},
       {"faps", {{"pickup", fap}, {"drop", drop}, {"recharge", recharge}}},
       {"training", {{"seed", 1}, {"epochs", 1500}, {"samples", 256}, {"learning_rate", 0.02}}},
