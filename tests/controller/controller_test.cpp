@@ -400,6 +400,35 @@ TEST(Drop, ApproachesTheBinOpensAndSucceeds) {
   EXPECT_EQ(c.snapshot().active_fap, Fap::none);  // nothing left to drop
 }
 
+TEST(Drop, TurnsInPlaceForTurnAfterSecondsAfterASuccessfulDrop) {
+  // default.json: turn_after_s 2.6, so 26 ticks of equal and opposite wheels
+  // (whatever the networks would do), then the networks drive again.
+  const auto params = certain_params();
+  ASSERT_DOUBLE_EQ(params->drop.turn_after_s, 2.6);
+  Controller c(params, BodyLimits{}, 1);
+  Perception p = with_blob({}, BlobKind::bin, 0.0, 0.3);
+  p.carrying = true;
+  ASSERT_EQ(c.tick(p).gripper, GripperCommand::open);
+  Perception after;
+  after.last_gripper = AttemptOutcome::succeeded;
+  Action a = c.tick(after);
+  ASSERT_TRUE(c.snapshot().ended_success);
+  int turning = 0;
+  while (a.left_wheel_mps == -a.right_wheel_mps && a.left_wheel_mps != 0.0 && turning < 100) {
+    ++turning;
+    a = c.tick(Perception{});
+  }
+  EXPECT_EQ(turning, 26);
+  // A failed drop does not turn.
+  Controller failed(params, BodyLimits{}, 1);
+  failed.tick(p);
+  Perception missed = p;
+  missed.last_gripper = AttemptOutcome::failed;
+  const Action f = failed.tick(missed);
+  EXPECT_FALSE(failed.snapshot().ended_success);
+  EXPECT_NE(f.left_wheel_mps, -f.right_wheel_mps);
+}
+
 TEST(Drop, FailedDropEndsAsFailed) {
   Controller c(certain_params(), BodyLimits{}, 1);
   Perception p = with_blob({}, BlobKind::bin, 0.0, 0.3);
