@@ -1,10 +1,10 @@
 // The CI guard of issue 7: a reduced study of world1 (robots 1, 3, 5; six
 // runs; 1200 s) whose findings must keep their direction, so that a change that
 // breaks foraging fails CI. The thresholds are constants here, set from the
-// model as calibrated so far (docs/reproduction.md has the full study): on seed
-// 1 the medians at 1200 s are 3, 7 and 8.5 for 1, 3 and 5 robots, and the
-// FSM's 5-robot median is 17.5. The model does not yet reach the paper's
-// levels (issue 7 stays open), so the guard checks direction, not the paper.
+// model as calibrated (docs/reproduction.md has the full study): on seed 1
+// the medians at 1200 s are 9, 16.5 and 19.5 for 1, 3 and 5 robots, and the
+// FSM's 5-robot median is 17. The thresholds leave room below those numbers,
+// so the guard checks direction and rough level, not the paper's every finding.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -23,13 +23,13 @@ constexpr double guard_duration_s = 1200;
 const std::vector<int> guard_counts = {1, 3, 5};
 // --- thresholds ----------------------------------------------------------------
 // Median total collected at 1200 s: one robot at least this many...
-constexpr double min_one_robot_median = 4;
+constexpr double min_one_robot_median = 6;
 // ... and three robots at least this many more than one robot.
-constexpr double min_median_gain = 4;
+constexpr double min_median_gain = 5;
 // Five robots collect at least this many in total (median), and no fewer than three.
-constexpr double min_five_robot_median = 14;
+constexpr double min_five_robot_median = 16;
 // The FSM baseline forages too: five robots collect at least this many in total
-// (median; 17.5 on this seed, runs 14 to 20, since it avoids robots in view,
+// (median; 17 on this seed, max 20, since it avoids robots in view,
 // holds echoes, looks around and yields; 2.5 before).
 constexpr double min_fsm_five_robot_median = 10;
 
