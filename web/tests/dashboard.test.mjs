@@ -216,13 +216,14 @@ describe("dashboard", () => {
   });
 
   it("replays a run with a crash and marks the crashed robots as live does", async () => {
-    // Seven robots in world1 for 180 s with experiment seed 6: three of them get
-    // stuck against something within three minutes (found with `endoswarm sweep
-    // --scenario world1 --robots 7 --runs 1 --duration 180 --seed 6 --json`; the
-    // scenario's crash policy disables a robot for good).
+    // Seven robots in world1 for 300 s with experiment seed 14: two of them get
+    // stuck against something within five minutes (found with `endoswarm sweep
+    // --scenario world1 --robots 7 --runs 1 --duration 300 --seed 14 --json`; the
+    // scenario's crash policy disables a robot for good). Crashes are rare
+    // enough now that seeds 1-20 give none in 180 s.
     const submitted = await api("POST", "api/experiments", {
       name: "crash replay", scenario: "world1", robot_counts: [7], runs_per_count: 1,
-      duration_s: 180, checkpoints_s: [180], seed: 6, trace_interval_s: 0.5,
+      duration_s: 300, checkpoints_s: [300], seed: 14, trace_interval_s: 0.5,
     });
     assert.equal(submitted.status, 201, JSON.stringify(submitted.body));
     await waitForExperiment(submitted.body.id, ["succeeded"]);
@@ -232,7 +233,7 @@ describe("dashboard", () => {
     const crashes = events.events.filter((e) => e.kind === "crash");
     assert.ok(crashes.length > 0, "the run has a crash to replay");
     // What the trace says at its last sample: the robots marked crashed (or out of battery).
-    const { body: trace } = await api("GET", `api/runs/${runId}/trace?from_s=180&fields=battery,beacon,crashed`);
+    const { body: trace } = await api("GET", `api/runs/${runId}/trace?from_s=300&fields=battery,beacon,crashed`);
     const [battery, beacon, crashed] = ["battery", "beacon", "crashed"].map((c) => trace.columns.indexOf(c));
     const expectCrashed = trace.rows.filter((r) => r[crashed] === true || r[battery] <= 0).length;
     const expectBeacons = trace.rows.filter((r) => r[beacon] === true).length;
@@ -253,8 +254,8 @@ describe("dashboard", () => {
       await page.waitForFunction((n) => Number(document.querySelector("#arena").dataset.frames) > n, drawn);
     };
     // The last sample first (the replay has just started near t = 0), then t = 0.
-    await seek(180);
-    assert.equal(Number(await page.locator("#frame-time").getAttribute("data-t")), 180);
+    await seek(300);
+    assert.equal(Number(await page.locator("#frame-time").getAttribute("data-t")), 300);
     assert.equal(Number(await page.locator("#arena").getAttribute("data-crashed")), expectCrashed);
     assert.equal(Number(await page.locator("#arena").getAttribute("data-beacons")), expectBeacons);
     assert.ok((await crashRedPixels()) > 20, "the crashed robots carry red crosses");
