@@ -86,7 +86,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:3.24]
+set yrange [0:11.88]
 plot "world2-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig4b.svg"
@@ -95,7 +95,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:3.24]
+set yrange [0:21.6]
 plot "world2-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig5a.svg"
@@ -104,7 +104,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:1.08]
+set yrange [0:6.48]
 plot "world2-fig5a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig5b.svg"
@@ -113,7 +113,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:1.08]
+set yrange [0:12.96]
 plot "world2-fig5b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-ablation.svg"

@@ -32,10 +32,15 @@ constexpr double min_five_robot_median = 16;
 // (median; 17 on this seed, max 20, since it avoids robots in view,
 // holds echoes, looks around and yields; 2.5 before).
 constexpr double min_fsm_five_robot_median = 10;
+// world2 forages too: five robots collect at least this many (median; 17 on
+// this seed, runs 13 to 19; 0 before world2 got world1's robot: corner sonars,
+// stuck_s and the bin seen at its entrance).
+constexpr double min_world2_five_robot_median = 10;
 
-StudySummary reduced_study(ControllerKind controller, const std::vector<int>& counts) {
+StudySummary reduced_study(ControllerKind controller, const std::vector<int>& counts,
+                           const char* scenario = "world1") {
   RunConfig base;
-  base.scenario = find_builtin_scenario("world1");
+  base.scenario = find_builtin_scenario(scenario);
   base.duration_s = guard_duration_s;
   base.checkpoints_s = {guard_duration_s};
   base.controller = controller;
@@ -78,6 +83,13 @@ TEST(ForagingGuard, FsmBaselineForages) {
   std::printf("guard: FSM 5 robots, median %.1f, max %.1f\n", s.counts.front().total[0].median,
               s.counts.front().total[0].max);
   EXPECT_GE(s.counts.front().total[0].median, min_fsm_five_robot_median);
+}
+
+TEST(ForagingGuard, World2Forages) {
+  const auto s = reduced_study(ControllerKind::neural_endocrine, {5}, "world2");
+  std::printf("guard: world2 5 robots, median %.1f, max %.1f\n", s.counts.front().total[0].median,
+              s.counts.front().total[0].max);
+  EXPECT_GE(s.counts.front().total[0].median, min_world2_five_robot_median);
 }
 
 }  // namespace
