@@ -337,26 +337,43 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
           "(`\"constant_hormones\"`: each gland's mean concentration over the full model's "
        << r.ablation_robots << "-robot runs: " << r.constant_hormones.dump()
        << "). Same seeds as the full model; the effect is the change of the median, and the "
-          "mean of the paired per-seed differences.\n\n"
-       << "| variant | what is off | min | q1 | median | q3 | max | Δ median | mean paired Δ |\n"
-          "|---|---|---|---|---|---|---|---|---|\n";
+          "mean of the paired per-seed differences.";
+    // The first checkpoint too when there are two: at the last one five robots
+    // may have collected everything, which hides what a behaviour adds to speed.
+    const bool early = r.checkpoints_s.size() > 1;
+    if (early)
+      md << " The last two columns are the median at " << num(r.checkpoints_s.front())
+         << " s and its change: by the last checkpoint the full model may have collected all "
+            "the rubbish, which hides what a behaviour adds to its speed.";
+    md << "\n\n| variant | what is off | min | q1 | median | q3 | max | Δ median | mean paired Δ |"
+       << (early ? " median at " + num(r.checkpoints_s.front()) + " s | Δ |" : std::string())
+       << "\n|---|---|---|---|---|---|---|---|---|" << (early ? "---|---|" : "") << "\n";
     const auto& full = r.ablation.front();
-    std::vector<double> full_values;
-    for (const auto& run : full.runs)
-      full_values.push_back(value(run, run.checkpoints.size() - 1, false));
-    const double full_median = sim::box_stats(full_values).median;
-    for (const auto& v : r.ablation) {
+    const auto values_at = [](const AblationVariant& v, bool first) {
       std::vector<double> values;
+      for (const auto& run : v.runs)
+        values.push_back(value(run, first ? 0 : run.checkpoints.size() - 1, false));
+      return values;
+    };
+    const std::vector<double> full_values = values_at(full, false);
+    const double full_median = sim::box_stats(full_values).median;
+    const double full_early = sim::box_stats(values_at(full, true)).median;
+    for (const auto& v : r.ablation) {
+      const std::vector<double> values = values_at(v, false);
       double paired = 0;
-      for (std::size_t i = 0; i < v.runs.size(); ++i) {
-        values.push_back(value(v.runs[i], v.runs[i].checkpoints.size() - 1, false));
-        if (i < full_values.size()) paired += values.back() - full_values[i];
-      }
+      for (std::size_t i = 0; i < values.size() && i < full_values.size(); ++i)
+        paired += values[i] - full_values[i];
       const auto b = sim::box_stats(values);
+      const bool is_full = &v == &full;
       md << "| " << v.name << " | " << v.description << " | " << box_cells(b) << " | "
-         << (&v == &full ? std::string("–") : num(b.median - full_median)) << " | "
-         << (&v == &full ? std::string("–") : num(values.empty() ? 0 : paired / values.size()))
-         << " |\n";
+         << (is_full ? std::string("–") : num(b.median - full_median)) << " | "
+         << (is_full ? std::string("–") : num(values.empty() ? 0 : paired / values.size()))
+         << " |";
+      if (early) {
+        const double m = sim::box_stats(values_at(v, true)).median;
+        md << " " << num(m) << " | " << (is_full ? std::string("–") : num(m - full_early)) << " |";
+      }
+      md << "\n";
     }
     md << "\n![" << ablation_figure << "](" << link(report_dir, figures_abs, ablation_figure)
        << ")\n\n";

@@ -69,10 +69,37 @@ TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
   fs::remove_all(dir);
 }
 
+TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoint) {
+  const auto dir = temp_dir("seeds");
+  const auto r = run_process({ENDOSWARM_EXE, "reproduce", "--runs", "1", "--robots", "1,2",
+                              "--duration", "320", "--threads", "2", "--ablation-robots", "2",
+                              "--world2", "none", "--no-baseline", "--check-seeds", "2-3",
+                              "--out", dir.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("seed 2: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("seed 3: "), std::string::npos) << r.out;
+  const std::string md = read(dir / "report.md");
+  EXPECT_NE(md.find("### The findings on other seeds"), std::string::npos);
+  EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on |"), std::string::npos);
+  // Eleven findings, one row each, judged on three seeds.
+  const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \|)");
+  EXPECT_EQ(std::distance(std::sregex_iterator(md.begin(), md.end(), row), std::sregex_iterator()),
+            11);
+  EXPECT_NE(md.find(" of 33 verdicts hold."), std::string::npos);
+  // Without five robots five_collect_most is not evaluated on any seed.
+  EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 |"), std::string::npos);
+  // The ablation has its medians at 300 s as well as at 320 s.
+  EXPECT_NE(md.find("| median at 300 s | Δ |"), std::string::npos);
+  const std::regex full(R"(\| full model \| nothing \|( [0-9.]+ \|){5} – \| – \| [0-9.]+ \| – \|)");
+  EXPECT_TRUE(std::regex_search(md, full)) << md.substr(md.find("## Ablation"), 800);
+  fs::remove_all(dir);
+}
+
 TEST(CliReproduce, BadInputExitsTwo) {
   const auto dir = temp_dir("bad");
   for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--runs", "0"}, {"--controller", "pid"}, {"--world2", "nosuch"}, {"--robots", "0-3"}}) {
+           {"--runs", "0"}, {"--controller", "pid"}, {"--world2", "nosuch"}, {"--robots", "0-3"},
+           {"--check-seeds", "two"}, {"--check-seeds", "3-1"}}) {
     std::vector<std::string> argv{ENDOSWARM_EXE, "reproduce", "--out", dir.string()};
     argv.insert(argv.end(), args.begin(), args.end());
     const auto r = run_process(argv);
