@@ -130,24 +130,22 @@ void Controller::end_fap(bool success) {
     seconds_since_pickup_ = 0.0;
     start_look_around();
   }
-  const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
-                         : fap_ == Fap::drop ? params_->drop
-                                             : params_->recharge.fap;
+  const FapParams& fap = active_fap_params();
   if (success && fap.turn_after_s > 0.0) start_turn_in_place(fap.turn_after_s, false);
   if (!success) refractory_s_[static_cast<std::size_t>(fap_)] = fap.refractory_s;
   fap_ = Fap::none;
   fap_phase_ = FapPhase::approach;
 }
 
-bool Controller::must_yield(const Perception& p, const Blob& target) const noexcept {
-  return robot_nearer_target(p, target, params_->approach.yield_m);
+const FapParams& Controller::active_fap_params() const noexcept {
+  return fap_ == Fap::pickup ? params_->pickup
+         : fap_ == Fap::drop ? params_->drop
+                             : params_->recharge.fap;
 }
 
 bool Controller::step_fap(const Perception& p, const NearestBlobs& nearest, Action& action,
                           MotorOutput& motor) {
-  const FapParams& fap = fap_ == Fap::pickup ? params_->pickup
-                         : fap_ == Fap::drop ? params_->drop
-                                             : params_->recharge.fap;
+  const FapParams& fap = active_fap_params();
   fap_elapsed_s_ += limits_.tick_s;
   motor = {};
 
@@ -222,7 +220,8 @@ bool Controller::step_fap(const Perception& p, const NearestBlobs& nearest, Acti
     fap_phase_ = FapPhase::awaiting_outcome;
     return true;
   }
-  if (target && must_yield(p, *target)) return true;  // motor stays zero: waiting, not pushing
+  // A robot in view nearer the target: wait (motor stays zero), do not push past it.
+  if (target && robot_nearer_target(p, *target, params_->approach.yield_m)) return true;
   const WheelFractions w = approach(params_->approach, fap_bearing_rad_, fap_distance_m_,
                                     std::min(p.sonar_left_m, p.sonar_right_m));
   motor = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};

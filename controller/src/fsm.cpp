@@ -24,7 +24,8 @@ constexpr double avoid_turn = 0.5;
 // robot only turns in place.
 constexpr double avoid_full_nearness = 0.67;
 // Forward drive while steering to a target beyond the final approach, fraction
-// of the maximum wheel speed (the patterns' approach speed, 0.3, is for the last metre).
+// of the maximum wheel speed (the patterns' approach, approach.speed_fraction, is for
+// the last stretch).
 constexpr double cruise_fraction = 0.6;
 // Turn per radian of bearing while cruising, and its limit (fractions).
 constexpr double cruise_turn_gain = 0.6;
@@ -172,12 +173,13 @@ Action FsmController::tick(const Perception& p) {
   snapshot_.behaviour_output = {};
 
   Action action;
-  const Blob* bin = nearest_blob(p, BlobKind::bin);
+  const NearestBlobs nearest = nearest_blobs(p);
+  const Blob* bin = nearest[BlobKind::bin];
   action.beacon_on = bin != nullptr;  // the same reflex: the beacon is lit while the bin is seen
   snapshot_.beacon_on = action.beacon_on;
-  const Blob* rubbish = nearest_blob(p, BlobKind::rubbish);
-  const Blob* charger = nearest_blob(p, BlobKind::charger);
-  const Blob* beacon = nearest_blob(p, BlobKind::beacon);
+  const Blob* rubbish = nearest[BlobKind::rubbish];
+  const Blob* charger = nearest[BlobKind::charger];
+  const Blob* beacon = nearest[BlobKind::beacon];
   const RechargeParams& rc = params_->recharge;
   const WanderParams& wp = params_->wander;
 

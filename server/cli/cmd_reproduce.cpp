@@ -240,13 +240,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     for (const int seed : check_seeds) {
       auto again = *o;
       again.seed = static_cast<std::uint64_t>(seed);
-      const auto check_start = Clock::now();
-      const auto runs = study(base, counts, again, threads, progress.stage("seed " + std::to_string(seed)));
-      SeedCheck check;
-      check.seed = again.seed;
-      check.findings = sim::evaluate_findings(summarize_runs(runs, base), thresholds);
-      check.wall_s = seconds_since(check_start);
-      report.seed_checks.push_back(std::move(check));
+      const auto runs =
+          study(base, counts, again, threads, progress.stage("seed " + std::to_string(seed)));
+      report.seed_checks.push_back(
+          {again.seed, sim::evaluate_findings(summarize_runs(runs, base), thresholds)});
     }
 
     if (ablation) {

@@ -36,7 +36,6 @@ struct AblationVariant {
 struct SeedCheck {
   std::uint64_t seed = 0;
   std::vector<sim::Finding> findings;
-  double wall_s = 0;
 };
 
 struct Report {

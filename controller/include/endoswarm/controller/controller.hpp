@@ -16,6 +16,7 @@
 namespace endoswarm::controller {
 
 struct Params;
+struct FapParams;
 struct NearestBlobs;
 
 /// Most glands a parameter file may declare (fixed so snapshots are flat).
@@ -98,9 +99,8 @@ class Controller final : public RobotController {
   bool step_fap(const Perception& perception, const NearestBlobs& nearest, Action& action,
                 MotorOutput& motor);
   void end_fap(bool success);
-  // Whether a robot in view within approach.yield_m is nearer the pattern's
-  // target than this one (then the pattern waits for it).
-  bool must_yield(const Perception& perception, const Blob& target) const noexcept;
+  // The parameters of the running pattern (fap_ != none).
+  const FapParams& active_fap_params() const noexcept;
   // The restless and look-around turn: a random direction, for `seconds`
   // (varied: 0.5 to 1.5 times it, drawn after the direction).
   void start_turn_in_place(double seconds, bool varied);
