@@ -329,10 +329,10 @@ Action Controller::tick(const Perception& p) {
   action.left_wheel_mps = std::clamp(motor.left_mps, -max, max);
   action.right_wheel_mps = std::clamp(motor.right_mps, -max, max);
 
-  // Standing still (networks driving, forward under 5% of max) for restless_s
+  // Standing still (networks driving, forward under still_fraction of max) for restless_s
   // makes wander restless: a turn of restless_turn_s x [0.5, 1.5) in a random direction.
   const double forward = 0.5 * (action.left_wheel_mps + action.right_wheel_mps);
-  if (free_to_wander && restless_left_s_ == 0.0 && std::abs(forward) < 0.05 * max) {
+  if (free_to_wander && restless_left_s_ == 0.0 && std::abs(forward) < params_->wander.still_fraction * max) {
     still_s_ += limits_.tick_s;
     const WanderParams& w = params_->wander;
     if (w.restless_s > 0.0 && still_s_ >= w.restless_s) {

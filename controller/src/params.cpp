@@ -486,7 +486,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
     r.only_keys(*w, "/wander",
                 {"forward_fraction", "turn_jitter_fraction", "turn_max_fraction", "hormone_damping",
                  "restless_s", "restless_turn_fraction", "restless_turn_s", "look_around_s",
-                 "look_around_every_s"});
+                 "look_around_every_s", "still_fraction"});
     auto& wander = params->wander;
     wander.forward_fraction = r.number(*w, "/wander", "forward_fraction", 0.0, 1.0);
     wander.turn_jitter_fraction = r.number(*w, "/wander", "turn_jitter_fraction", 0.0, 1.0);
@@ -499,6 +499,8 @@ std::shared_ptr<const Params> load_params(const json& document) {
       wander.restless_turn_s = r.number(*w, "/wander", "restless_turn_s", 0.0, 60.0);
     if (w->contains("look_around_s"))
       wander.look_around_s = r.number(*w, "/wander", "look_around_s", 0.0, 60.0);
+    if (w->contains("still_fraction"))
+      wander.still_fraction = r.number(*w, "/wander", "still_fraction", 0.0, 1.0);
     if (w->contains("look_around_every_s"))
       wander.look_around_every_s = r.number(*w, "/wander", "look_around_every_s", 0.0, 3600.0);
   }

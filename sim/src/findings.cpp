@@ -185,6 +185,28 @@ Finding interference_after_five(const StudySummary& s) {
   return f;
 }
 
+Finding blocking_after_five(const StudySummary& s) {
+  Finding f = make("blocking_after_five",
+                   "Robots block each other at the bin entrance beyond five robots: more "
+                   "robot-seconds carrying near the entrance per piece delivered with 6 and 7 "
+                   "robots than with 5");
+  const CountSummary* five = s.count(5);
+  const auto more = beyond_five(s);
+  if (!five || more.empty() || !five->entrance_s_per_delivery) {
+    not_evaluated(f, "needs 5 robots that deliver, and more than 5");
+    return f;
+  }
+  bool holds = true;
+  std::string text = "5: " + num(*five->entrance_s_per_delivery);
+  for (const auto* m : more) {
+    const auto& e = m->entrance_s_per_delivery;
+    holds = holds && e && *e > *five->entrance_s_per_delivery;
+    text += ", " + std::to_string(m->robots) + ": " + (e ? num(*e) : std::string("none"));
+  }
+  decide(f, holds, "robot-seconds near the entrance per delivery: " + text);
+  return f;
+}
+
 Finding per_robot_falls(const StudySummary& s, double t_s, const char* id) {
   Finding f = make(id, "At " + seconds(t_s) +
                            ", collected per robot falls as robots are added (medians never "
@@ -306,8 +328,8 @@ StudySummary summarize(const std::vector<StudyRun>& runs, const std::vector<doub
       c.total.push_back(box_stats(total));
       c.per_robot.push_back(box_stats(per_robot));
     }
-    double nn_sum = 0, coverage = 0;
-    int nn_runs = 0;
+    double nn_sum = 0, coverage = 0, entrance_s = 0;
+    int nn_runs = 0, delivered = 0;
     for (const auto* r : group) {
       const nlohmann::json m = r->metrics ? *r->metrics : nlohmann::json::object();
       const int recharges = m.value("recharges", 0);
@@ -315,6 +337,8 @@ StudySummary summarize(const std::vector<StudyRun>& runs, const std::vector<doub
       c.recharges_per_run += recharges;
       c.runs_with_recharge += recharges > 0 ? 1 : 0;
       c.beacon_on_s_per_run += m.value("beacon_on_s", 0.0);
+      entrance_s += m.value("bin_entrance_carrying_s", 0.0);
+      delivered += m.value("collected", 0);
       coverage += m.value("coverage_fraction", 0.0);
       if (auto nn = m.find("mean_nearest_neighbour_m"); nn != m.end() && nn->is_number()) {
         nn_sum += nn->get<double>();
@@ -328,6 +352,7 @@ StudySummary summarize(const std::vector<StudyRun>& runs, const std::vector<doub
     c.beacon_on_s_per_run /= k;
     c.coverage_fraction = coverage / k;
     if (nn_runs > 0) c.mean_nearest_neighbour_m = nn_sum / nn_runs;
+    if (delivered > 0) c.entrance_s_per_delivery = entrance_s / delivered;
     s.counts.push_back(std::move(c));
   }
   return s;
@@ -352,6 +377,7 @@ std::vector<Finding> evaluate_findings(const StudySummary& s, const FindingThres
           five_smallest_iqr(s, t),
           plateau_after_five(s, t),
           interference_after_five(s),
+          blocking_after_five(s),
           per_robot_falls(s, t.early_s, "per_robot_falls_300"),
           per_robot_falls(s, t.late_s, "per_robot_falls_1200"),
           robots_recharge(s, t),

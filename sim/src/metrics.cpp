@@ -16,6 +16,7 @@ MetricsRecorder::MetricsRecorder(const World& world, double duration_s,
   // At most about 200 series points, never closer than 10 s.
   series_every_ticks_ = std::max(1LL, std::llround(std::max(10.0, duration_s / 200) / tick_s_));
   cell_m_ = sc.coverage_cell_m;
+  entrance_radius2_ = sc.entrance_radius_m * sc.entrance_radius_m;
   cells_x_ = std::max(1, static_cast<int>(std::ceil(sc.arena_width_m / cell_m_)));
   cells_y_ = std::max(1, static_cast<int>(std::ceil(sc.arena_height_m / cell_m_)));
   visited_.assign(static_cast<std::size_t>(cells_x_) * cells_y_, 0);
@@ -101,6 +102,15 @@ void MetricsRecorder::on_tick(const World& world,
     fap_s_[static_cast<std::size_t>(s.active_fap)] += tick_s_;
     if (r.docked) docked_s_ += tick_s_;
     if (s.beacon_on) beacon_s_ += tick_s_;
+    if (r.carrying) {
+      for (const auto& b : world.scenario().bins) {
+        const double dx = r.x_m - b.entrance.x, dy = r.y_m - b.entrance.y;
+        if (dx * dx + dy * dy <= entrance_radius2_) {
+          entrance_carrying_s_ += tick_s_;
+          break;
+        }
+      }
+    }
     ++active_ticks_;
     for (std::size_t g = 0; g < s.gland_count && g < concentration_sum_.size(); ++g)
       concentration_sum_[g] += s.concentration[g];
@@ -177,6 +187,7 @@ nlohmann::json MetricsRecorder::finish(const World& world, const std::vector<Eve
       {"time_dominant_network_s", dominant},
       {"docked_s", docked_s_},
       {"beacon_on_s", beacon_s_},
+      {"bin_entrance_carrying_s", entrance_carrying_s_},
       {"mean_concentration", concentration},
       {"mean_nearest_neighbour_m",
        nn_samples_ > 0 ? nlohmann::json(nn_sum_m_ / static_cast<double>(nn_samples_))

@@ -34,6 +34,7 @@ class MetricsRecorder {
   long long ticks_ = 0;
   long long sample_every_ticks_, series_every_ticks_;
   double cell_m_;
+  double entrance_radius2_;  // the scenario's entrance_radius_m, squared
   int cells_x_, cells_y_;
   std::vector<std::uint8_t> visited_;
   long long visited_count_ = 0;
@@ -41,6 +42,7 @@ class MetricsRecorder {
   std::array<double, controller::behaviour_count> dominant_s_{};
   double docked_s_ = 0;
   double beacon_s_ = 0;  // robot-seconds with the beacon lit (the signal-bin reflex)
+  double entrance_carrying_s_ = 0;  // robot-seconds carrying near a bin's entrance
   std::vector<std::string> glands_;
   std::array<double, controller::max_glands> concentration_sum_{};  // over active robot-ticks
   long long active_ticks_ = 0;

@@ -124,11 +124,14 @@ std::optional<BinSpec> read_bin(JsonReader& r, const nlohmann::json& b, const st
   const double h = *size / 2, t = *wall;
   bin.zone_min = {c->x - h + t, c->y - h + t};
   bin.zone_max = {c->x + h - t, c->y + h - t};
+  // The opening's outward normal.
+  const Vec2 out{std::round(std::cos(side_index * std::numbers::pi / 2)),
+                 std::round(std::sin(side_index * std::numbers::pi / 2))};
+  bin.entrance = {c->x + out.x * h, c->y + out.y * h};
   bin.marker = *c;
   if (const auto marker = r.string(b, p, "marker")) {
     if (*marker == "entrance") {
-      const double a = side_index * std::numbers::pi / 2;
-      bin.marker = {c->x + std::round(std::cos(a)) * h / 2, c->y + std::round(std::sin(a)) * h / 2};
+      bin.marker = {c->x + out.x * h / 2, c->y + out.y * h / 2};
     } else if (*marker != "centre") {
       r.fail(p + "/marker", "must be \"centre\" or \"entrance\"");
     }
@@ -264,11 +267,14 @@ void read_settings(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
   }
   if (doc.contains("metrics")) {
     const auto& o = doc["metrics"];
-    if (r.object(o, "/metrics", {"coverage_cell_m", "sample_interval_s"},
+    if (r.object(o, "/metrics", {"coverage_cell_m", "sample_interval_s", "entrance_radius_m"},
                  {"coverage_cell_m", "sample_interval_s"})) {
       if (auto v = r.number(o, "/metrics", "coverage_cell_m", 0.05, 100)) sc.coverage_cell_m = *v;
       if (auto v = r.number(o, "/metrics", "sample_interval_s", 0.01, 3600))
         sc.metrics_sample_interval_s = *v;
+      if (o.contains("entrance_radius_m"))
+        if (auto v = r.number(o, "/metrics", "entrance_radius_m", 0.0, 100))
+          sc.entrance_radius_m = *v;
     }
   }
 }

@@ -25,6 +25,7 @@ struct BinSpec {
   /// Where the camera sees the bin: its centre, or (marker "entrance") halfway
   /// between the opening and the centre, like a light inside the doorway.
   Vec2 marker;
+  Vec2 entrance;  // derived: the middle of the opening, on the wall's outer face
 };
 
 struct ChargerSpec {
@@ -125,6 +126,9 @@ struct Scenario {
   TimingSpec timing;
   double coverage_cell_m = 1.0;
   double metrics_sample_interval_s = 1.0;
+  /// Carrying robots within this distance of a bin's entrance count toward the
+  /// bin_entrance_carrying_s metric (queueing and blocking at the doorway).
+  double entrance_radius_m = 1.5;
   // Derived: obstacles and bin walls (solid) in a grid.
   ShapeGrid solid;
 

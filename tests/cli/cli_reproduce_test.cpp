@@ -81,11 +81,11 @@ TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoi
   const std::string md = read(dir / "report.md");
   EXPECT_NE(md.find("### The findings on other seeds"), std::string::npos);
   EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on |"), std::string::npos);
-  // Eleven findings, one row each, judged on three seeds.
+  // Twelve findings, one row each, judged on three seeds.
   const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \|)");
   EXPECT_EQ(std::distance(std::sregex_iterator(md.begin(), md.end(), row), std::sregex_iterator()),
-            11);
-  EXPECT_NE(md.find(" of 33 verdicts hold."), std::string::npos);
+            12);
+  EXPECT_NE(md.find(" of 36 verdicts hold."), std::string::npos);
   // Without five robots five_collect_most is not evaluated on any seed.
   EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 |"), std::string::npos);
   // The ablation has its medians at 300 s as well as at 320 s.

@@ -41,6 +41,7 @@ StudySummary paper_like() {
     c.recharges_per_run = 2;
     c.runs_with_recharge = 1.0;
     c.beacon_on_s_per_run = 100.0 * n;
+    c.entrance_s_per_delivery = 5.0 * n;
     if (n > 1) c.mean_nearest_neighbour_m = 3.0 / n;
     c.coverage_fraction = 0.1 * n;
     s.counts.push_back(c);
@@ -66,7 +67,7 @@ CountSummary& count(StudySummary& s, int n) {
 
 TEST(Findings, PaperLikeStudyHoldsEverything) {
   const auto findings = evaluate_findings(paper_like());
-  ASSERT_EQ(findings.size(), 11u);
+  ASSERT_EQ(findings.size(), 12u);
   for (const auto& f : findings) {
     EXPECT_EQ(f.verdict, Verdict::holds) << f.id << ": " << f.evidence;
     EXPECT_FALSE(f.evidence.empty()) << f.id;
@@ -128,6 +129,17 @@ TEST(Findings, InterferenceNeedsMoreCrashesBeyondFive) {
   EXPECT_EQ(verdict(s, "interference_after_five"), Verdict::does_not_hold);
 }
 
+TEST(Findings, BlockingNeedsLongerWaitsAtTheEntranceBeyondFive) {
+  auto s = paper_like();
+  EXPECT_EQ(verdict(s, "blocking_after_five"), Verdict::holds);
+  count(s, 7).entrance_s_per_delivery = 25.0;  // equal to five robots': no more blocking
+  EXPECT_EQ(verdict(s, "blocking_after_five"), Verdict::does_not_hold);
+  count(s, 7).entrance_s_per_delivery.reset();  // seven robots delivered nothing
+  EXPECT_EQ(verdict(s, "blocking_after_five"), Verdict::does_not_hold);
+  count(s, 5).entrance_s_per_delivery.reset();
+  EXPECT_EQ(verdict(s, "blocking_after_five"), Verdict::not_evaluated);
+}
+
 TEST(Findings, PerRobotFallsAtEachCheckpoint) {
   auto s = paper_like();
   EXPECT_EQ(verdict(s, "per_robot_falls_300"), Verdict::holds);
@@ -177,6 +189,8 @@ TEST(Findings, SummarizeGroupsRunsByCount) {
       auto m = std::make_shared<nlohmann::json>(nlohmann::json{
           {"recharges", rep},
           {"beacon_on_s", 10.0},
+          {"collected", n == 1 ? 0 : rep + 1},
+          {"bin_entrance_carrying_s", 4.0},
           {"coverage_fraction", 0.25},
           {"mean_nearest_neighbour_m", n > 1 ? nlohmann::json(2.0) : nlohmann::json()}});
       r.metrics = m;
@@ -192,6 +206,8 @@ TEST(Findings, SummarizeGroupsRunsByCount) {
   EXPECT_NEAR(s.counts[0].runs_with_recharge, 2.0 / 3, 1e-12);
   EXPECT_FALSE(s.counts[0].mean_nearest_neighbour_m.has_value());
   EXPECT_DOUBLE_EQ(*s.counts[1].mean_nearest_neighbour_m, 2.0);
+  EXPECT_FALSE(s.counts[0].entrance_s_per_delivery.has_value());  // nothing delivered
+  EXPECT_DOUBLE_EQ(*s.counts[1].entrance_s_per_delivery, 2.0);    // 12 s over 1 + 2 + 3 pieces
 }
 
 }  // namespace

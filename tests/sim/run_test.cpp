@@ -90,6 +90,23 @@ TEST(Run, RecordsCheckpointsTraceAndMetrics) {
     EXPECT_TRUE(j.contains(key)) << key;
 }
 
+// bin_entrance_carrying_s: the robot-seconds a trace sampled every tick shows
+// carrying within 1.5 m of world1's entrance (the middle of the south opening).
+TEST(Run, BinEntranceCarryingSecondsCountCarryingRobotsAtTheDoorway) {
+  auto c = world1_config(3, 240, 7);
+  c.trace_interval_s = 0.1;
+  const auto r = run(c);
+  double near_s = 0;
+  for (const auto& row : r.trace)
+    if (row.t_s > 0 && row.carrying && !row.crashed && row.battery > 0 &&
+        std::hypot(row.x_m - 8.0, row.y_m - 6.5) <= 1.5)
+      near_s += 0.1;
+  const auto m = r.metrics();
+  ASSERT_GT(m["collected"].get<int>(), 0);  // robots delivered, so they passed the doorway
+  EXPECT_GT(near_s, 2.0);
+  EXPECT_NEAR(m["bin_entrance_carrying_s"].get<double>(), near_s, 0.05);
+}
+
 // A robot that starts facing world1's south-west corner, 0.9 m from both walls:
 // obstacle avoid brakes and turns it, wander drives it on, and the two once
 // balanced for good (a restless spin added to the sum was cancelled by avoid's

@@ -135,10 +135,13 @@ struct WanderParams {
   double turn_max_fraction = 0.25;
   /// Damping factor k: wander is scaled by 1 / (1 + k * sum_g c_g).
   double hormone_damping = 1.0;
-  /// Seconds of standing still (commanded forward speed under 5% of the
-  /// maximum, no pattern running) after which wander turns in place, so a
-  /// robot caught between balanced taxes (e.g. in a corner) moves on.
+  /// Seconds of standing still (commanded forward speed under still_fraction
+  /// of the maximum, no pattern running) after which wander turns in place, so
+  /// a robot caught between balanced taxes (e.g. in a corner) moves on.
   double restless_s = 3.0;
+  /// Forward speed under which the robot counts as standing still, fraction of
+  /// max wheel speed.
+  double still_fraction = 0.05;
   /// Turn command of that restless spin, fraction of max wheel speed (not damped).
   double restless_turn_fraction = 0.6;
   /// Mean duration of a restless turn, seconds (each lasts 0.5 to 1.5 times it).

@@ -28,6 +28,10 @@ struct CountSummary {
   double runs_with_recharge = 0;
   /// Robot-seconds with the beacon lit, per run.
   double beacon_on_s_per_run = 0;
+  /// Blocking at the bin: robot-seconds spent carrying within the scenario's
+  /// entrance_radius_m of a bin's entrance, per piece delivered (absent when
+  /// nothing was delivered).
+  std::optional<double> entrance_s_per_delivery;
   /// Flocking (mean nearest-neighbour distance, m; absent for one robot) and
   /// dispersion (fraction of arena cells visited).
   std::optional<double> mean_nearest_neighbour_m;
@@ -83,7 +87,7 @@ struct FindingThresholds {
 
 /// Every finding, in a fixed order:
 ///   rise_300, rise_1200, five_collect_most, five_smallest_iqr, plateau_after_five,
-///   interference_after_five, per_robot_falls_300, per_robot_falls_1200,
+///   interference_after_five, blocking_after_five, per_robot_falls_300, per_robot_falls_1200,
 ///   robots_recharge, beacon_used, flocking_dispersion_measured.
 std::vector<Finding> evaluate_findings(const StudySummary& study,
                                        const FindingThresholds& thresholds = {});
