@@ -185,6 +185,26 @@ TEST(Wander, RestlessAfterStandingStillTurnsInPlace) {
   EXPECT_DOUBLE_EQ(a.left_wheel_mps + a.right_wheel_mps, 0.0);  // in place
 }
 
+// A robot creeping at 10% of top speed (as one braking at a wall it faces
+// square does) stands still when still_fraction is above 10%, not below.
+TEST(Wander, CreepingUnderStillFractionCountsAsStandingStill) {
+  const auto spins_within = [](double still_fraction, int ticks) {
+    const auto params = params_with_overrides({{"wander",
+                                                {{"forward_fraction", 0.1},
+                                                 {"turn_jitter_fraction", 0.0},
+                                                 {"still_fraction", still_fraction}}}});
+    Controller c(params, BodyLimits{}, 4);
+    for (int t = 0; t < ticks; ++t) {
+      const Action a = c.tick(Perception{});
+      if (a.left_wheel_mps != a.right_wheel_mps) return t;
+    }
+    return -1;
+  };
+  EXPECT_EQ(spins_within(0.05, 200), -1);
+  const int restless_ticks = static_cast<int>(std::round(default_params()->wander.restless_s / 0.1));
+  EXPECT_EQ(spins_within(0.15, 200), restless_ticks);
+}
+
 // Once restless, the turn takes the motors alone: obstacle echoes that make
 // avoid turn the other way cannot cancel it (a spin merely added to the sum
 // was balanced by avoid's turn facing an arena corner, and the robot stood

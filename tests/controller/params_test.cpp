@@ -60,6 +60,16 @@ TEST(Params, NegativeAlphaIsRejectedNamingTheGland) {
   EXPECT_NE(m.find(">= 0"), std::string::npos) << m;
 }
 
+TEST(Params, StillFractionOutsideZeroOneIsRejected) {
+  json d = default_params_json();
+  d["wander"]["still_fraction"] = 1.5;
+  const auto problems = problems_of(d);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_FALSE(message_at(problems, "/wander/still_fraction").empty());
+  d["wander"]["still_fraction"] = 0.15;
+  EXPECT_TRUE(problems_of(d).empty());
+}
+
 TEST(Params, BetaOutsideZeroOneIsRejectedNamingTheGland) {
   json d = default_params_json();
   d["glands"][0]["beta"] = 1.5;
