@@ -332,7 +332,8 @@ Action Controller::tick(const Perception& p) {
   // Standing still (networks driving, forward under still_fraction of max) for restless_s
   // makes wander restless: a turn of restless_turn_s x [0.5, 1.5) in a random direction.
   const double forward = 0.5 * (action.left_wheel_mps + action.right_wheel_mps);
-  if (free_to_wander && restless_left_s_ == 0.0 && std::abs(forward) < params_->wander.still_fraction * max) {
+  if (free_to_wander && restless_left_s_ == 0.0 &&
+      std::abs(forward) < params_->wander.still_fraction * max) {
     still_s_ += limits_.tick_s;
     const WanderParams& w = params_->wander;
     if (w.restless_s > 0.0 && still_s_ >= w.restless_s) {

@@ -202,8 +202,8 @@ void metrics_table(std::ostream& md, const ReportStudy& s) {
   for (const auto& c : s.summary.counts)
     md << "| " << c.robots << " | " << num(c.crashes_per_run) << " | "
        << (c.entrance_s_per_delivery ? num(*c.entrance_s_per_delivery, 1) : std::string("–"))
-       << " | " << num(c.recharges_per_run) << " | " << num(100 * c.runs_with_recharge, 0)
-       << "% | " << num(c.beacon_on_s_per_run, 1) << " | "
+       << " | " << num(c.recharges_per_run) << " | " << num(100 * c.runs_with_recharge, 0) << "% | "
+       << num(c.beacon_on_s_per_run, 1) << " | "
        << (c.mean_nearest_neighbour_m ? num(*c.mean_nearest_neighbour_m) : std::string("–"))
        << " | " << num(100 * c.coverage_fraction, 1) << "% |\n";
 }

@@ -201,7 +201,8 @@ TEST(Wander, CreepingUnderStillFractionCountsAsStandingStill) {
     return -1;
   };
   EXPECT_EQ(spins_within(0.05, 200), -1);
-  const int restless_ticks = static_cast<int>(std::round(default_params()->wander.restless_s / 0.1));
+  const int restless_ticks =
+      static_cast<int>(std::round(default_params()->wander.restless_s / 0.1));
   EXPECT_EQ(spins_within(0.15, 200), restless_ticks);
 }
 
