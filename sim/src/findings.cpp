@@ -165,46 +165,49 @@ Finding plateau_after_five(const StudySummary& s, const FindingThresholds& t) {
   return f;
 }
 
-Finding interference_after_five(const StudySummary& s) {
-  Finding f = make("interference_after_five",
-                   "Interference is visible beyond five robots: more crashes per run with 6 "
-                   "and 7 robots than with 5");
+// Holds when `value` is larger with every count beyond five than with five
+// (a count without a value fails); not evaluated without five robots, a value
+// for them, or a count beyond five.
+Finding larger_beyond_five(const StudySummary& s, Finding f,
+                           std::optional<double> (*value)(const CountSummary&),
+                           const std::string& needs, const std::string& what) {
   const CountSummary* five = s.count(5);
   const auto more = beyond_five(s);
-  if (!five || more.empty()) {
-    not_evaluated(f, "needs 5 robots and more than 5");
+  const auto at_five = five ? value(*five) : std::nullopt;
+  if (!at_five || more.empty()) {
+    not_evaluated(f, needs);
     return f;
   }
   bool holds = true;
-  std::string text = "5: " + num(five->crashes_per_run);
+  std::string text = "5: " + num(*at_five);
   for (const auto* m : more) {
-    holds = holds && m->crashes_per_run > five->crashes_per_run;
-    text += ", " + std::to_string(m->robots) + ": " + num(m->crashes_per_run);
+    const auto v = value(*m);
+    holds = holds && v && *v > *at_five;
+    text += ", " + std::to_string(m->robots) + ": " + (v ? num(*v) : std::string("none"));
   }
-  decide(f, holds, "mean crashes per run: " + text);
+  decide(f, holds, what + ": " + text);
   return f;
 }
 
+Finding interference_after_five(const StudySummary& s) {
+  return larger_beyond_five(
+      s,
+      make("interference_after_five",
+           "Interference is visible beyond five robots: more crashes per run with 6 and 7 robots "
+           "than with 5"),
+      [](const CountSummary& c) -> std::optional<double> { return c.crashes_per_run; },
+      "needs 5 robots and more than 5", "mean crashes per run");
+}
+
 Finding blocking_after_five(const StudySummary& s) {
-  Finding f = make("blocking_after_five",
-                   "Robots block each other at the bin entrance beyond five robots: more "
-                   "robot-seconds carrying near the entrance per piece delivered with 6 and 7 "
-                   "robots than with 5");
-  const CountSummary* five = s.count(5);
-  const auto more = beyond_five(s);
-  if (!five || more.empty() || !five->entrance_s_per_delivery) {
-    not_evaluated(f, "needs 5 robots that deliver, and more than 5");
-    return f;
-  }
-  bool holds = true;
-  std::string text = "5: " + num(*five->entrance_s_per_delivery);
-  for (const auto* m : more) {
-    const auto& e = m->entrance_s_per_delivery;
-    holds = holds && e && *e > *five->entrance_s_per_delivery;
-    text += ", " + std::to_string(m->robots) + ": " + (e ? num(*e) : std::string("none"));
-  }
-  decide(f, holds, "robot-seconds near the entrance per delivery: " + text);
-  return f;
+  return larger_beyond_five(
+      s,
+      make("blocking_after_five",
+           "Robots block each other at the bin entrance beyond five robots: more robot-seconds "
+           "carrying near the entrance per piece delivered with 6 and 7 robots than with 5"),
+      [](const CountSummary& c) { return c.entrance_s_per_delivery; },
+      "needs 5 robots that deliver, and more than 5",
+      "robot-seconds near the entrance per delivery");
 }
 
 Finding per_robot_falls(const StudySummary& s, double t_s, const char* id) {
