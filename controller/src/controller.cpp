@@ -116,7 +116,7 @@ void Controller::start_turn_in_place(double seconds, bool varied) {
 
 void Controller::start_look_around() {
   // Look around: with a piece in the gripper, wander turns in place (as when
-  // restless) until the bin or a lit beacon is in view, at most look_around_s.
+  // restless) until the bin is in view, at most look_around_s.
   blind_carry_s_ = 0.0;
   if (params_->wander.look_around_s <= 0.0) return;
   start_turn_in_place(params_->wander.look_around_s, false);
@@ -303,12 +303,14 @@ Action Controller::tick(const Perception& p) {
 
   const double max = limits_.max_wheel_speed_mps;
   const bool free_to_wander = fap_ == Fap::none && !p.docked;
-  const bool bin_in_view =
-      nearest[BlobKind::bin] != nullptr || nearest[BlobKind::beacon] != nullptr;
+  // Only the bin itself ends a look, or the blind count: a lit beacon seen
+  // mid-turn had stopped the turn short of a bin in view through its walls, and
+  // signalling then cost the swarm rubbish (docs/model.md, "Look around").
+  const bool bin_in_view = nearest[BlobKind::bin] != nullptr;
   if (looking_around_ && bin_in_view) restless_left_s_ = 0.0;  // found what it looked for
   if (!free_to_wander) restless_left_s_ = 0.0;
   if (restless_left_s_ == 0.0) looking_around_ = false;
-  // Carrying with neither the bin nor a beacon in view for look_around_every_s: look again.
+  // Carrying with the bin out of view for look_around_every_s: look again.
   const double every_s = params_->wander.look_around_every_s;
   if (p.carrying && free_to_wander && !bin_in_view && restless_left_s_ == 0.0 && every_s > 0.0) {
     blind_carry_s_ += limits_.tick_s;

@@ -304,9 +304,9 @@ TEST(Pickup, ApproachesGripsAndSucceeds) {
 }
 
 // After a pickup, wander looks around: it turns in place (the restless turn,
-// overriding the networks) until the bin or a lit beacon comes into view, at
-// most look_around_s. Carrying with neither in view for look_around_every_s,
-// it looks again; with the bin in view it does not.
+// overriding the networks) until the bin comes into view, at most
+// look_around_s. Carrying with the bin out of view for look_around_every_s, it
+// looks again; with the bin in view it does not. A lit beacon is not the bin.
 TEST(Wander, LooksAroundAfterAPickupAndAgainWhileTheBinIsOutOfView) {
   const auto params = certain_params();
   const WanderParams& w = params->wander;
@@ -348,6 +348,22 @@ TEST(Wander, LooksAroundAfterAPickupAndAgainWhileTheBinIsOutOfView) {
     return p;
   }();
   for (int t = 0; t < 200; ++t) EXPECT_FALSE(spinning(d.tick(bin_ahead))) << t;
+
+  // A lit beacon in view is not the bin: the look runs its whole length, and
+  // following the beacon for look_around_every_s starts another.
+  Controller e(params, BodyLimits{}, 5);
+  pick_up(e);
+  Perception beacon_ahead = with_blob({}, BlobKind::beacon, 0.1, 4.0);
+  beacon_ahead.carrying = true;
+  beacon_ahead.last_gripper = AttemptOutcome::succeeded;
+  a = e.tick(beacon_ahead);
+  beacon_ahead.last_gripper = AttemptOutcome::none;
+  int beacon_look_ticks = 0;
+  for (; spinning(a) && beacon_look_ticks < 1000; a = e.tick(beacon_ahead)) ++beacon_look_ticks;
+  EXPECT_EQ(beacon_look_ticks, look_ticks);
+  int beacon_drive_ticks = 0;
+  for (; !spinning(a) && beacon_drive_ticks < 1000; a = e.tick(beacon_ahead)) ++beacon_drive_ticks;
+  EXPECT_NEAR(beacon_drive_ticks * 0.1, w.look_around_every_s, 0.15);
 }
 
 TEST(Pickup, FailedGripEndsAsFailedAndIsRestimulatedAtOnce) {

@@ -120,9 +120,9 @@ class Controller final : public RobotController {
   double restless_sign_ = 1.0;
   // Seconds left of the restless turn now under way (0 = none).
   double restless_left_s_ = 0.0;
-  // That turn is the look-around after a pickup (it ends once the bin or a beacon is seen).
+  // That turn is the look-around after a pickup (it ends once the bin is seen).
   bool looking_around_ = false;
-  // Seconds carrying with neither the bin nor a beacon in view since the last look-around.
+  // Seconds carrying with the bin out of view since the last look-around.
   double blind_carry_s_ = 0.0;
   // Held sonar nearness of obstacle avoid (TaxisParams::echo_hold).
   std::array<double, 2> held_echo_{};
