@@ -14,7 +14,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:11.88]
+set yrange [0:14.04]
 plot "world1-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig4b.svg"
@@ -86,7 +86,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:11.88]
+set yrange [0:10.8]
 plot "world2-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig4b.svg"
@@ -95,7 +95,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:21.6]
+set yrange [0:20.52]
 plot "world2-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig5a.svg"
