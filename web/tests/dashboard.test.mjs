@@ -216,14 +216,15 @@ describe("dashboard", () => {
   });
 
   it("replays a run with a crash and marks the crashed robots as live does", async () => {
-    // Seven robots in world1 for 300 s with experiment seed 14: two of them get
-    // stuck against something within five minutes (found with `endoswarm sweep
-    // --scenario world1 --robots 7 --runs 1 --duration 300 --seed 14 --json`; the
-    // scenario's crash policy disables a robot for good). Crashes are rare
-    // enough now that seeds 1-20 give none in 180 s.
+    // Seven robots in world1 for 300 s with experiment seed 2: two of them get
+    // stuck against each other at 262.5 s (found with `endoswarm sweep
+    // --scenario world1 --robots 7 --runs 1 --duration 300 --seed 2 --json`; the
+    // scenario's crash policy disables a robot for good). Crashes are rare:
+    // seeds 1-40 give one or two in 11 of the 40 runs. A change of the
+    // controller's behaviour can move them; the assertion below says so.
     const submitted = await api("POST", "api/experiments", {
       name: "crash replay", scenario: "world1", robot_counts: [7], runs_per_count: 1,
-      duration_s: 300, checkpoints_s: [300], seed: 14, trace_interval_s: 0.5,
+      duration_s: 300, checkpoints_s: [300], seed: 2, trace_interval_s: 0.5,
     });
     assert.equal(submitted.status, 201, JSON.stringify(submitted.body));
     await waitForExperiment(submitted.body.id, ["succeeded"]);
@@ -231,7 +232,7 @@ describe("dashboard", () => {
     const runId = runs.runs[0].id;
     const { body: events } = await api("GET", `api/runs/${runId}/events`);
     const crashes = events.events.filter((e) => e.kind === "crash");
-    assert.ok(crashes.length > 0, "the run has a crash to replay");
+    assert.ok(crashes.length > 0, "the run has a crash to replay (if the controller changed, find a seed that crashes again)");
     // What the trace says at its last sample: the robots marked crashed (or out of battery).
     const { body: trace } = await api("GET", `api/runs/${runId}/trace?from_s=300&fields=battery,beacon,crashed`);
     const [battery, beacon, crashed] = ["battery", "beacon", "crashed"].map((c) => trace.columns.indexOf(c));
