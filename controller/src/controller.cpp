@@ -303,9 +303,10 @@ Action Controller::tick(const Perception& p) {
 
   const double max = limits_.max_wheel_speed_mps;
   const bool free_to_wander = fap_ == Fap::none && !p.docked;
-  // Only the bin itself ends a look, or the blind count: a lit beacon seen
-  // mid-turn had stopped the turn short of a bin in view through its walls, and
-  // signalling then cost the swarm rubbish (docs/model.md, "Look around").
+  // Only the bin itself ends a look or resets the blind count. A lit beacon
+  // used to do both: seen mid-turn it stopped the turn short of a bin in view
+  // through its walls, and signalling then cost the swarm rubbish
+  // (docs/model.md, "Look around").
   const bool bin_in_view = nearest[BlobKind::bin] != nullptr;
   if (looking_around_ && bin_in_view) restless_left_s_ = 0.0;  // found what it looked for
   if (!free_to_wander) restless_left_s_ = 0.0;
