@@ -322,25 +322,35 @@ TEST(Wander, LooksAroundAfterAPickupAndAgainWhileTheBinIsOutOfView) {
   Perception carrying;
   carrying.carrying = true;
   carrying.last_gripper = AttemptOutcome::succeeded;
+  // Picks up, then carries seeing `view`: the ticks of the first look, then of
+  // driving until the next look starts.
+  struct LookThenDrive {
+    int look_ticks = 0;
+    int drive_ticks = 0;
+  };
+  const auto look_then_drive = [&](Perception view) {
+    Controller c(params, BodyLimits{}, 5);
+    pick_up(c);
+    view.carrying = true;
+    view.last_gripper = AttemptOutcome::succeeded;
+    Action a = c.tick(view);
+    EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
+    view.last_gripper = AttemptOutcome::none;
+    LookThenDrive n;
+    for (; spinning(a) && n.look_ticks < 1000; a = c.tick(view)) ++n.look_ticks;
+    for (; !spinning(a) && n.drive_ticks < 1000; a = c.tick(view)) ++n.drive_ticks;
+    return n;
+  };
 
   // Nothing in view: a whole look, then driving, then another look.
-  Controller c(params, BodyLimits{}, 5);
-  pick_up(c);
-  Action a = c.tick(carrying);
-  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
-  carrying.last_gripper = AttemptOutcome::none;
-  int look_ticks = 0;
-  for (; spinning(a) && look_ticks < 1000; a = c.tick(carrying)) ++look_ticks;
-  EXPECT_EQ(look_ticks, static_cast<int>(std::ceil(w.look_around_s / 0.1 - 1e-9)));
-  int drive_ticks = 0;
-  for (; !spinning(a) && drive_ticks < 1000; a = c.tick(carrying)) ++drive_ticks;
-  EXPECT_NEAR(drive_ticks * 0.1, w.look_around_every_s, 0.15);
+  const LookThenDrive blind = look_then_drive({});
+  EXPECT_EQ(blind.look_ticks, static_cast<int>(std::ceil(w.look_around_s / 0.1 - 1e-9)));
+  EXPECT_NEAR(blind.drive_ticks * 0.1, w.look_around_every_s, 0.15);
 
   // The bin comes into view during the look: the turn stops at once, and no
   // new look starts while it stays in view.
   Controller d(params, BodyLimits{}, 5);
   pick_up(d);
-  carrying.last_gripper = AttemptOutcome::succeeded;
   ASSERT_TRUE(spinning(d.tick(carrying)));
   const Perception bin_ahead = [&] {
     Perception p = with_blob({}, BlobKind::bin, 0.1, 5.0);
@@ -351,19 +361,9 @@ TEST(Wander, LooksAroundAfterAPickupAndAgainWhileTheBinIsOutOfView) {
 
   // A lit beacon in view is not the bin: the look runs its whole length, and
   // following the beacon for look_around_every_s starts another.
-  Controller e(params, BodyLimits{}, 5);
-  pick_up(e);
-  Perception beacon_ahead = with_blob({}, BlobKind::beacon, 0.1, 4.0);
-  beacon_ahead.carrying = true;
-  beacon_ahead.last_gripper = AttemptOutcome::succeeded;
-  a = e.tick(beacon_ahead);
-  beacon_ahead.last_gripper = AttemptOutcome::none;
-  int beacon_look_ticks = 0;
-  for (; spinning(a) && beacon_look_ticks < 1000; a = e.tick(beacon_ahead)) ++beacon_look_ticks;
-  EXPECT_EQ(beacon_look_ticks, look_ticks);
-  int beacon_drive_ticks = 0;
-  for (; !spinning(a) && beacon_drive_ticks < 1000; a = e.tick(beacon_ahead)) ++beacon_drive_ticks;
-  EXPECT_NEAR(beacon_drive_ticks * 0.1, w.look_around_every_s, 0.15);
+  const LookThenDrive beacon = look_then_drive(with_blob({}, BlobKind::beacon, 0.1, 4.0));
+  EXPECT_EQ(beacon.look_ticks, blind.look_ticks);
+  EXPECT_NEAR(beacon.drive_ticks * 0.1, w.look_around_every_s, 0.15);
 }
 
 TEST(Pickup, FailedGripEndsAsFailedAndIsRestimulatedAtOnce) {
