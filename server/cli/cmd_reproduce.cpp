@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -237,13 +238,22 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     report.main = make_study(name, name + ", " + controller_title, base, counts, *o, threads,
                              progress, thresholds);
 
+    // The main study's runs and every check seed's, judged together below.
+    std::vector<sim::StudyRun> pooled;
+    if (!check_seeds.empty()) pooled = report.main.runs;
     for (const int seed : check_seeds) {
       auto again = *o;
       again.seed = static_cast<std::uint64_t>(seed);
-      const auto runs =
+      auto runs =
           study(base, counts, again, threads, progress.stage("seed " + std::to_string(seed)));
       report.seed_checks.push_back(
           {again.seed, sim::evaluate_findings(summarize_runs(runs, base), thresholds)});
+      pooled.insert(pooled.end(), std::make_move_iterator(runs.begin()),
+                    std::make_move_iterator(runs.end()));
+    }
+    if (!pooled.empty()) {
+      report.pooled = summarize_runs(pooled, base);
+      report.pooled_findings = sim::evaluate_findings(report.pooled, thresholds);
     }
 
     if (ablation) {
@@ -305,6 +315,12 @@ void add_reproduce_command(CLI::App& app, Context& context) {
       std::size_t held = 0;
       for (const auto& f : c.findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
       std::cout << "  seed " << c.seed << ": " << held << " of " << c.findings.size()
+                << " findings hold\n";
+    }
+    if (!report.pooled_findings.empty()) {
+      std::size_t held = 0;
+      for (const auto& f : report.pooled_findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
+      std::cout << "  all seeds pooled: " << held << " of " << report.pooled_findings.size()
                 << " findings hold\n";
     }
     context.exit_code = exit_ok;

@@ -160,9 +160,9 @@ void seed_checks_section(std::ostream& md, const Report& r) {
         "for every run). ✓ holds, ✗ does not.\n\n| finding | seed "
      << r.seed;
   for (const auto& c : r.seed_checks) md << " | " << c.seed;
-  md << " | holds on |\n|---|---";
+  md << " | holds on | pooled |\n|---|---";
   for (std::size_t i = 0; i < r.seed_checks.size(); ++i) md << "|---";
-  md << "|---|\n";
+  md << "|---|---|\n";
   std::size_t all = 0, held_all = 0;
   for (std::size_t f = 0; f < r.main.findings.size(); ++f) {
     const auto mark = [](const sim::Finding& x) {
@@ -178,11 +178,24 @@ void seed_checks_section(std::ostream& md, const Report& r) {
       if (has && c.findings[f].verdict == sim::Verdict::holds) ++held;
     }
     const std::size_t seeds = 1 + r.seed_checks.size();
-    md << " | " << held << " of " << seeds << " |\n";
+    md << " | " << held << " of " << seeds << " | "
+       << (f < r.pooled_findings.size() ? mark(r.pooled_findings[f]) : "–") << " |\n";
     all += seeds;
     held_all += held;
   }
   md << "\nIn all, " << held_all << " of " << all << " verdicts hold.\n\n";
+  if (r.pooled_findings.empty()) return;
+  const int runs = r.pooled.counts.empty() ? 0 : r.pooled.counts.front().runs;
+  md << "### The findings on all these runs pooled\n\n"
+     << "The column \"pooled\" above: the runs of the main study and of every seed above "
+        "together, "
+     << runs
+     << " runs per robot count, judged by the same code as one study. Pooling averages out "
+        "much of the spread between runs, so this is closer to what the model does on the "
+        "whole; a finding that holds here but not on every seed is one that "
+     << r.runs_per_count << " runs per count do not always resolve.\n\n";
+  findings_table(md, r.pooled_findings);
+  md << "\n";
 }
 
 void stats_table(std::ostream& md, const ReportStudy& s) {

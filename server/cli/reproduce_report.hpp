@@ -52,6 +52,10 @@ struct Report {
   std::vector<AblationVariant> ablation;  // the first is the full model
   nlohmann::json constant_hormones;       // the constants of the "hormones constant" variant
   std::vector<SeedCheck> seed_checks;     // --check-seeds: the main study's findings elsewhere
+  // With --check-seeds: the runs of the main study and of every check seed
+  // together, judged as one study (the model's curve with less sampling noise).
+  sim::StudySummary pooled;
+  std::vector<sim::Finding> pooled_findings;
   double wall_s = 0;
 };
 

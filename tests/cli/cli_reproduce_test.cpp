@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -80,18 +82,58 @@ TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoi
   EXPECT_NE(r.out.find("seed 3: "), std::string::npos) << r.out;
   const std::string md = read(dir / "report.md");
   EXPECT_NE(md.find("### The findings on other seeds"), std::string::npos);
-  EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on |"), std::string::npos);
-  // Twelve findings, one row each, judged on three seeds.
-  const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \|)");
+  EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on | pooled |"), std::string::npos);
+  // Twelve findings, one row each, judged on three seeds and on their runs pooled.
+  const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \| (✓|✗|–) \|)");
   EXPECT_EQ(std::distance(std::sregex_iterator(md.begin(), md.end(), row), std::sregex_iterator()),
             12);
   EXPECT_NE(md.find(" of 36 verdicts hold."), std::string::npos);
   // Without five robots five_collect_most is not evaluated on any seed.
-  EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 |"), std::string::npos);
+  EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 | – |"), std::string::npos);
+  EXPECT_NE(r.out.find("all seeds pooled: "), std::string::npos) << r.out;
   // The ablation has its medians at 300 s as well as at 320 s.
   EXPECT_NE(md.find("| median at 300 s | Δ |"), std::string::npos);
   const std::regex full(R"(\| full model \| nothing \|( [0-9.]+ \|){5} – \| – \| [0-9.]+ \| – \|)");
   EXPECT_TRUE(std::regex_search(md, full)) << md.substr(md.find("## Ablation"), 800);
+  fs::remove_all(dir);
+}
+
+// The pooled verdicts are judged on the union of the seeds' runs: their medians
+// are those of the same runs taken from `endoswarm sweep` on each seed.
+TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
+  const auto dir = temp_dir("pooled");
+  const auto r =
+      run_process({ENDOSWARM_EXE, "reproduce", "--runs", "2", "--robots", "1-5", "--duration",
+                   "300", "--threads", "2", "--world2", "none", "--no-ablation", "--no-baseline",
+                   "--check-seeds", "2-3", "--out", dir.string()});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string md = read(dir / "report.md");
+  const auto section = md.find("### The findings on all these runs pooled");
+  ASSERT_NE(section, std::string::npos);
+  const std::string pooled = md.substr(section, md.find("\n### ", section + 1) - section);
+  EXPECT_NE(pooled.find("6 runs per robot count"), std::string::npos) << pooled;
+
+  std::map<int, std::vector<double>> collected;  // robots -> collected at 300 s, all seeds
+  for (const char* seed : {"1", "2", "3"}) {
+    const auto s =
+        run_process({ENDOSWARM_EXE, "sweep", "--scenario", "world1", "--robots", "1-5", "--runs",
+                     "2", "--duration", "300", "--seed", seed, "--threads", "2", "--json"});
+    ASSERT_EQ(s.status, 0) << s.err;
+    const auto sweep = nlohmann::json::parse(s.out);
+    for (const auto& count : sweep.at("results"))
+      for (const auto& run : count.at("runs"))
+        collected[count.at("robots").get<int>()].push_back(run.at("collected").at(0));
+  }
+  std::smatch m;
+  const std::regex medians(
+      R"(rises strictly[^\n]*medians by robot count: 1: ([0-9.]+), 2: ([0-9.]+), 3: ([0-9.]+), 4: ([0-9.]+), 5: ([0-9.]+))");
+  ASSERT_TRUE(std::regex_search(pooled, m, medians)) << pooled;
+  for (int n = 1; n <= 5; ++n) {
+    auto v = collected[n];
+    ASSERT_EQ(v.size(), 6u);
+    std::sort(v.begin(), v.end());
+    EXPECT_NEAR(std::stod(m[n].str()), (v[2] + v[3]) / 2, 0.005) << n << " robots";
+  }
   fs::remove_all(dir);
 }
 
