@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -254,6 +255,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     if (!pooled.empty()) {
       report.pooled = summarize_runs(pooled, base);
       report.pooled_findings = sim::evaluate_findings(report.pooled, thresholds);
+      report.resamples = 1000;
+      report.pooled_hold_rates = sim::resampled_hold_rates(
+          pooled, base.checkpoints_s, report.pooled.rubbish_total, base.duration_s, o->runs,
+          report.resamples, o->seed, thresholds);
     }
 
     if (ablation) {
@@ -322,6 +327,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
       for (const auto& f : report.pooled_findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
       std::cout << "  all seeds pooled: " << held << " of " << report.pooled_findings.size()
                 << " findings hold\n";
+      for (std::size_t f = 0; f < report.pooled_hold_rates.size(); ++f)
+        std::cout << "  in a study of " << o->runs
+                  << " runs per count, resampled: " << report.pooled_findings[f].id << " holds "
+                  << std::lround(100 * report.pooled_hold_rates[f]) << "% of the time\n";
     }
     context.exit_code = exit_ok;
   });

@@ -160,9 +160,9 @@ void seed_checks_section(std::ostream& md, const Report& r) {
         "for every run). ✓ holds, ✗ does not.\n\n| finding | seed "
      << r.seed;
   for (const auto& c : r.seed_checks) md << " | " << c.seed;
-  md << " | holds on | pooled |\n|---|---";
+  md << " | holds on | pooled | in a " << r.runs_per_count << "-run study |\n|---|---";
   for (std::size_t i = 0; i < r.seed_checks.size(); ++i) md << "|---";
-  md << "|---|---|\n";
+  md << "|---|---|---|\n";
   std::size_t all = 0, held_all = 0;
   for (std::size_t f = 0; f < r.main.findings.size(); ++f) {
     const auto mark = [](const sim::Finding& x) {
@@ -179,7 +179,10 @@ void seed_checks_section(std::ostream& md, const Report& r) {
     }
     const std::size_t seeds = 1 + r.seed_checks.size();
     md << " | " << held << " of " << seeds << " | "
-       << (f < r.pooled_findings.size() ? mark(r.pooled_findings[f]) : "–") << " |\n";
+       << (f < r.pooled_findings.size() ? mark(r.pooled_findings[f]) : "–") << " | "
+       << (f < r.pooled_hold_rates.size() ? num(100 * r.pooled_hold_rates[f], 0) + "%"
+                                          : std::string("–"))
+       << " |\n";
     all += seeds;
     held_all += held;
   }
@@ -193,7 +196,12 @@ void seed_checks_section(std::ostream& md, const Report& r) {
      << " runs per robot count, judged by the same code as one study. Pooling averages out "
         "much of the spread between runs, so this is closer to what the model does on the "
         "whole; a finding that holds here but not on every seed is one that "
-     << r.runs_per_count << " runs per count do not always resolve.\n\n";
+     << r.runs_per_count
+     << " runs per count do not always resolve. How often they do is the last column: the "
+        "fraction of "
+     << r.resamples << " studies of " << r.runs_per_count
+     << " runs per count, drawn with replacement from the pooled runs of each count "
+        "(`sim::resampled_hold_rates`, a bootstrap), in which the finding holds.\n\n";
   findings_table(md, r.pooled_findings);
   md << "\n";
 }

@@ -8,6 +8,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "endoswarm/sim/seeds.hpp"
+
 namespace endoswarm::sim {
 namespace {
 
@@ -334,7 +336,8 @@ StudySummary summarize(const std::vector<StudyRun>& runs, const std::vector<doub
     double nn_sum = 0, coverage = 0, entrance_s = 0;
     int nn_runs = 0, delivered = 0;
     for (const auto* r : group) {
-      const nlohmann::json m = r->metrics ? *r->metrics : nlohmann::json::object();
+      static const nlohmann::json none = nlohmann::json::object();
+      const nlohmann::json& m = r->metrics ? *r->metrics : none;
       const int recharges = m.value("recharges", 0);
       c.crashes_per_run += r->crashes;
       c.recharges_per_run += recharges;
@@ -386,6 +389,36 @@ std::vector<Finding> evaluate_findings(const StudySummary& s, const FindingThres
           robots_recharge(s, t),
           beacon_used(s),
           flocking_dispersion(s)};
+}
+
+std::vector<double> resampled_hold_rates(const std::vector<StudyRun>& runs,
+                                         const std::vector<double>& checkpoints_s,
+                                         int rubbish_total, double duration_s, int runs_per_count,
+                                         int resamples, std::uint64_t seed,
+                                         const FindingThresholds& thresholds) {
+  std::map<int, std::vector<const StudyRun*>> by_count;
+  for (const auto& r : runs) by_count[r.robots].push_back(&r);
+  std::vector<double> held;
+  if (by_count.empty() || runs_per_count < 1 || resamples < 1) return held;
+  std::vector<StudyRun> sample;
+  sample.reserve(by_count.size() * static_cast<std::size_t>(runs_per_count));
+  std::uint64_t draw = mix_seed(seed);
+  for (int b = 0; b < resamples; ++b) {
+    sample.clear();
+    for (const auto& [n, group] : by_count)
+      for (int j = 0; j < runs_per_count; ++j) {
+        // SplitMix64 as a counter-based generator: the same picks on every platform.
+        draw = mix_seed(draw);
+        sample.push_back(*group[draw % group.size()]);
+      }
+    const auto findings =
+        evaluate_findings(summarize(sample, checkpoints_s, rubbish_total, duration_s), thresholds);
+    if (held.empty()) held.assign(findings.size(), 0.0);
+    for (std::size_t f = 0; f < findings.size(); ++f)
+      held[f] += findings[f].verdict == Verdict::holds ? 1.0 : 0.0;
+  }
+  for (auto& h : held) h /= resamples;
+  return held;
 }
 
 }  // namespace endoswarm::sim

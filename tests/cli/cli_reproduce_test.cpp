@@ -82,14 +82,15 @@ TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoi
   EXPECT_NE(r.out.find("seed 3: "), std::string::npos) << r.out;
   const std::string md = read(dir / "report.md");
   EXPECT_NE(md.find("### The findings on other seeds"), std::string::npos);
-  EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on | pooled |"), std::string::npos);
+  EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on | pooled | in a 1-run study |"),
+            std::string::npos);
   // Twelve findings, one row each, judged on three seeds and on their runs pooled.
-  const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \| (✓|✗|–) \|)");
+  const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \| (✓|✗|–) \| [0-9]+% \|)");
   EXPECT_EQ(std::distance(std::sregex_iterator(md.begin(), md.end(), row), std::sregex_iterator()),
             12);
   EXPECT_NE(md.find(" of 36 verdicts hold."), std::string::npos);
   // Without five robots five_collect_most is not evaluated on any seed.
-  EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 | – |"), std::string::npos);
+  EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 | – | 0% |"), std::string::npos);
   EXPECT_NE(r.out.find("all seeds pooled: "), std::string::npos) << r.out;
   // The ablation has its medians at 300 s as well as at 320 s.
   EXPECT_NE(md.find("| median at 300 s | Δ |"), std::string::npos);

@@ -210,5 +210,51 @@ TEST(Findings, SummarizeGroupsRunsByCount) {
   EXPECT_DOUBLE_EQ(*s.counts[1].entrance_s_per_delivery, 2.0);    // 12 s over 1 + 2 + 3 pieces
 }
 
+// Runs of counts 1-5 at one 300 s checkpoint: count n collects 2n in every run,
+// except five robots, whose runs collect `five` each.
+std::vector<StudyRun> rise_runs(const std::vector<int>& five) {
+  std::vector<StudyRun> runs;
+  for (int n = 1; n <= 5; ++n) {
+    const std::vector<int> collected = n == 5 ? five : std::vector<int>{2 * n};
+    for (std::size_t rep = 0; rep < collected.size(); ++rep) {
+      StudyRun r;
+      r.robots = n;
+      r.repetition = static_cast<int>(rep);
+      r.checkpoints = {Checkpoint{300, collected[rep], {}}};
+      runs.push_back(r);
+    }
+  }
+  return runs;
+}
+
+std::size_t finding_index(const std::string& id) {
+  const auto all = evaluate_findings(StudySummary{});
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (all[i].id == id) return i;
+  return all.size();
+}
+
+TEST(Findings, ResampledHoldRatesEstimateHowOftenAStudyShowsAFinding) {
+  FindingThresholds t;
+  t.late_s = 300;
+  const auto rise = finding_index("rise_300");
+  // Four robots always collect 8; five collect 8 in two runs of three and 20 in one.
+  const auto runs = rise_runs({8, 8, 20});
+  // One run per count: the rise holds when that run is the 20, a third of the time.
+  const auto one = resampled_hold_rates(runs, {300}, 20, 300, 1, 6000, 7, t);
+  ASSERT_EQ(one.size(), evaluate_findings(StudySummary{}).size());
+  EXPECT_NEAR(one[rise], 1.0 / 3, 0.02);
+  // Three runs: the median is 20 when at least two picks are, 7/27 of the time.
+  const auto three = resampled_hold_rates(runs, {300}, 20, 300, 3, 6000, 7, t);
+  EXPECT_NEAR(three[rise], 7.0 / 27, 0.02);
+  // The same seed draws the same studies; a finding that always holds holds every time.
+  EXPECT_EQ(resampled_hold_rates(runs, {300}, 20, 300, 3, 500, 7, t),
+            resampled_hold_rates(runs, {300}, 20, 300, 3, 500, 7, t));
+  EXPECT_EQ(resampled_hold_rates(rise_runs({12}), {300}, 20, 300, 10, 200, 1, t)[rise], 1.0);
+  // Findings not evaluated here (no six or seven robots) never hold.
+  EXPECT_EQ(one[finding_index("plateau_after_five")], 0.0);
+  EXPECT_TRUE(resampled_hold_rates({}, {300}, 20, 300, 3, 100, 1, t).empty());
+}
+
 }  // namespace
 }  // namespace endoswarm::sim

@@ -5,6 +5,7 @@
 // that every finding is unit-tested on synthetic numbers.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -91,5 +92,17 @@ struct FindingThresholds {
 ///   robots_recharge, beacon_used, flocking_dispersion_measured.
 std::vector<Finding> evaluate_findings(const StudySummary& study,
                                        const FindingThresholds& thresholds = {});
+
+/// How often each finding would hold in a study of `runs_per_count` runs per
+/// robot count drawn from `runs` (a bootstrap of the study's design): for
+/// each of `resamples` draws, every robot count of `runs` gets that many of its
+/// runs picked with replacement, and the findings are judged on them. One
+/// fraction per finding, in the order of evaluate_findings; a finding that is
+/// not evaluated on `runs` gets 0. Deterministic for a given `seed`.
+std::vector<double> resampled_hold_rates(const std::vector<StudyRun>& runs,
+                                         const std::vector<double>& checkpoints_s,
+                                         int rubbish_total, double duration_s, int runs_per_count,
+                                         int resamples, std::uint64_t seed,
+                                         const FindingThresholds& thresholds = {});
 
 }  // namespace endoswarm::sim
