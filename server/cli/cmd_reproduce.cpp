@@ -41,6 +41,7 @@ struct ReproduceOptions {
   std::string out = "reproduction";
   std::string report;
   int runs = 10;
+  int resample_runs = 0;  // runs per count of the resampled studies (not given: runs)
   std::uint64_t seed = 1;
   std::string scenario = "world1";
   std::string world2 = "world2";
@@ -162,15 +163,23 @@ void add_reproduce_command(CLI::App& app, Context& context) {
   cmd->add_option("--check-seeds", o->check_seeds,
                   "Study seeds on which to run the main study again and judge its findings, "
                   "e.g. 2-8 (a table of which hold where)");
+  auto* resample_runs =
+      cmd->add_option("--resample-runs", o->resample_runs,
+                      "With --check-seeds: runs per robot count of the studies resampled from the "
+                      "pooled runs, to estimate how often each finding holds (default: --runs)");
   cmd->add_flag("--no-ablation", o->no_ablation, "Skip the ablation");
   cmd->add_flag("--no-baseline", o->no_baseline, "Skip the FSM baseline");
-  cmd->callback([o, &context] {
+  cmd->callback([o, resample_runs, &context] {
     const auto counts = parse_int_set("--robots", o->robots, 1, 1000);
     const auto check_seeds = o->check_seeds.empty()
                                  ? std::vector<int>{}
                                  : parse_int_set("--check-seeds", o->check_seeds, 0, 1 << 30);
     if (o->runs < 1 || o->runs > 1000)
       throw UsageError("--runs: must be from 1 to 1000 (got " + std::to_string(o->runs) + ")");
+    if (resample_runs->count() == 0) o->resample_runs = o->runs;
+    if (o->resample_runs < 1 || o->resample_runs > 1000)
+      throw UsageError("--resample-runs: must be from 1 to 1000 (got " +
+                       std::to_string(o->resample_runs) + ")");
     if (!(o->duration_s > 0) || o->duration_s > 86400)
       throw UsageError("--duration: must be greater than 0 and at most 86400 seconds");
     if (o->ablation_robots < 1 || o->ablation_robots > 1000)
@@ -256,9 +265,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
       report.pooled = summarize_runs(pooled, base);
       report.pooled_findings = sim::evaluate_findings(report.pooled, thresholds);
       report.resamples = 1000;
+      report.resample_runs = o->resample_runs;
       report.pooled_hold_rates = sim::resampled_hold_rates(
-          pooled, base.checkpoints_s, report.pooled.rubbish_total, base.duration_s, o->runs,
-          report.resamples, o->seed, thresholds);
+          pooled, base.checkpoints_s, report.pooled.rubbish_total, base.duration_s,
+          o->resample_runs, report.resamples, o->seed, thresholds);
     }
 
     if (ablation) {
@@ -328,7 +338,7 @@ void add_reproduce_command(CLI::App& app, Context& context) {
       std::cout << "  all seeds pooled: " << held << " of " << report.pooled_findings.size()
                 << " findings hold\n";
       for (std::size_t f = 0; f < report.pooled_hold_rates.size(); ++f)
-        std::cout << "  in a study of " << o->runs
+        std::cout << "  in a study of " << o->resample_runs
                   << " runs per count, resampled: " << report.pooled_findings[f].id << " holds "
                   << std::lround(100 * report.pooled_hold_rates[f]) << "% of the time\n";
     }

@@ -160,7 +160,7 @@ void seed_checks_section(std::ostream& md, const Report& r) {
         "for every run). ✓ holds, ✗ does not.\n\n| finding | seed "
      << r.seed;
   for (const auto& c : r.seed_checks) md << " | " << c.seed;
-  md << " | holds on | pooled | in a " << r.runs_per_count << "-run study |\n|---|---";
+  md << " | holds on | pooled | in a " << r.resample_runs << "-run study |\n|---|---";
   for (std::size_t i = 0; i < r.seed_checks.size(); ++i) md << "|---";
   md << "|---|---|---|\n";
   std::size_t all = 0, held_all = 0;
@@ -199,7 +199,7 @@ void seed_checks_section(std::ostream& md, const Report& r) {
      << r.runs_per_count
      << " runs per count do not always resolve. How often they do is the last column: the "
         "fraction of "
-     << r.resamples << " studies of " << r.runs_per_count
+     << r.resamples << " studies of " << r.resample_runs
      << " runs per count, drawn with replacement from the pooled runs of each count "
         "(`sim::resampled_hold_rates`, a bootstrap), in which the finding holds.\n\n";
   findings_table(md, r.pooled_findings);

@@ -56,10 +56,11 @@ struct Report {
   // together, judged as one study (the model's curve with less sampling noise).
   sim::StudySummary pooled;
   std::vector<sim::Finding> pooled_findings;
-  // How often each finding holds in a study of runs_per_count runs per count
+  // How often each finding holds in a study of resample_runs runs per count
   // resampled from the pooled runs (resampled_hold_rates), in its order.
   std::vector<double> pooled_hold_rates;
   int resamples = 0;
+  int resample_runs = 0;  // runs per count of each resampled study
   double wall_s = 0;
 };
 

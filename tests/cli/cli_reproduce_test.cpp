@@ -103,16 +103,22 @@ TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoi
 // are those of the same runs taken from `endoswarm sweep` on each seed.
 TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
   const auto dir = temp_dir("pooled");
-  const auto r =
-      run_process({ENDOSWARM_EXE, "reproduce", "--runs", "2", "--robots", "1-5", "--duration",
-                   "300", "--threads", "2", "--world2", "none", "--no-ablation", "--no-baseline",
-                   "--check-seeds", "2-3", "--out", dir.string()});
+  const auto r = run_process(
+      {ENDOSWARM_EXE,   "reproduce",     "--runs",        "2",   "--robots",        "1-5",
+       "--duration",    "300",           "--threads",     "2",   "--world2",        "none",
+       "--no-ablation", "--no-baseline", "--check-seeds", "2-3", "--resample-runs", "4",
+       "--out",         dir.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string md = read(dir / "report.md");
   const auto section = md.find("### The findings on all these runs pooled");
   ASSERT_NE(section, std::string::npos);
   const std::string pooled = md.substr(section, md.find("\n### ", section + 1) - section);
   EXPECT_NE(pooled.find("6 runs per robot count"), std::string::npos) << pooled;
+  EXPECT_NE(pooled.find("1000 studies of 4 runs per count"), std::string::npos) << pooled;
+  EXPECT_NE(md.find("| holds on | pooled | in a 4-run study |"), std::string::npos);
+  EXPECT_NE(r.out.find("in a study of 4 runs per count, resampled: rise_300 holds "),
+            std::string::npos)
+      << r.out;
 
   std::map<int, std::vector<double>> collected;  // robots -> collected at 300 s, all seeds
   for (const char* seed : {"1", "2", "3"}) {
@@ -140,9 +146,14 @@ TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
 
 TEST(CliReproduce, BadInputExitsTwo) {
   const auto dir = temp_dir("bad");
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {"--runs", "0"}, {"--controller", "pid"}, {"--world2", "nosuch"}, {"--robots", "0-3"},
-           {"--check-seeds", "two"}, {"--check-seeds", "3-1"}}) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"--runs", "0"},
+                                                                {"--controller", "pid"},
+                                                                {"--world2", "nosuch"},
+                                                                {"--robots", "0-3"},
+                                                                {"--check-seeds", "two"},
+                                                                {"--check-seeds", "3-1"},
+                                                                {"--resample-runs", "0"},
+                                                                {"--resample-runs", "1001"}}) {
     std::vector<std::string> argv{ENDOSWARM_EXE, "reproduce", "--out", dir.string()};
     argv.insert(argv.end(), args.begin(), args.end());
     const auto r = run_process(argv);
