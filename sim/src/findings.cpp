@@ -407,7 +407,8 @@ std::vector<double> resampled_hold_rates(const std::vector<StudyRun>& runs,
     sample.clear();
     for (const auto& [n, group] : by_count)
       for (int j = 0; j < runs_per_count; ++j) {
-        // SplitMix64 as a counter-based generator: the same picks on every platform.
+        // Each draw hashes the one before (mix_seed is a bijection on 64 bits),
+        // not a library distribution: the same picks on every platform.
         draw = mix_seed(draw);
         sample.push_back(*group[draw % group.size()]);
       }
