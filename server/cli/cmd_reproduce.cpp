@@ -93,6 +93,13 @@ std::vector<sim::StudyRun> study(const sim::RunConfig& base, const std::vector<i
   return sim::run_study(base, s);
 }
 
+// "  LABEL: H of N findings hold", H the findings that hold.
+void print_held(const std::string& label, const std::vector<sim::Finding>& findings) {
+  std::size_t held = 0;
+  for (const auto& f : findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
+  std::cout << "  " << label << ": " << held << " of " << findings.size() << " findings hold\n";
+}
+
 sim::StudySummary summarize_runs(const std::vector<sim::StudyRun>& runs,
                                  const sim::RunConfig& base) {
   int rubbish = 20;
@@ -326,17 +333,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     for (const auto& f : report.main.findings)
       std::cout << "  " << sim::verdict_text(f.verdict) << ": " << f.id << " — " << f.evidence
                 << '\n';
-    for (const auto& c : report.seed_checks) {
-      std::size_t held = 0;
-      for (const auto& f : c.findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
-      std::cout << "  seed " << c.seed << ": " << held << " of " << c.findings.size()
-                << " findings hold\n";
-    }
+    for (const auto& c : report.seed_checks)
+      print_held("seed " + std::to_string(c.seed), c.findings);
     if (!report.pooled_findings.empty()) {
-      std::size_t held = 0;
-      for (const auto& f : report.pooled_findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
-      std::cout << "  all seeds pooled: " << held << " of " << report.pooled_findings.size()
-                << " findings hold\n";
+      print_held("all seeds pooled", report.pooled_findings);
       for (std::size_t f = 0; f < report.pooled_hold_rates.size(); ++f)
         std::cout << "  in a study of " << o->resample_runs
                   << " runs per count, resampled: " << report.pooled_findings[f].id << " holds "
