@@ -15,6 +15,7 @@ set(ENDOSWARM_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' o
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(EndoswarmOptions)
 include(EndoswarmEmbed)
+include(EndoswarmBuildSpeed)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)

@@ -9,3 +9,4 @@ target_link_libraries(endoswarm_controller
   PRIVATE Eigen3::Eigen endoswarm::options)
 endoswarm_embed(endoswarm_controller NAMESPACE endoswarm::controller::data
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/params/default.json)
+endoswarm_build_speed(endoswarm_controller PCH <nlohmann/json.hpp> <Eigen/Core> <vector> <string>)

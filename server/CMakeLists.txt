@@ -17,7 +17,12 @@ if(store_sources)
     PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json
     PRIVATE endoswarm::options)
   endoswarm_embed(endoswarm_store NAMESPACE endoswarm::store::data FILES ${migration_files})
+  endoswarm_build_speed(endoswarm_store PCH <nlohmann/json.hpp> <sqlite3.h> <vector> <string>)
 endif()
+
+# What the service and the CLI precompile: Beast/Asio, nlohmann-json, spdlog.
+set(endoswarm_server_pch <boost/beast/core.hpp> <boost/beast/http.hpp> <boost/beast/websocket.hpp>
+    <boost/asio.hpp> <nlohmann/json.hpp> <spdlog/spdlog.h> <vector> <string> <map> <memory>)
 
 if(service_sources)
   add_library(endoswarm_service STATIC ${service_sources})
@@ -28,6 +33,7 @@ if(service_sources)
     PRIVATE endoswarm::options)
   endoswarm_embed(endoswarm_service NAMESPACE endoswarm::service::data
     FILES ${CMAKE_CURRENT_SOURCE_DIR}/service/openapi.json)
+  endoswarm_build_speed(endoswarm_service PCH ${endoswarm_server_pch})
 endif()
 
 list(FILTER cli_sources EXCLUDE REGEX ".*/main\\.cpp$")
@@ -39,6 +45,8 @@ target_link_libraries(endoswarm_cli PUBLIC endoswarm::sim CLI11::CLI11 spdlog::s
 if(TARGET endoswarm_service)
   target_link_libraries(endoswarm_cli PUBLIC endoswarm::service)
 endif()
+
+endoswarm_build_speed(endoswarm_cli PCH <CLI/CLI.hpp> ${endoswarm_server_pch})
 
 add_executable(endoswarm ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 target_link_libraries(endoswarm PRIVATE endoswarm_cli endoswarm::options)

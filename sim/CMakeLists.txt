@@ -9,3 +9,4 @@ target_link_libraries(endoswarm_sim
   PUBLIC endoswarm::controller nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE box2d::box2d endoswarm::options)
 endoswarm_embed(endoswarm_sim NAMESPACE endoswarm::sim::data FILES ${sim_scenarios})
+endoswarm_build_speed(endoswarm_sim PCH <nlohmann/json.hpp> <box2d/box2d.h> <vector> <string>)

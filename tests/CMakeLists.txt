@@ -1,9 +1,18 @@
 # One GoogleTest executable per module, discovered by CTest; benchmarks under bench/.
+# ENDOSWARM_TEST_SUITES names the suites to build (by folder); the tsan preset
+# builds only those with threads. A suite whose folder holds no tests is a
+# configure error, never a silent drop.
+set(ENDOSWARM_TEST_SUITES "controller;sim;store;server;cli" CACHE STRING
+    "Test suites to build, by folder under tests/")
+
 function(endoswarm_test_suite name)
   cmake_parse_arguments(ARG "" "DIR" "LIBS" ${ARGN})
+  if(NOT ARG_DIR IN_LIST ENDOSWARM_TEST_SUITES)
+    return()
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DIR}/*.cpp)
   if(NOT sources)
-    return()
+    message(FATAL_ERROR "tests/${ARG_DIR} holds no test sources for ${name}")
   endif()
   add_executable(${name} ${sources})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -12,17 +21,15 @@ function(endoswarm_test_suite name)
   target_compile_definitions(${name} PRIVATE
     ENDOSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ENDOSWARM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  endoswarm_build_speed(${name} PCH <gtest/gtest.h> <gmock/gmock.h> <nlohmann/json.hpp> <vector>
+                                      <string>)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_DIR})
 endfunction()
 
 endoswarm_test_suite(controller_tests DIR controller LIBS endoswarm::controller Eigen3::Eigen)
 endoswarm_test_suite(sim_tests DIR sim LIBS endoswarm::sim)
-if(TARGET endoswarm_store)
-  endoswarm_test_suite(store_tests DIR store LIBS endoswarm::store)
-endif()
-if(TARGET endoswarm_service)
-  endoswarm_test_suite(service_tests DIR server LIBS endoswarm::service)
-endif()
+endoswarm_test_suite(store_tests DIR store LIBS endoswarm::store)
+endoswarm_test_suite(service_tests DIR server LIBS endoswarm::service)
 endoswarm_test_suite(cli_tests DIR cli LIBS nlohmann_json::nlohmann_json)
 if(TARGET cli_tests)
   add_dependencies(cli_tests endoswarm)

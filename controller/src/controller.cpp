@@ -48,10 +48,6 @@ Behaviour fap_behaviour(Fap fap) {
   return Behaviour::wander;
 }
 
-std::size_t index(Behaviour b) {
-  return static_cast<std::size_t>(b);
-}
-
 }  // namespace
 
 Controller::Controller(std::shared_ptr<const Params> params, BodyLimits limits, std::uint64_t seed)
@@ -236,7 +232,7 @@ MotorOutput Controller::run_networks(const Perception& p, const NearestBlobs& ne
   double total = 0.0;
   for (std::size_t g = 0; g < snapshot_.gland_count; ++g) total += concentration_[g];
   const WheelFractions w = wander(params_->wander, total, wander_turn_, rng_);
-  MotorOutput& wander_out = snapshot_.behaviour_output[index(Behaviour::wander)];
+  MotorOutput& wander_out = snapshot_.behaviour_output[index_of(Behaviour::wander)];
   wander_out = {w.left * limits_.max_wheel_speed_mps, w.right * limits_.max_wheel_speed_mps};
   const AblationParams& off = params_->ablation;
   if (off.is_disabled(Behaviour::wander)) wander_out = {};
@@ -244,7 +240,7 @@ MotorOutput Controller::run_networks(const Perception& p, const NearestBlobs& ne
   for (std::size_t t = 0; t < taxis_count; ++t) {
     const auto taxis = static_cast<Taxis>(t);
     const TaxisParams& tp = params_->taxes[t];
-    MotorOutput& out = snapshot_.behaviour_output[index(taxis_behaviour(taxis))];
+    MotorOutput& out = snapshot_.behaviour_output[index_of(taxis_behaviour(taxis))];
     out = {};
     if (off.is_disabled(taxis_behaviour(taxis))) continue;
     bool stimulated =
@@ -288,7 +284,7 @@ Action Controller::tick(const Perception& p) {
   MotorOutput motor = run_networks(p, nearest);
 
   for (Fap f : {Fap::pickup, Fap::drop, Fap::recharge})
-    snapshot_.behaviour_output[index(fap_behaviour(f))] = {};
+    snapshot_.behaviour_output[index_of(fap_behaviour(f))] = {};
   if (fap_ == Fap::none) start_fap_if_stimulated(p, nearest);
   if (fap_ != Fap::none) {
     const Fap running = fap_;
@@ -296,7 +292,7 @@ Action Controller::tick(const Perception& p) {
     if (step_fap(p, nearest, action, fap_motor)) {
       // An active pattern inhibits every other motor command.
       motor = fap_motor;
-      snapshot_.behaviour_output[index(fap_behaviour(running))] = fap_motor;
+      snapshot_.behaviour_output[index_of(fap_behaviour(running))] = fap_motor;
     }
   }
   snapshot_.active_fap = fap_;
@@ -325,7 +321,7 @@ Action Controller::tick(const Perception& p) {
     // cancelled by obstacle avoid's turn, facing an arena corner, for good).
     const double spin = restless_sign_ * params_->wander.restless_turn_fraction * max;
     motor = {-spin, spin};
-    snapshot_.behaviour_output[index(Behaviour::wander)] = motor;
+    snapshot_.behaviour_output[index_of(Behaviour::wander)] = motor;
     restless_left_s_ = std::max(0.0, restless_left_s_ - limits_.tick_s);
   }
   if (!std::isfinite(motor.left_mps) || !std::isfinite(motor.right_mps)) motor = {};

@@ -48,10 +48,6 @@ constexpr double lost_s = 2.0;
 // Seconds of wandering after giving up, so the robot does not lock onto the same target.
 constexpr double ignore_after_abandon_s = 3.0;
 
-std::size_t index(Behaviour b) {
-  return static_cast<std::size_t>(b);
-}
-
 }  // namespace
 
 std::string_view fsm_state_name(FsmState state) noexcept {
@@ -131,7 +127,7 @@ void FsmController::wander(const Perception& p, double& left, double& right) {
   const bool avoiding = avoid(p, p.sonar_max_m, true, forward, turn);
   left = forward - turn;
   right = forward + turn;
-  snapshot_.behaviour_output[index(avoiding ? Behaviour::obstacle_avoid : Behaviour::wander)] = {
+  snapshot_.behaviour_output[index_of(avoiding ? Behaviour::obstacle_avoid : Behaviour::wander)] = {
       left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
 }
 
@@ -251,7 +247,7 @@ Action FsmController::tick(const Perception& p) {
         break;
       }
       steer_to(*rubbish, params_->pickup.trigger_m, p, left, right);
-      snapshot_.behaviour_output[index(Behaviour::seek_rubbish)] = {
+      snapshot_.behaviour_output[index_of(Behaviour::seek_rubbish)] = {
           left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       break;
     }
@@ -277,7 +273,7 @@ Action FsmController::tick(const Perception& p) {
       } else {
         left = -look_sign_ * wp.restless_turn_fraction;
         right = look_sign_ * wp.restless_turn_fraction;
-        snapshot_.behaviour_output[index(Behaviour::wander)] = {
+        snapshot_.behaviour_output[index_of(Behaviour::wander)] = {
             left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       }
       break;
@@ -306,7 +302,7 @@ Action FsmController::tick(const Perception& p) {
       }
       blind_s_ = 0.0;
       steer_to(*target, bin ? params_->drop.trigger_m : 0.0, p, left, right);
-      snapshot_.behaviour_output[index(Behaviour::seek_bin)] = {
+      snapshot_.behaviour_output[index_of(Behaviour::seek_bin)] = {
           left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       break;
     }
@@ -340,7 +336,7 @@ Action FsmController::tick(const Perception& p) {
         break;
       }
       steer_to(*charger, rc.fap.trigger_m, p, left, right);
-      snapshot_.behaviour_output[index(Behaviour::seek_power)] = {
+      snapshot_.behaviour_output[index_of(Behaviour::seek_power)] = {
           left * limits_.max_wheel_speed_mps, right * limits_.max_wheel_speed_mps};
       break;
     }

@@ -34,10 +34,6 @@ struct PlanOptions {
   std::string out;
 };
 
-std::string number(double v) {
-  return nlohmann::json(v).dump();
-}
-
 Plan plan_from_flags(const PlanOptions& o) {
   Plan plan;
   plan.robot_counts = parse_int_set("--robots", o.robots, 1, 1000);
@@ -49,8 +45,8 @@ Plan plan_from_flags(const PlanOptions& o) {
                                              : parse_number_list("--checkpoints", o.checkpoints);
   for (const double t : plan.checkpoints_s)
     if (t <= 0 || t > o.duration_s)
-      throw UsageError("--checkpoints: " + number(t) + " s is not within the run (0, " +
-                       number(o.duration_s) + "] s");
+      throw UsageError("--checkpoints: " + format_number(t) + " s is not within the run (0, " +
+                       format_number(o.duration_s) + "] s");
   if (o.trace_interval_s != 0 && !(o.trace_interval_s >= 0.1 && o.trace_interval_s <= o.duration_s))
     throw UsageError("--trace-interval: must be 0 or from 0.1 s to the duration");
   if (o.name.size() > 200) throw UsageError("--name: must be at most 200 characters");

@@ -45,10 +45,6 @@ struct SweepOptions {
 
 using Job = SweepRun;
 
-std::string number(double v) {
-  return nlohmann::json(v).dump();
-}
-
 // Runs every job on `threads` threads (sim::run_study); results land in the jobs themselves.
 void run_all(std::vector<Job>& jobs, const sim::RunConfig& base, const std::vector<int>& counts,
              int runs, std::uint64_t seed, int threads) {
@@ -106,8 +102,8 @@ void add_sweep_command(CLI::App& app, Context& context) {
                                  : parse_number_list("--checkpoints", o->checkpoints);
     for (const double t : checkpoints)
       if (t <= 0 || t > o->duration_s)
-        throw UsageError("--checkpoints: " + number(t) + " s is not within the run (0, " +
-                         number(o->duration_s) + "] s");
+        throw UsageError("--checkpoints: " + format_number(t) + " s is not within the run (0, " +
+                         format_number(o->duration_s) + "] s");
     int threads = o->threads;
     if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     if (threads < 1 || threads > 1024)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli/commands.hpp"
@@ -67,6 +68,10 @@ std::vector<double> parse_number_list(std::string_view flag, std::string_view te
   std::sort(values.begin(), values.end());
   values.erase(std::unique(values.begin(), values.end()), values.end());
   return values;
+}
+
+std::string format_number(double v) {
+  return nlohmann::json(v).dump();
 }
 
 }  // namespace endoswarm::cli

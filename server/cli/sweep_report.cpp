@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <ostream>
 
+#include "cli/parse.hpp"
 #include "endoswarm/sim/stats.hpp"
 
 namespace endoswarm::cli {
@@ -57,15 +58,11 @@ nlohmann::json sweep_json_of(const SweepHeader& o, const std::vector<SweepRun>& 
           {"real_time_factor", wall_s > 0 ? simulated_s / wall_s : 0.0}};
 }
 
-std::string number(double v) {
-  return nlohmann::json(v).dump();
-}
-
 std::string outliers_text(const sim::BoxStats& s, const char* separator) {
   std::string text;
   for (const double v : s.outliers) {
     if (!text.empty()) text.append(separator);
-    text.append(number(v));
+    text.append(format_number(v));
   }
   return text;
 }
@@ -98,8 +95,8 @@ void print_table(std::ostream& out, const SweepHeader& o, const std::vector<Swee
   const auto& robot_counts = o.robot_counts;
   const auto& checkpoints = o.checkpoints_s;
   char line[256];
-  out << "sweep of " << o.scenario << ": " << o.runs << " runs of " << number(o.duration_s)
-      << " s per robot count, seed " << o.seed << ", " << number(wall_s) << " s wall\n\n";
+  out << "sweep of " << o.scenario << ": " << o.runs << " runs of " << format_number(o.duration_s)
+      << " s per robot count, seed " << o.seed << ", " << format_number(wall_s) << " s wall\n\n";
   std::snprintf(line, sizeof line, "%6s %7s | %-38s | %-38s\n", "robots", "t_s",
                 "collected: min q1 median q3 max", "per robot: min q1 median q3 max");
   out << line;
@@ -109,13 +106,13 @@ void print_table(std::ostream& out, const SweepHeader& o, const std::vector<Swee
       std::snprintf(
           line, sizeof line,
           "%6d %7s | %4.0f %5.2f %6.2f %5.2f %4.0f  %-12s| %5.2f %5.2f %5.2f %5.2f %5.2f  %s\n", n,
-          number(checkpoints[c]).c_str(), t.min, t.q1, t.median, t.q3, t.max,
+          format_number(checkpoints[c]).c_str(), t.min, t.q1, t.median, t.q3, t.max,
           outliers_text(t, " ").c_str(), p.min, p.q1, p.median, p.q3, p.max,
           outliers_text(p, " ").c_str());
       out << line;
     }
   out << "\nrun seeds (rerun one with: endoswarm run --scenario " << o.scenario
-      << " --robots N --seed S --duration " << number(o.duration_s) << "):\n";
+      << " --robots N --seed S --duration " << format_number(o.duration_s) << "):\n";
   for (const int n : robot_counts) {
     out << "  robots " << n << ":";
     for (const auto& j : jobs)

@@ -24,28 +24,6 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-bool finished(const std::string& status) {
-  return status == "succeeded" || status == "failed" || status == "cancelled";
-}
-
-json wait_for_experiment(const ServerProcess& server, std::int64_t id,
-                         std::chrono::milliseconds deadline = 120s) {
-  json experiment;
-  const bool done = eventually(
-      [&] {
-        experiment = server.get("/api/experiments/" + std::to_string(id)).json();
-        return finished(experiment["status"].get<std::string>());
-      },
-      deadline);
-  EXPECT_TRUE(done) << experiment.dump();
-  return experiment;
-}
-
-std::string sqlite_integrity(const std::string& db) {
-  const auto result = run_process({"/usr/bin/sqlite3", db, "PRAGMA integrity_check;"});
-  return result.status == 0 ? result.out : "sqlite3 failed: " + result.err;
-}
-
 // Every run of the experiment succeeded once: its checkpoints equal `endoswarm
 // run` for its seed, and its trace has each (time, robot) exactly once.
 void expect_each_run_succeeded_once(const ServerProcess& server, std::int64_t id,

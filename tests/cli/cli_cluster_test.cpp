@@ -37,11 +37,6 @@ ProcessResult endoswarm(std::vector<std::string> args) {
   return run_process(args);
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 // A child with its output discarded, for a test to kill.
 pid_t spawn_quiet(const std::vector<std::string>& argv) {
   posix_spawn_file_actions_t actions;
@@ -102,7 +97,7 @@ TEST(Cluster, ArrayWithKilledAndRetriedTasksCollectsToTheSweep) {
   const auto planned = endoswarm(args);
   ASSERT_EQ(planned.status, 0) << planned.err;
   EXPECT_EQ(planned.out.rfind("6 runs", 0), 0u) << planned.out;
-  const auto plan_id = json::parse(slurp(plan))["id"].get<std::string>();
+  const auto plan_id = json::parse(read_bytes(plan))["id"].get<std::string>();
   ASSERT_EQ(plan_id.size(), 16u);
 
   const auto task = [&](const std::string& index) {
@@ -139,7 +134,7 @@ TEST(Cluster, ArrayWithKilledAndRetriedTasksCollectsToTheSweep) {
     EXPECT_NE(entry.path().filename().string().front(), '.') << "a temporary file was left";
   }
   EXPECT_EQ(files, 6);
-  const auto run3 = json::parse(slurp(out + "/run-3.json"));
+  const auto run3 = json::parse(read_bytes(out + "/run-3.json"));
   EXPECT_EQ(run3["plan_id"], plan_id);
   EXPECT_EQ(run3["plan_index"], 3);
   EXPECT_EQ(run3["robots"], 2);
@@ -186,7 +181,7 @@ TEST(Cluster, CollectListsMissingDuplicatedForeignAndCorruptedResults) {
   fs::copy_file(out + "/run-1.json", out + "/run-1-copy.json");
   fs::remove(out + "/run-2.json");
   std::ofstream(out + "/run-7.json") << "{\"plan_id\": \"abc\", trunc";
-  auto foreign = json::parse(slurp(out + "/run-0.json"));
+  auto foreign = json::parse(read_bytes(out + "/run-0.json"));
   foreign["plan_id"] = "0123456789abcdef";
   std::ofstream(out + "/other.json") << foreign.dump();
   std::ofstream(out + "/.run-2.json.999.tmp") << "{";  // a killed task's leftover: ignored
@@ -204,7 +199,7 @@ TEST(Cluster, CollectListsMissingDuplicatedForeignAndCorruptedResults) {
   fs::remove(out + "/run-1-copy.json");
   fs::remove(out + "/run-7.json");
   fs::remove(out + "/other.json");
-  auto edited = json::parse(slurp(out + "/run-1.json"));
+  auto edited = json::parse(read_bytes(out + "/run-1.json"));
   edited["plan_index"] = 2;
   std::ofstream(out + "/run-2.json") << edited.dump();
   const auto m = endoswarm({"collect", "--plan", plan, out});
@@ -243,23 +238,23 @@ TEST(Cluster, BadIndicesPlansAndFlagsExit2) {
   const auto indexed = endoswarm({"run", "--plan", plan, "--out", out, "--trace", "--events"});
   unsetenv("JOB_COMPLETION_INDEX");
   EXPECT_EQ(indexed.status, 0) << indexed.err;
-  EXPECT_EQ(json::parse(slurp(out + "/run-2.json"))["plan_index"], 2);
+  EXPECT_EQ(json::parse(read_bytes(out + "/run-2.json"))["plan_index"], 2);
   // The trace (one robot, t = 0, 0.1, ..., 10 s) and the events beside it, as `endoswarm run`
   // writes them.
-  const auto trace = slurp(out + "/run-2.trace.csv");
+  const auto trace = read_bytes(out + "/run-2.trace.csv");
   EXPECT_EQ(trace.rfind("t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,", 0), 0u);
   EXPECT_EQ(std::count(trace.begin(), trace.end(), '\n'), 1 + 101);
-  EXPECT_EQ(slurp(out + "/run-2.events.csv").rfind("t_s,robot,event,success\n", 0), 0u);
+  EXPECT_EQ(read_bytes(out + "/run-2.events.csv").rfind("t_s,robot,event,success\n", 0), 0u);
 
   // A plan edited after `endoswarm plan` (here: a seed) is refused by its id.
-  auto edited = json::parse(slurp(plan));
+  auto edited = json::parse(read_bytes(plan));
   edited["seed"] = 4;
   for (std::size_t i = 0; i < 3; ++i)
     edited["runs"][i]["seed"] =
-        json::parse(slurp(out + "/run-" + std::to_string(i) + ".json"))["seed"];
+        json::parse(read_bytes(out + "/run-" + std::to_string(i) + ".json"))["seed"];
   std::ofstream(dir.file("edited.json")) << edited.dump();
   expect_usage(endoswarm({"collect", "--plan", dir.file("edited.json"), out}), "/runs/0");
-  edited = json::parse(slurp(plan));
+  edited = json::parse(read_bytes(plan));
   edited["name"] = "renamed";
   std::ofstream(dir.file("edited.json")) << edited.dump();
   expect_usage(endoswarm({"run", "--plan", dir.file("edited.json"), "--index", "0", "--out", out}),
@@ -332,7 +327,7 @@ TEST(Cluster, ImportIntoServiceEqualsCollectedAndLocalExperiment) {
   const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"];
   ASSERT_EQ(runs.size(), 4u);
   const auto run = server.get("/api/runs/" + runs[3]["id"].dump()).json();
-  const auto file = json::parse(slurp(out + "/run-3.json"));
+  const auto file = json::parse(read_bytes(out + "/run-3.json"));
   EXPECT_EQ(run["status"], "succeeded");
   EXPECT_EQ(run["seed"], file["seed"]);
   EXPECT_EQ(run["metrics"], file["metrics"]);

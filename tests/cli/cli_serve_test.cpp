@@ -27,35 +27,6 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-// `endoswarm run` with the run's own seed, as a user would rerun it.
-bool finished(const std::string& status) {
-  return status == "succeeded" || status == "failed" || status == "cancelled";
-}
-
-// Polls the experiment until it finished; its final JSON.
-json wait_for_experiment(const ServerProcess& server, std::int64_t id,
-                         std::chrono::milliseconds deadline = 180s) {
-  json experiment;
-  const bool done = eventually(
-      [&] {
-        experiment = server.get("/api/experiments/" + std::to_string(id)).json();
-        return finished(experiment["status"].get<std::string>());
-      },
-      deadline);
-  EXPECT_TRUE(done) << experiment.dump();
-  return experiment;
-}
-
-std::string sqlite_integrity(const std::string& db) {
-  const auto result = run_process({"/usr/bin/sqlite3", db, "PRAGMA integrity_check;"});
-  return result.status == 0 ? result.out : "sqlite3 failed: " + result.err;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 TEST(Serve, RunsEqualEndoswarmRunWithTheirSeeds) {
   TempDir dir;
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "2"}, dir.file("log"));
@@ -83,7 +54,7 @@ TEST(Serve, RunsEqualEndoswarmRunWithTheirSeeds) {
   rerun(experiment["config"], last, dir.file("trace.csv"));
   const auto trace = server.get("/api/runs/" + last["id"].dump() + "/trace?format=csv");
   EXPECT_EQ(trace.status, 200);
-  EXPECT_EQ(trace.body, slurp(dir.file("trace.csv")));
+  EXPECT_EQ(trace.body, read_bytes(dir.file("trace.csv")));
   const auto csv = server.get("/api/experiments/" + std::to_string(id) + "/results.csv");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 1 + 4 * 2);
 }
@@ -278,11 +249,11 @@ TEST(Migrate, CreatesASchemaAndRefusesForeignFilesUntouched) {
   const auto refused = run_process({ENDOSWARM_EXE, "migrate", "--db", dir.file("notes.txt")});
   EXPECT_EQ(refused.status, 1);
   EXPECT_NE(refused.err.find("not an SQLite database"), std::string::npos) << refused.err;
-  EXPECT_EQ(slurp(dir.file("notes.txt")), "not a database");
+  EXPECT_EQ(read_bytes(dir.file("notes.txt")), "not a database");
   const auto serve = run_process(
       {ENDOSWARM_EXE, "serve", "--port", "0", "--db", dir.file("notes.txt"), "--web-root", ""});
   EXPECT_EQ(serve.status, 1);
-  EXPECT_EQ(slurp(dir.file("notes.txt")), "not a database");
+  EXPECT_EQ(read_bytes(dir.file("notes.txt")), "not a database");
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
@@ -16,6 +18,8 @@
 #include <regex>
 #include <stdexcept>
 #include <system_error>
+
+#include "cli/run_process.hpp"
 
 extern char** environ;
 
@@ -123,6 +127,28 @@ std::optional<int> ServerProcess::wait(std::chrono::milliseconds deadline) {
 std::string ServerProcess::log() const {
   std::ifstream in(log_path_, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool finished(const std::string& status) {
+  return status == "succeeded" || status == "failed" || status == "cancelled";
+}
+
+nlohmann::json wait_for_experiment(const ServerProcess& server, std::int64_t id,
+                                   std::chrono::milliseconds deadline) {
+  nlohmann::json experiment;
+  const bool done = eventually(
+      [&] {
+        experiment = server.get("/api/experiments/" + std::to_string(id)).json();
+        return finished(experiment["status"].get<std::string>());
+      },
+      deadline);
+  EXPECT_TRUE(done) << experiment.dump();
+  return experiment;
+}
+
+std::string sqlite_integrity(const std::string& db) {
+  const auto result = run_process({"/usr/bin/sqlite3", db, "PRAGMA integrity_check;"});
+  return result.status == 0 ? result.out : "sqlite3 failed: " + result.err;
 }
 
 }  // namespace endoswarm::test

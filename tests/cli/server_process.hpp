@@ -57,6 +57,17 @@ class ServerProcess {
   unsigned short port_ = 0;
 };
 
+/// True for the statuses an experiment or a run ends in.
+bool finished(const std::string& status);
+
+/// Polls the experiment until it has finished (a failed expectation when the
+/// deadline passes first); its final JSON.
+nlohmann::json wait_for_experiment(const ServerProcess& server, std::int64_t id,
+                                   std::chrono::milliseconds deadline = std::chrono::seconds(180));
+
+/// `PRAGMA integrity_check` of `db` by the sqlite3 shell: "ok\n" for a sound file.
+std::string sqlite_integrity(const std::string& db);
+
 /// Polls `done` with short waits until it holds or `deadline` passes.
 template <class Predicate>
 bool eventually(Predicate done, std::chrono::milliseconds deadline) {

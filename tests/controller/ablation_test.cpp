@@ -6,11 +6,13 @@
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/fsm.hpp"
 #include "endoswarm/controller/params.hpp"
+#include "controller/perception_support.hpp"
 
 namespace endoswarm::controller {
 namespace {
 
 using nlohmann::json;
+using test::with_blob;
 
 std::vector<Problem> override_problems(const json& overrides) {
   try {
@@ -19,15 +21,6 @@ std::vector<Problem> override_problems(const json& overrides) {
     return e.problems();
   }
   return {};
-}
-
-Perception with_blob(Perception p, BlobKind kind, double bearing_rad, double distance_m) {
-  p.blobs[p.blob_count++] = {kind, bearing_rad, distance_m};
-  return p;
-}
-
-std::size_t at(Behaviour b) {
-  return static_cast<std::size_t>(b);
 }
 
 TEST(Ablation, AbsentMeansTheFullModel) {
@@ -103,10 +96,10 @@ TEST(Ablation, DisabledTaxisAndWanderGiveNoOutput) {
   p = with_blob(p, BlobKind::bin, 0.0, 3.0);
   Action a, a_full;
   for (int t = 0; t < 5; ++t) a = c.tick(p), a_full = full.tick(p);
-  EXPECT_EQ(c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)].left_mps, 0.0);
-  EXPECT_EQ(c.snapshot().behaviour_output[at(Behaviour::wander)].left_mps, 0.0);
-  EXPECT_NE(full.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)].left_mps, 0.0);
-  EXPECT_NE(full.snapshot().behaviour_output[at(Behaviour::wander)].left_mps, 0.0);
+  EXPECT_EQ(c.snapshot().behaviour_output[index_of(Behaviour::obstacle_avoid)].left_mps, 0.0);
+  EXPECT_EQ(c.snapshot().behaviour_output[index_of(Behaviour::wander)].left_mps, 0.0);
+  EXPECT_NE(full.snapshot().behaviour_output[index_of(Behaviour::obstacle_avoid)].left_mps, 0.0);
+  EXPECT_NE(full.snapshot().behaviour_output[index_of(Behaviour::wander)].left_mps, 0.0);
   EXPECT_FALSE(a.beacon_on);  // the signal-bin reflex is off
   EXPECT_TRUE(a_full.beacon_on);
 }

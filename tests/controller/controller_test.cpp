@@ -8,20 +8,13 @@
 #include <cmath>
 
 #include "endoswarm/controller/params.hpp"
+#include "controller/perception_support.hpp"
 
 namespace endoswarm::controller {
 namespace {
 
 using nlohmann::json;
-
-Perception with_blob(Perception p, BlobKind kind, double bearing_rad, double distance_m) {
-  p.blobs[p.blob_count++] = {kind, bearing_rad, distance_m};
-  return p;
-}
-
-std::size_t at(Behaviour b) {
-  return static_cast<std::size_t>(b);
-}
+using test::with_blob;
 
 // Default parameters with certain attempts and no wander turn noise.
 // Patterns that succeed with the given probability and may restart at once
@@ -79,8 +72,8 @@ TEST(Coordination, ActiveFapInhibitsEveryOtherMotorCommand) {
   const Action a = c.tick(p);
   const Snapshot& s = c.snapshot();
   ASSERT_EQ(s.active_fap, Fap::pickup);
-  EXPECT_NE(s.behaviour_output[at(Behaviour::obstacle_avoid)].left_mps, 0.0);
-  const MotorOutput fap = s.behaviour_output[at(Behaviour::pickup_rubbish)];
+  EXPECT_NE(s.behaviour_output[index_of(Behaviour::obstacle_avoid)].left_mps, 0.0);
+  const MotorOutput fap = s.behaviour_output[index_of(Behaviour::pickup_rubbish)];
   EXPECT_DOUBLE_EQ(a.left_wheel_mps, fap.left_mps);
   EXPECT_DOUBLE_EQ(a.right_wheel_mps, fap.right_mps);
   EXPECT_GT(a.right_wheel_mps, a.left_wheel_mps);  // turning left towards the rubbish
@@ -125,7 +118,7 @@ TEST(Coordination, ObstacleEchoIsHeldForAFewTicks) {
   p.sonar_left_m = 0.5;
   c.tick(p);
   const auto at_obstacle = [&] {
-    return c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)];
+    return c.snapshot().behaviour_output[index_of(Behaviour::obstacle_avoid)];
   };
   EXPECT_GT(at_obstacle().left_mps - at_obstacle().right_mps, 0.05);
   // The ray loses the obstacle: the held echo keeps turning the robot right.
@@ -156,7 +149,7 @@ TEST(Wander, UnstimulatedRobotExploresAndHormonesDampIt) {
   double calm_forward = 0.0;
   for (int t = 0; t < 20; ++t) {
     calm.tick(p);
-    const MotorOutput w = calm.snapshot().behaviour_output[at(Behaviour::wander)];
+    const MotorOutput w = calm.snapshot().behaviour_output[index_of(Behaviour::wander)];
     calm_forward = w.left_mps + w.right_mps;
   }
   // forward_fraction * max speed, both wheels
@@ -164,7 +157,7 @@ TEST(Wander, UnstimulatedRobotExploresAndHormonesDampIt) {
   Controller stirred(default_params(), BodyLimits{}, 9);
   p.sonar_left_m = p.sonar_right_m = 0.2;
   for (int t = 0; t < 20; ++t) stirred.tick(p);
-  const MotorOutput w = stirred.snapshot().behaviour_output[at(Behaviour::wander)];
+  const MotorOutput w = stirred.snapshot().behaviour_output[index_of(Behaviour::wander)];
   EXPECT_LT(w.left_mps + w.right_mps, 0.6 * calm_forward);
 }
 
@@ -231,15 +224,15 @@ TEST(Wander, RestlessTurnOverridesTheNetworksForItsDuration) {
     for (a = c.tick(echoes); spinning(a) && turning_ticks < 100; a = c.tick(echoes)) {
       ++turning_ticks;
       EXPECT_EQ(a.right_wheel_mps, direction) << seed;
-      EXPECT_EQ(c.snapshot().behaviour_output[at(Behaviour::wander)].right_mps, direction);
-      EXPECT_NE(c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)].left_mps, 0.0);
+      EXPECT_EQ(c.snapshot().behaviour_output[index_of(Behaviour::wander)].right_mps, direction);
+      EXPECT_NE(c.snapshot().behaviour_output[index_of(Behaviour::obstacle_avoid)].left_mps, 0.0);
     }
     const double turn_s = turning_ticks * 0.1;
     EXPECT_GE(turn_s, 0.5 * params->wander.restless_turn_s - 1e-9) << seed;
     EXPECT_LE(turn_s, 1.5 * params->wander.restless_turn_s + 0.1 + 1e-9) << seed;
     // After the turn, the networks' sum drives: avoid's own turn and brake
     // (wander is 0 here), clamped to the wheels' limit, not the spin.
-    const MotorOutput avoid = c.snapshot().behaviour_output[at(Behaviour::obstacle_avoid)];
+    const MotorOutput avoid = c.snapshot().behaviour_output[index_of(Behaviour::obstacle_avoid)];
     const double max = BodyLimits{}.max_wheel_speed_mps;
     EXPECT_NEAR(a.left_wheel_mps, std::clamp(avoid.left_mps, -max, max), 1e-12) << seed;
     EXPECT_NEAR(a.right_wheel_mps, std::clamp(avoid.right_mps, -max, max), 1e-12) << seed;

@@ -16,12 +16,6 @@ namespace {
 using nlohmann::json;
 using ::testing::HasSubstr;
 
-std::vector<std::string> error_paths(const json& problem) {
-  std::vector<std::string> paths;
-  for (const auto& e : problem["errors"]) paths.push_back(e["path"].get<std::string>());
-  return paths;
-}
-
 class Abuse : public ApiFixture {};
 
 class AbuseWithToken : public ApiFixture {

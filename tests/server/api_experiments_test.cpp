@@ -13,12 +13,6 @@ using ::testing::HasSubstr;
 
 class Experiments : public ApiFixture {};
 
-std::vector<std::string> error_paths(const json& problem) {
-  std::vector<std::string> paths;
-  for (const auto& e : problem["errors"]) paths.push_back(e["path"].get<std::string>());
-  return paths;
-}
-
 TEST_F(Experiments, CreatesAnExperimentWithItsRunsAndSeeds) {
   const auto response = post("/api/experiments", valid_request());
   ASSERT_EQ(response.result_int(), 201) << response.body();

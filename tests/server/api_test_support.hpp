@@ -9,13 +9,22 @@
 #include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "service/api.hpp"
 #include "service/worker_pool.hpp"
 #include "store/temp_dir.hpp"
 
 namespace endoswarm::service::testing {
+
+/// The JSON pointers a problem+json body's `errors` list names, in order.
+inline std::vector<std::string> error_paths(const nlohmann::json& problem) {
+  std::vector<std::string> paths;
+  for (const auto& e : problem["errors"]) paths.push_back(e["path"].get<std::string>());
+  return paths;
+}
 
 /// A quick, deterministic stand-in for the simulation: two checkpoints whose
 /// counts depend on the robots and the seed, and one trace row per robot.

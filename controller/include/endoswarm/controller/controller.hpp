@@ -37,6 +37,10 @@ enum class Behaviour : std::uint8_t {
   recharge,
 };
 inline constexpr std::size_t behaviour_count = 11;
+/// A behaviour's position in per-behaviour arrays (Snapshot::behaviour_output, ...).
+constexpr std::size_t index_of(Behaviour behaviour) noexcept {
+  return static_cast<std::size_t>(behaviour);
+}
 std::string_view behaviour_name(Behaviour behaviour) noexcept;
 
 /// The fixed action patterns, or none when the summed networks drive.

@@ -226,7 +226,7 @@ struct AblationParams {
   /// Per gland, in parameter-file order (only read when constant_hormones).
   std::vector<double> constant_concentration;
 
-  bool is_disabled(Behaviour b) const noexcept { return disabled[static_cast<std::size_t>(b)]; }
+  bool is_disabled(Behaviour b) const noexcept { return disabled[index_of(b)]; }
 };
 
 struct Params {
