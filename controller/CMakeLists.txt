@@ -10,3 +10,4 @@ target_link_libraries(endoswarm_controller
 endoswarm_embed(endoswarm_controller NAMESPACE endoswarm::controller::data
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/params/default.json)
 endoswarm_build_speed(endoswarm_controller PCH <nlohmann/json.hpp> <Eigen/Core> <vector> <string>)
+endoswarm_hot_code(endoswarm_controller)

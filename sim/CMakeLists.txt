@@ -10,3 +10,4 @@ target_link_libraries(endoswarm_sim
   PRIVATE box2d::box2d endoswarm::options)
 endoswarm_embed(endoswarm_sim NAMESPACE endoswarm::sim::data FILES ${sim_scenarios})
 endoswarm_build_speed(endoswarm_sim PCH <nlohmann/json.hpp> <box2d/box2d.h> <vector> <string>)
+endoswarm_hot_code(endoswarm_sim)

@@ -27,6 +27,9 @@ function(endoswarm_test_suite name)
 endfunction()
 
 endoswarm_test_suite(controller_tests DIR controller LIBS endoswarm::controller Eigen3::Eigen)
+# It replaces the global operator new and delete: that must be a translation
+# unit of its own, or GCC inlines the replacements into the other tests.
+set_source_files_properties(controller/allocation_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endoswarm_test_suite(sim_tests DIR sim LIBS endoswarm::sim)
 endoswarm_test_suite(store_tests DIR store LIBS endoswarm::store)
 endoswarm_test_suite(service_tests DIR server LIBS endoswarm::service)

@@ -268,7 +268,7 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
     flush();
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<beast::tcp_stream, false> ws_;
   std::shared_ptr<LiveHub> hub_;
   std::shared_ptr<const LiveSessionOptions> options_;
   http::request<http::string_body> request_;
