@@ -8,7 +8,8 @@
 #     and optimised once per batch rather than once per file.
 #   - ccache, when the machine has it (never required): ENDOSWARM_CCACHE=OFF to
 #     leave it out. Paths are made relative to the source tree, so a second clone
-#     on the same machine hits the same cache.
+#     on the same machine hits the same cache, except for the test suites, whose
+#     ENDOSWARM_SOURCE_DIR definition names the clone.
 # Both switches are build-time only: what is compiled, and so every result, is
 # the same with them on or off (the determinism hash tests run either way).
 option(ENDOSWARM_PCH "Precompile heavy third-party headers per target" ON)

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,8 +75,7 @@ TEST(Readme, TheCurlSessionAsWrittenPrintsTheWholeCsv) {
   const std::vector<std::string> rows(header + 1, printed.end());
   EXPECT_EQ(rows.size(), expected_rows) << result.out;
   const auto id = std::to_string(experiment["id"].get<std::int64_t>());
-  const auto csv =
-      server.get("/api/experiments/" + id + "/results.csv").body;
+  const auto csv = server.get("/api/experiments/" + id + "/results.csv").body;
   EXPECT_EQ(std::vector<std::string>(header, printed.end()), lines_of(csv));
   // What it printed while polling ends with the finished status.
   EXPECT_NE(result.out.find("succeeded 15 of 15"), std::string::npos) << result.out;
