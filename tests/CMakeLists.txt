@@ -33,7 +33,7 @@ set_source_files_properties(controller/allocation_test.cpp PROPERTIES SKIP_UNITY
 endoswarm_test_suite(sim_tests DIR sim LIBS endoswarm::sim)
 endoswarm_test_suite(store_tests DIR store LIBS endoswarm::store)
 endoswarm_test_suite(service_tests DIR server LIBS endoswarm::service)
-endoswarm_test_suite(cli_tests DIR cli LIBS nlohmann_json::nlohmann_json)
+endoswarm_test_suite(cli_tests DIR cli LIBS endoswarm::sim SQLite::SQLite3)
 if(TARGET cli_tests)
   add_dependencies(cli_tests endoswarm)
   target_compile_definitions(cli_tests PRIVATE ENDOSWARM_EXE="$<TARGET_FILE:endoswarm>")

@@ -174,6 +174,11 @@ void run_plan(const RunOptions& o, bool speed_given) {
     config.trace_interval_s = o.trace ? interval : 0.0;
     if (auto problems = sim::validate(config); !problems.empty())
       throw ValidationError("run --plan --index " + std::to_string(index), problems);
+    // On stderr, so that stdout keeps one line per finished run: a job's log
+    // shows which index was under way when a task was killed.
+    std::cerr << "run " << index << " of plan " << plan.id << ": started, " << config.robots
+              << " robots, seed " << config.seed << "\n"
+              << std::flush;
     const auto result = sim::run(config);
     // The CSVs first, the JSON last: a run-I.json means the run is complete.
     if (o.trace)

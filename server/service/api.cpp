@@ -862,17 +862,27 @@ Response Routes::default_params() {
 }
 
 Response Routes::health() {
-  // Unhealthy when the database cannot be read, or when the last write that was
+  // Unhealthy when the database cannot be read, when the last write that was
   // to store data failed for want of storage (a full disk) and none has
-  // succeeded since: reads still answer then, but results are being lost.
+  // succeeded since (reads still answer then, but results are being lost), or
+  // when the file's schema is not the one this binary writes (another
+  // endoswarm migrated it meanwhile).
   const bool readable = api_.store_.ping();
   const auto write_failure = api_.store_.write_failure();
-  const bool database_ok = readable && !write_failure;
-  json body = {{"status", database_ok ? "ok" : "unhealthy"},
-               {"database", !readable       ? std::string("failing")
-                            : write_failure ? "error: " + *write_failure
-                                            : std::string("ok")},
-               {"schema_version", store::latest_schema_version()},
+  // -1: the version could not be read.
+  const int schema_version = readable ? api_.store_.schema_version().value_or(-1) : -1;
+  const int expected_version = store::latest_schema_version();
+  std::string database = "ok";
+  if (schema_version < 0)
+    database = "failing";
+  else if (write_failure)
+    database = "error: " + *write_failure;
+  else if (schema_version != expected_version)
+    database = "error: the file's schema version is " + std::to_string(schema_version) +
+               ", this endoswarm writes version " + std::to_string(expected_version);
+  json body = {{"status", database == "ok" ? "ok" : "unhealthy"},
+               {"database", database},
+               {"schema_version", schema_version >= 0 ? json(schema_version) : json(nullptr)},
                {"workers", api_.workers_.size()},
                {"busy_workers", api_.workers_.busy()}};
   if (readable) {

@@ -653,6 +653,15 @@ bool Store::ping() noexcept {
   }
 }
 
+std::optional<int> Store::schema_version() noexcept {
+  try {
+    auto connection = reader();
+    return static_cast<int>(connection->scalar("PRAGMA user_version"));
+  } catch (...) {
+    return std::nullopt;
+  }
+}
+
 std::string Store::integrity_check() {
   auto connection = reader();
   auto select = connection->prepare("PRAGMA integrity_check");

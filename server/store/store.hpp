@@ -87,6 +87,9 @@ class Store {
   QueueStats queue_stats();
   /// A trivial query on a reader connection; false if the database fails.
   bool ping() noexcept;
+  /// The file's schema version as the file says it (PRAGMA user_version);
+  /// nullopt if it cannot be read.
+  std::optional<int> schema_version() noexcept;
   /// Why the last write that was to store data (an experiment, a run's results
   /// or trace) failed for want of storage, e.g. "database or disk is full"
   /// (SQLite's text for the code); empty once such a write succeeds again.

@@ -1,5 +1,6 @@
 # Google Benchmark programs; build them in the release preset and run them by hand:
 #   build/release/tests/bench/bench_controller
+# `ctest -L bench` runs each once, as scripts/test does.
 find_package(benchmark REQUIRED)
 function(endoswarm_benchmark name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
@@ -11,6 +12,12 @@ function(endoswarm_benchmark name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark endoswarm::options)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  # Each benchmark also runs once under CTest (label `bench`), with the least
+  # time Google Benchmark allows, so that CI sees it execute; alone, so that its
+  # load does not disturb the tests that measure time. The figures come from
+  # runs by hand (docs/development.md).
+  add_test(NAME bench.${name} COMMAND ${name} --benchmark_min_time=0.001)
+  set_tests_properties(bench.${name} PROPERTIES LABELS bench RUN_SERIAL ON)
 endfunction()
 
 endoswarm_benchmark(bench_controller SOURCES controller_bench.cpp LIBS endoswarm::controller)

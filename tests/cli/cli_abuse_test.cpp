@@ -154,7 +154,8 @@ TEST(Abuse, RawPathTraversalTargetsNeverLeaveTheWebRoot) {
     http::response<http::string_body> response;
     beast::error_code error;
     http::read(connection.stream, buffer, response, error);
-    if (error) continue;  // a target the parser refuses: the connection is dropped
+    // Every target is a well-formed request line: each gets an answer.
+    ASSERT_FALSE(error) << error.message();
     EXPECT_GE(response.result_int(), 400u);
     EXPECT_EQ(response.body().find(secret), std::string::npos);
   }

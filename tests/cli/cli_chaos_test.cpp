@@ -115,6 +115,11 @@ TEST(Chaos, SigtermMidSweepExitsWithinTheGracePeriodAndLosesNothing) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("[ measure  ] SIGTERM with --grace-s 0.3 and 2 busy workers: exited after %.2f s\n",
                 exit_s);
+    // It waits out the grace period, then stops the runs rather than letting
+    // them finish (each has about 2 s of wall time left at speed 30): a second
+    // beyond the grace covers requeueing and closing the database.
+    EXPECT_GE(exit_s, 0.3);
+    EXPECT_LT(exit_s, 0.3 + 1.0);
     EXPECT_NE(server.log().find("event=shutdown_done requeued_runs=2"), std::string::npos)
         << server.log();
   }

@@ -37,12 +37,13 @@ ProcessResult endoswarm(std::vector<std::string> args) {
   return run_process(args);
 }
 
-// A child with its output discarded, for a test to kill.
-pid_t spawn_quiet(const std::vector<std::string>& argv) {
+// A child with stdout discarded and stderr in `stderr_path`, for a test to kill.
+pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& stderr_path) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -105,16 +106,26 @@ TEST(Cluster, ArrayWithKilledAndRetriedTasksCollectsToTheSweep) {
                                     "--index",     index, "--out",  out};
   };
   // Indices 1 and 4 are killed mid-run first (paced at 10x real time, a
-  // 300 s run needs 30 s of wall time; the kill comes once it computes).
+  // 300 s run needs 30 s of wall time; the kill comes once the task has said
+  // it started the run and has computed for a while since).
   for (const std::string index : {"1", "4"}) {
     auto argv = task(index);
-    argv.insert(argv.end(), {"--speed", "10"});
-    const pid_t pid = spawn_quiet(argv);
+    argv.insert(argv.end(), {"--speed", "10", "--trace"});
+    const auto task_log = dir.file("task-" + index + ".log");
+    const pid_t pid = spawn_logged(argv, task_log);
     ASSERT_GT(pid, 0);
-    EXPECT_TRUE(eventually([&] { return cpu_ticks(pid) > 0; }, 30s));
+    const auto started = "run " + index + " of plan " + plan_id + ": started";
+    ASSERT_TRUE(eventually(
+        [&] { return read_bytes(task_log).find(started) != std::string::npos; }, 30s))
+        << read_bytes(task_log);
+    const long ticks_at_start = cpu_ticks(pid);
+    EXPECT_TRUE(eventually([&] { return cpu_ticks(pid) > ticks_at_start; }, 30s));
     kill(pid, SIGKILL);
     EXPECT_EQ(wait_status(pid), 128 + SIGKILL);
-    EXPECT_FALSE(fs::exists(out + "/run-" + index + ".json"));
+    // Killed mid-run: neither its result nor its trace, whole or partial.
+    for (const auto& entry : fs::directory_iterator(out))
+      EXPECT_EQ(entry.path().filename().string().find("run-" + index), std::string::npos)
+          << entry.path();
   }
   // Then every index in its own process, two at a time; index 0 runs twice
   // (a retried task replaces its own file).

@@ -1,6 +1,7 @@
 // `endoswarm reproduce` through the real executable (and a real gnuplot): a
 // tiny study writes a report with every finding, the statistics and figures
 // that exist beside it; and `--controller fsm` on run gives glandless results.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "cli/run_process.hpp"
+#include "endoswarm/sim/findings.hpp"
 
 namespace {
 
@@ -42,13 +44,34 @@ TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
                    (dir / "doc" / "reproduction").string(), "--report", report.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string md = read(report);
-  // Every finding, by its statement, with a verdict.
-  for (const char* needle :
-       {"median total collected rises strictly", "five robots collect a median of at least 18",
-        "collected per robot falls", "Robots recharge", "The beacon is used",
-        "Flocking (mean nearest-neighbour distance)"})
-    EXPECT_NE(md.find(needle), std::string::npos) << needle;
-  EXPECT_NE(md.find("**NOT EVALUATED**"), std::string::npos);  // no 5 robots in this study
+  // Every finding the library knows, by its statement, with a verdict, in the
+  // main study's table (the study's one checkpoint, 20 s, is early and late).
+  endoswarm::sim::StudySummary no_study;
+  no_study.checkpoints_s = {20};
+  endoswarm::sim::FindingThresholds thresholds;
+  thresholds.early_s = thresholds.late_s = 20;
+  const auto findings = endoswarm::sim::evaluate_findings(no_study, thresholds);
+  EXPECT_EQ(findings.size(), 12u);
+  const auto main_study = md.substr(0, md.find("## Ablation"));
+  const auto verdict_of = [&](const std::string& statement) -> std::string {
+    const auto cell = "| " + statement + " | **";
+    const auto at = main_study.find(cell);
+    if (at == std::string::npos) return "missing";
+    const auto from = at + cell.size();
+    return main_study.substr(from, main_study.find("**", from) - from);
+  };
+  for (const auto& finding : findings)
+    EXPECT_THAT(verdict_of(finding.statement),
+                ::testing::AnyOf("HOLDS", "DOES NOT HOLD", "NOT EVALUATED"))
+        << finding.id << ": " << finding.statement;
+  // No five robots in this study: the findings about five robots are not evaluated.
+  for (const char* id : {"five_collect_most", "five_smallest_iqr", "plateau_after_five",
+                         "interference_after_five", "blocking_after_five"}) {
+    const auto it = std::find_if(findings.begin(), findings.end(),
+                                 [&](const auto& f) { return f.id == id; });
+    ASSERT_NE(it, findings.end()) << id;
+    EXPECT_EQ(verdict_of(it->statement), "NOT EVALUATED") << id;
+  }
   // The sections: main study, ablation (11 behaviours + constant hormones), FSM, world2.
   for (const char* needle : {"## world1, neural-endocrine", "## Ablation", "| seek_bin |",
                              "| hormones constant |", "## world1, FSM baseline",

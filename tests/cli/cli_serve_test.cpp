@@ -3,6 +3,7 @@
 // graceful SIGTERM, many concurrent clients, and the health and migrate commands.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sqlite3.h>
 
 #include <atomic>
 #include <boost/asio/connect.hpp>
@@ -108,6 +109,11 @@ TEST(Serve, RecoversFromKillNineAndFinishesEveryRunOnce) {
     std::set<std::pair<double, int>> keys;
     for (const auto& row : trace["rows"]) keys.insert({row[0].get<double>(), row[1].get<int>()});
     EXPECT_EQ(keys.size(), trace["rows"].size());
+    std::set<std::pair<double, int>> expected_keys;
+    for (int sample = 0; sample <= 18; ++sample)
+      for (int robot = 0; robot < run["robots"].get<int>(); ++robot)
+        expected_keys.insert({5.0 * sample, robot});
+    EXPECT_EQ(keys, expected_keys) << "run " << run["id"];
   }
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(30s), 0);
@@ -238,6 +244,32 @@ TEST(Health, ExitsZeroOnlyForAHealthyService) {
   EXPECT_EQ(run_process({ENDOSWARM_EXE, "health", "--url", url}).status, 1);
   EXPECT_EQ(run_process({ENDOSWARM_EXE, "health", "--url", "https://127.0.0.1:1"}).status, 2);
   EXPECT_EQ(run_process({ENDOSWARM_EXE, "health", "--url", "http://127.0.0.1:1/x"}).status, 2);
+}
+
+TEST(Health, ExitsOneWithTheCauseWhileTheServiceIsDegraded) {
+  TempDir dir;
+  const auto db = dir.file("db.sqlite");
+  ServerProcess server({"--db", db, "--workers", "1", "--web-root", ""}, dir.file("log"));
+  const auto url = "http://127.0.0.1:" + std::to_string(server.port());
+  // Another process holds the write lock past the server's 5 s busy timeout:
+  // the submission cannot be stored, and health answers 503 with the cause.
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const json request = {{"scenario", "world1"}, {"robot_counts", {1}},   {"runs_per_count", 1},
+                        {"duration_s", 5},      {"checkpoints_s", {5}}};
+  EXPECT_EQ(server.post("/api/experiments", request).status, 503);
+  const auto degraded = run_process({ENDOSWARM_EXE, "health", "--url", url});
+  EXPECT_EQ(degraded.status, 1) << degraded.out << degraded.err;
+  EXPECT_EQ(degraded.out.rfind("unhealthy: 503 ", 0), 0u) << degraded.out;
+  EXPECT_NE(degraded.out.find("database is locked"), std::string::npos) << degraded.out;
+  ASSERT_EQ(sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  // The lock released, the next stored write makes it healthy again.
+  EXPECT_EQ(server.post("/api/experiments", request).status, 201);
+  const auto healthy = run_process({ENDOSWARM_EXE, "health", "--url", url});
+  EXPECT_EQ(healthy.status, 0) << healthy.out << healthy.err;
+  EXPECT_EQ(healthy.out.rfind("healthy: 200 ", 0), 0u) << healthy.out;
 }
 
 TEST(Migrate, CreatesASchemaAndRefusesForeignFilesUntouched) {

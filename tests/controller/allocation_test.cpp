@@ -1,54 +1,96 @@
-// A control tick allocates nothing: the global operator new is replaced in this
-// file (it is part of the controller_tests executable) to count allocations
-// while `counting` is set.
+// A control tick allocates nothing: every heap allocation of the process is
+// counted while `counting` is set, whichever way it is asked for (operator new,
+// malloc, calloc, realloc, aligned allocation). Under a sanitizer the
+// sanitizer's allocator reports each one through its malloc hook; otherwise
+// this file (a translation unit of its own in controller_tests) interposes
+// glibc's allocation functions.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/params.hpp"
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define ENDOSWARM_SANITIZED_ALLOCATOR 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define ENDOSWARM_SANITIZED_ALLOCATOR 1
+#endif
 
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
 
-void* allocate(std::size_t size) {
+void count_allocation() {
   if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
+}
+// Keeps the optimiser from eliding an allocation whose memory is never used.
+void keep(const void* p) {
+  asm volatile("" : : "g"(p) : "memory");
 }
 }  // namespace
 
-void* operator new(std::size_t size) {
-  return allocate(size);
+#ifdef ENDOSWARM_SANITIZED_ALLOCATOR
+#include <sanitizer/allocator_interface.h>
+
+namespace {
+void on_malloc(const volatile void*, std::size_t) {
+  count_allocation();
 }
-void* operator new[](std::size_t size) {
-  return allocate(size);
+void on_free(const volatile void*) {}
+const bool hooks_installed = __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free) != 0;
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t count, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+void __libc_free(void* p);
+
+void* malloc(std::size_t size) {
+  count_allocation();
+  return __libc_malloc(size);
 }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return allocate(size);
-  } catch (...) {
-    return nullptr;
-  }
+void* calloc(std::size_t count, std::size_t size) {
+  count_allocation();
+  return __libc_calloc(count, size);
 }
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return operator new(size, tag);
+void* realloc(void* p, std::size_t size) {
+  count_allocation();
+  return __libc_realloc(p, size);
 }
-void operator delete(void* p) noexcept {
-  std::free(p);
+void* memalign(std::size_t alignment, std::size_t size) {
+  count_allocation();
+  return __libc_memalign(alignment, size);
 }
-void operator delete[](void* p) noexcept {
-  std::free(p);
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  count_allocation();
+  return __libc_memalign(alignment, size);
 }
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  count_allocation();
+  void* p = __libc_memalign(alignment, size);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
 }
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
+void free(void* p) {
+  __libc_free(p);
 }
+}
+namespace {
+const bool hooks_installed = true;
+}  // namespace
+#endif
 
 namespace endoswarm::controller {
 namespace {
@@ -78,12 +120,25 @@ TEST(Allocation, ThousandTicksAllocateNothing) {
   counting = false;
   EXPECT_EQ(allocations.load(), 0);
   EXPECT_TRUE(std::isfinite(sum));
-  // The counter does count: a vector allocation is seen.
+  // The counter does count: operator new (twice: the vector and its
+  // elements), malloc, calloc, realloc and aligned new are each seen.
+  ASSERT_TRUE(hooks_installed);
   counting = true;
   std::vector<int>* v = new std::vector<int>(10);
+  void* m = std::malloc(24);
+  void* z = std::calloc(3, 8);
+  m = std::realloc(m, 4096);
+  auto* aligned = new (std::align_val_t{64}) double[4];
   counting = false;
+  keep(v);
+  keep(m);
+  keep(z);
+  keep(aligned);
+  ::operator delete[](aligned, std::align_val_t{64});
+  std::free(z);
+  std::free(m);
   delete v;
-  EXPECT_EQ(allocations.load(), 2);
+  EXPECT_EQ(allocations.load(), 6);
 }
 
 }  // namespace

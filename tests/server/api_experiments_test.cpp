@@ -2,6 +2,11 @@
 // with its status code and problem+json fields.
 #include <gmock/gmock.h>
 
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <filesystem>
+
 #include "api_test_support.hpp"
 #include "endoswarm/sim/seeds.hpp"
 
@@ -11,7 +16,28 @@ namespace {
 using nlohmann::json;
 using ::testing::HasSubstr;
 
-class Experiments : public ApiFixture {};
+/// Renames an experiment through a connection of its own, as another process would.
+void rename_behind_the_service(const std::filesystem::path& database, std::int64_t id,
+                        const std::string& name) {
+  sqlite3* connection = nullptr;
+  ASSERT_EQ(sqlite3_open(database.c_str(), &connection), SQLITE_OK);
+  sqlite3_stmt* update = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(connection, "UPDATE experiments SET name = ?1 WHERE id = ?2", -1,
+                               &update, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_text(update, 1, name.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(update, 2, id);
+  EXPECT_EQ(sqlite3_step(update), SQLITE_DONE);
+  sqlite3_finalize(update);
+  sqlite3_close(connection);
+}
+
+class Experiments : public ApiFixture {
+ protected:
+  void rename_in_database(std::int64_t id, const std::string& name) {
+    rename_behind_the_service(dir_.file("endoswarm.sqlite"), id, name);
+  }
+};
 
 TEST_F(Experiments, CreatesAnExperimentWithItsRunsAndSeeds) {
   const auto response = post("/api/experiments", valid_request());
@@ -177,17 +203,53 @@ TEST_F(Experiments, FinishedExperimentsShowBoxplotStatistics) {
   const auto& last = body["statistics"][3];
   EXPECT_EQ(last["robots"], 2);
   EXPECT_EQ(last["t_s"], 60.0);
+  // fake_run collects robots * 2 + seed % 3 by the last checkpoint, half of
+  // that (rounded down) by the first: every statistic is known exactly.
+  std::vector<double> last_counts;
+  for (const auto& run : store_.runs_of(id))
+    if (run.robots == 2) last_counts.push_back(4 + double(run.seed % 3));
+  ASSERT_EQ(last_counts.size(), 2u);
+  std::sort(last_counts.begin(), last_counts.end());
+  const double low = last_counts[0], high = last_counts[1];
+  const auto quantile = [&](double p) { return low + p * (high - low); };  // type 7, n = 2
   EXPECT_EQ(last["collected"]["n"], 2);
-  for (const char* key : {"min", "q1", "median", "q3", "max", "outliers"}) {
-    EXPECT_TRUE(last["collected"].contains(key)) << key;
-    EXPECT_TRUE(last["collected_per_robot"].contains(key)) << key;
-  }
-  EXPECT_LE(last["collected"]["min"].get<double>(), last["collected"]["max"].get<double>());
-  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["max"].get<double>(),
-                   last["collected"]["max"].get<double>() / 2);
-  // A second read comes from the cache and is identical.
-  EXPECT_EQ(get("/api/experiments/" + std::to_string(id)).body(),
-            get("/api/experiments/" + std::to_string(id)).body());
+  EXPECT_DOUBLE_EQ(last["collected"]["min"].get<double>(), low);
+  EXPECT_DOUBLE_EQ(last["collected"]["q1"].get<double>(), quantile(0.25));
+  EXPECT_DOUBLE_EQ(last["collected"]["median"].get<double>(), quantile(0.5));
+  EXPECT_DOUBLE_EQ(last["collected"]["q3"].get<double>(), quantile(0.75));
+  EXPECT_DOUBLE_EQ(last["collected"]["max"].get<double>(), high);
+  EXPECT_EQ(last["collected"]["outliers"], json::array());
+  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["min"].get<double>(), low / 2);
+  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["median"].get<double>(), quantile(0.5) / 2);
+  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["max"].get<double>(), high / 2);
+  const auto& first = body["statistics"][0];
+  EXPECT_EQ(first["robots"], 1);
+  EXPECT_EQ(first["t_s"], 30.0);
+  std::vector<double> first_counts;
+  for (const auto& run : store_.runs_of(id))
+    if (run.robots == 1) first_counts.push_back(double((2 + int(run.seed % 3)) / 2));
+  std::sort(first_counts.begin(), first_counts.end());
+  EXPECT_DOUBLE_EQ(first["collected"]["min"].get<double>(), first_counts.front());
+  EXPECT_DOUBLE_EQ(first["collected"]["max"].get<double>(), first_counts.back());
+}
+
+TEST_F(Experiments, AFinishedExperimentIsReadFromTheCacheUntilDeleted) {
+  const auto id = submit_and_finish();
+  const auto target = "/api/experiments/" + std::to_string(id);
+  const auto first_read = get(target).body();
+  // Renamed behind the service's back: only a cached body still shows the old name.
+  rename_in_database(id, "renamed behind the cache");
+  EXPECT_EQ(get(target).body(), first_read);
+  EXPECT_EQ(call(http::verb::delete_, target).result_int(), 204);
+  EXPECT_EQ(get(target).result_int(), 404);
+}
+
+TEST_F(Experiments, AnUnfinishedExperimentIsNeverCached) {
+  const auto id = json_of(post("/api/experiments", valid_request()))["id"].get<std::int64_t>();
+  const auto target = "/api/experiments/" + std::to_string(id);
+  EXPECT_EQ(json_of(get(target))["status"], "queued");
+  rename_in_database(id, "renamed while queued");
+  EXPECT_EQ(json_of(get(target))["name"], "renamed while queued");
 }
 
 TEST_F(Experiments, CancellingAFinishedExperimentAnswers409) {

@@ -1,6 +1,7 @@
 // Runs, events, traces (JSON and CSV), results.csv, scenarios, params, health,
 // the OpenAPI document and static files, through Api::handle.
 #include <gmock/gmock.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <cctype>
@@ -10,6 +11,7 @@
 
 #include "api_test_support.hpp"
 #include "service/problem.hpp"
+#include "store/migrator.hpp"
 
 namespace endoswarm::service::testing {
 namespace {
@@ -65,7 +67,20 @@ TEST_F(Runs, TraceFiltersByRobotTimeAndFields) {
   const auto base = "/api/runs/" + std::to_string(first_run_of(id)) + "/trace";
   EXPECT_EQ(get(base + "?format=csv&robot=1&fields=x_m,c_energy").body(),
             "t_s,robot,x_m,c_energy\n1,1,1.5,0.3333333333333333\n");
-  EXPECT_EQ(get(base + "?format=csv&from_s=2").body(), get(base + "?format=csv&to_s=0.5").body());
+  // The fake run's rows are both at t = 1 s: bounds on either side keep none,
+  // bounds around it keep both, and the bounds are inclusive.
+  const std::string header =
+      "t_s,robot,x_m,y_m,theta_rad,speed_mps,battery,carrying,beacon,crashed,behaviour,"
+      "a_energy,c_energy\n";
+  const std::string both = get(base + "?format=csv").body();
+  ASSERT_EQ(both.substr(0, header.size()), header);
+  ASSERT_EQ(std::count(both.begin(), both.end(), '\n'), 3);
+  EXPECT_EQ(get(base + "?format=csv&from_s=2").body(), header);
+  EXPECT_EQ(get(base + "?format=csv&to_s=0.5").body(), header);
+  EXPECT_EQ(get(base + "?format=csv&from_s=0.5").body(), both);
+  EXPECT_EQ(get(base + "?format=csv&to_s=2").body(), both);
+  EXPECT_EQ(get(base + "?format=csv&from_s=1&to_s=1").body(), both);
+  EXPECT_EQ(get(base + "?format=csv&from_s=0.5&to_s=0.9").body(), header);
   const auto trace = json_of(get(base + "?fields=carrying,beacon,crashed,behaviour"));
   EXPECT_EQ(trace["columns"], json({"t_s", "robot", "carrying", "beacon", "crashed", "behaviour"}));
   ASSERT_EQ(trace["rows"].size(), 2u);
@@ -105,6 +120,24 @@ TEST_F(Runs, ScenariosParamsAndHealth) {
   EXPECT_EQ(health["queue_depth"], 4);
   EXPECT_EQ(health["busy_workers"], 0);
   EXPECT_EQ(health["workers"], 1);
+}
+
+TEST_F(Runs, HealthReadsTheSchemaVersionFromTheFile) {
+  const int latest = store::latest_schema_version();
+  EXPECT_EQ(json_of(get("/api/health"))["schema_version"], latest);
+  // A newer endoswarm migrated the file behind this one's back.
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(dir_.file("endoswarm.sqlite").c_str(), &other), SQLITE_OK);
+  const auto newer = "PRAGMA user_version = " + std::to_string(latest + 1);
+  ASSERT_EQ(sqlite3_exec(other, newer.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  const auto health = get("/api/health");
+  EXPECT_EQ(health.result_int(), 503);
+  const auto body = json_of(health);
+  EXPECT_EQ(body["status"], "unhealthy");
+  EXPECT_EQ(body["schema_version"], latest + 1);
+  EXPECT_EQ(body["database"], "error: the file's schema version is " + std::to_string(latest + 1) +
+                                  ", this endoswarm writes version " + std::to_string(latest));
 }
 
 TEST_F(Runs, HeadAnswersLikeGetWithoutABody) {

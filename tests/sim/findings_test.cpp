@@ -90,6 +90,11 @@ TEST(Findings, Rise1200AllowsTiesButNotFalls) {
   EXPECT_EQ(verdict(s, "rise_1200"), Verdict::holds);
   count(s, 4).total[1].median = 13;  // a fall from 3 to 4
   EXPECT_EQ(verdict(s, "rise_1200"), Verdict::does_not_hold);
+  s.checkpoints_s = {300, 600};  // no checkpoint at 1200 s
+  EXPECT_EQ(verdict(s, "rise_1200"), Verdict::not_evaluated);
+  s = paper_like();
+  s.counts.erase(s.counts.begin() + 2);  // no 3 robots
+  EXPECT_EQ(verdict(s, "rise_1200"), Verdict::not_evaluated);
 }
 
 TEST(Findings, FiveCollectMostNeedsEighteenOfTwenty) {
@@ -110,6 +115,13 @@ TEST(Findings, FiveSmallestIqrAllowsOnePieceOfSlack) {
   count(s, 5).total[1].q1 = 17;  // five's IQR 3: more than one piece above 0.2
   count(s, 5).total[1].q3 = 20;
   EXPECT_EQ(verdict(s, "five_smallest_iqr"), Verdict::does_not_hold);
+  s.counts.erase(s.counts.begin(), s.counts.begin() + 4);
+  s.counts.resize(1);  // five robots alone: nothing to compare with
+  ASSERT_EQ(s.counts[0].robots, 5);
+  EXPECT_EQ(verdict(s, "five_smallest_iqr"), Verdict::not_evaluated);
+  s = paper_like();
+  s.checkpoints_s = {300, 600};
+  EXPECT_EQ(verdict(s, "five_smallest_iqr"), Verdict::not_evaluated);
 }
 
 TEST(Findings, PlateauAfterFiveAllowsTenPercent) {
@@ -127,6 +139,11 @@ TEST(Findings, InterferenceNeedsMoreCrashesBeyondFive) {
   EXPECT_EQ(verdict(s, "interference_after_five"), Verdict::holds);
   count(s, 6).crashes_per_run = count(s, 5).crashes_per_run;
   EXPECT_EQ(verdict(s, "interference_after_five"), Verdict::does_not_hold);
+  s.counts.resize(5);  // 1-5 only
+  EXPECT_EQ(verdict(s, "interference_after_five"), Verdict::not_evaluated);
+  s = paper_like();
+  s.counts.erase(s.counts.begin() + 4);  // no 5 robots
+  EXPECT_EQ(verdict(s, "interference_after_five"), Verdict::not_evaluated);
 }
 
 TEST(Findings, BlockingNeedsLongerWaitsAtTheEntranceBeyondFive) {
@@ -149,6 +166,10 @@ TEST(Findings, PerRobotFallsAtEachCheckpoint) {
   EXPECT_EQ(verdict(s, "per_robot_falls_1200"), Verdict::holds);
   count(s, 7).per_robot[1].median = count(s, 1).per_robot[1].median + 1;
   EXPECT_EQ(verdict(s, "per_robot_falls_1200"), Verdict::does_not_hold);
+  s.checkpoints_s = {600, 1200};  // no checkpoint at 300 s
+  EXPECT_EQ(verdict(s, "per_robot_falls_300"), Verdict::not_evaluated);
+  s.counts.resize(1);  // one robot count: nothing falls or rises
+  EXPECT_EQ(verdict(s, "per_robot_falls_1200"), Verdict::not_evaluated);
 }
 
 TEST(Findings, RobotsRechargeInLongRuns) {
@@ -166,6 +187,8 @@ TEST(Findings, BeaconUsed) {
   EXPECT_EQ(verdict(s, "beacon_used"), Verdict::holds);
   for (auto& c : s.counts) c.beacon_on_s_per_run = 0;
   EXPECT_EQ(verdict(s, "beacon_used"), Verdict::does_not_hold);
+  s.counts.clear();
+  EXPECT_EQ(verdict(s, "beacon_used"), Verdict::not_evaluated);
 }
 
 TEST(Findings, FlockingAndDispersionMeasured) {

@@ -70,12 +70,14 @@ TEST(ForagingGuard, MoreRobotsCollectMore) {
   // The findings code agrees where this study can judge.
   FindingThresholds t;
   t.early_s = t.late_s = guard_duration_s;
+  int judged = 0;
   for (const auto& f : evaluate_findings(s, t)) {
-    if (f.id == "beacon_used" ||
-        f.id == "flocking_dispersion_measured") {
+    if (f.id == "beacon_used" || f.id == "flocking_dispersion_measured") {
+      ++judged;
       EXPECT_EQ(f.verdict, Verdict::holds) << f.id << ": " << f.evidence;
     }
   }
+  EXPECT_EQ(judged, 2) << "a finding this guard checks is gone or renamed";
 }
 
 TEST(ForagingGuard, FsmBaselineForages) {
