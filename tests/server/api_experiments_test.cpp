@@ -193,44 +193,59 @@ TEST_F(Experiments, WrongMethodsAnswer405WithAllow) {
 }
 
 TEST_F(Experiments, FinishedExperimentsShowBoxplotStatistics) {
-  const auto id = submit_and_finish();
+  auto request = valid_request();
+  request["runs_per_count"] = 5;
+  const auto id = submit_and_finish(request);
   const auto body = json_of(get("/api/experiments/" + std::to_string(id)));
   EXPECT_EQ(body["status"], "succeeded");
-  EXPECT_EQ(body["progress"]["runs_done"], 4);
+  EXPECT_EQ(body["progress"]["runs_done"], 10);
   EXPECT_EQ(body["progress"]["fraction"], 1.0);
   EXPECT_EQ(body["progress"]["eta_s"], 0.0);
   ASSERT_EQ(body["statistics"].size(), 4u);  // 2 robot counts x 2 checkpoints
-  const auto& last = body["statistics"][3];
-  EXPECT_EQ(last["robots"], 2);
-  EXPECT_EQ(last["t_s"], 60.0);
-  // fake_run collects robots * 2 + seed % 3 by the last checkpoint, half of
-  // that (rounded down) by the first: every statistic is known exactly.
-  std::vector<double> last_counts;
-  for (const auto& run : store_.runs_of(id))
-    if (run.robots == 2) last_counts.push_back(4 + double(run.seed % 3));
-  ASSERT_EQ(last_counts.size(), 2u);
-  std::sort(last_counts.begin(), last_counts.end());
-  const double low = last_counts[0], high = last_counts[1];
-  const auto quantile = [&](double p) { return low + p * (high - low); };  // type 7, n = 2
-  EXPECT_EQ(last["collected"]["n"], 2);
-  EXPECT_DOUBLE_EQ(last["collected"]["min"].get<double>(), low);
-  EXPECT_DOUBLE_EQ(last["collected"]["q1"].get<double>(), quantile(0.25));
-  EXPECT_DOUBLE_EQ(last["collected"]["median"].get<double>(), quantile(0.5));
-  EXPECT_DOUBLE_EQ(last["collected"]["q3"].get<double>(), quantile(0.75));
-  EXPECT_DOUBLE_EQ(last["collected"]["max"].get<double>(), high);
-  EXPECT_EQ(last["collected"]["outliers"], json::array());
-  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["min"].get<double>(), low / 2);
-  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["median"].get<double>(), quantile(0.5) / 2);
-  EXPECT_DOUBLE_EQ(last["collected_per_robot"]["max"].get<double>(), high / 2);
-  const auto& first = body["statistics"][0];
-  EXPECT_EQ(first["robots"], 1);
-  EXPECT_EQ(first["t_s"], 30.0);
-  std::vector<double> first_counts;
-  for (const auto& run : store_.runs_of(id))
-    if (run.robots == 1) first_counts.push_back(double((2 + int(run.seed % 3)) / 2));
-  std::sort(first_counts.begin(), first_counts.end());
-  EXPECT_DOUBLE_EQ(first["collected"]["min"].get<double>(), first_counts.front());
-  EXPECT_DOUBLE_EQ(first["collected"]["max"].get<double>(), first_counts.back());
+  // fake_run collects robots * 2 + seed % 97 by the last checkpoint and half of
+  // that (rounded down) by the first, so every statistic is known exactly.
+  // With five runs, type-7 quartiles are the 2nd, 3rd and 4th sorted values;
+  // outliers lie beyond 1.5 IQR of them.
+  const auto expect_box = [&](const json& box, std::vector<double> values, double scale) {
+    std::sort(values.begin(), values.end());
+    ASSERT_EQ(values.size(), 5u);
+    EXPECT_EQ(box["n"], 5);
+    EXPECT_DOUBLE_EQ(box["min"].get<double>(), values[0] / scale);
+    EXPECT_DOUBLE_EQ(box["q1"].get<double>(), values[1] / scale);
+    EXPECT_DOUBLE_EQ(box["median"].get<double>(), values[2] / scale);
+    EXPECT_DOUBLE_EQ(box["q3"].get<double>(), values[3] / scale);
+    EXPECT_DOUBLE_EQ(box["max"].get<double>(), values[4] / scale);
+    const double fence = 1.5 * (values[3] - values[1]);
+    json outliers = json::array();
+    for (const double v : values)
+      if (v < values[1] - fence || v > values[3] + fence) outliers.push_back(v / scale);
+    EXPECT_EQ(box["outliers"], outliers) << box.dump();
+  };
+  const auto collected = [&](int robots, bool last) {
+    std::vector<double> values;
+    for (const auto& run : store_.runs_of(id)) {
+      if (run.robots != robots) continue;
+      const int total = robots * 2 + int(run.seed % 97);
+      values.push_back(last ? total : total / 2);
+    }
+    return values;
+  };
+  for (const int robots : {1, 2}) {
+    auto values = collected(robots, false);
+    std::sort(values.begin(), values.end());
+    ASSERT_EQ(std::adjacent_find(values.begin(), values.end()), values.end())
+        << "the seeds must give runs that differ, or the quartiles prove nothing";
+  }
+  const std::vector<std::pair<int, double>> groups = {{1, 30.0}, {1, 60.0}, {2, 30.0}, {2, 60.0}};
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const auto& [robots, t_s] = groups[g];
+    const auto& statistic = body["statistics"][g];
+    SCOPED_TRACE(statistic.dump());
+    EXPECT_EQ(statistic["robots"], robots);
+    EXPECT_EQ(statistic["t_s"], t_s);
+    expect_box(statistic["collected"], collected(robots, t_s == 60.0), 1.0);
+    expect_box(statistic["collected_per_robot"], collected(robots, t_s == 60.0), robots);
+  }
 }
 
 TEST_F(Experiments, AFinishedExperimentIsReadFromTheCacheUntilDeleted) {

@@ -30,7 +30,7 @@ inline std::vector<std::string> error_paths(const nlohmann::json& problem) {
 /// counts depend on the robots and the seed, and one trace row per robot.
 inline ExecutedRun fake_run(const store::ClaimedRun& claimed, RunControl& control) {
   ExecutedRun executed;
-  const int collected = claimed.run.robots * 2 + int(claimed.run.seed % 3);
+  const int collected = claimed.run.robots * 2 + int(claimed.run.seed % 97);
   executed.output.checkpoints = {{30.0, collected / 2, "[1]"}, {60.0, collected, "[2]"}};
   executed.output.events = {{1.0, 0, "pickup", true}};
   executed.output.metrics_json = R"({"collected":)" + std::to_string(collected) + "}";
