@@ -14,6 +14,7 @@
 #include "endoswarm/sim/stats.hpp"
 #include "service/csv.hpp"
 #include "service/experiment_config.hpp"
+#include "service/json_body.hpp"
 #include "service/problem.hpp"
 #include "store/migrator.hpp"
 
@@ -306,12 +307,16 @@ json Routes::request_json() {
                     "the request body must be JSON (Content-Type: application/json), not '" +
                         std::string(content_type) + "'");
   try {
-    return json::parse(request_.body());
-  } catch (const json::parse_error& e) {
+    return parse_json_body(request_.body());
+  } catch (const JsonBodyError& e) {
+    if (e.kind() == JsonBodyError::Kind::number_out_of_range)
+      throw HttpError(http::status::unprocessable_entity,
+                      "a number in the body is beyond the range of a double",
+                      {{e.pointer(), "is beyond the range of a double (about ±1.8e308)"}});
     HttpError error(http::status::bad_request,
-                    "malformed JSON at byte " + std::to_string(e.byte) + ": " + e.what(),
-                    {{"", "malformed JSON at byte " + std::to_string(e.byte)}});
-    error.extra["position"] = e.byte;
+                    "malformed JSON at byte " + std::to_string(e.byte()) + ": " + e.what(),
+                    {{"", "malformed JSON at byte " + std::to_string(e.byte())}});
+    error.extra["position"] = e.byte();
     throw error;
   }
 }

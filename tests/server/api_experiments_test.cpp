@@ -89,6 +89,25 @@ TEST_F(Experiments, RejectsMalformedJsonWith400AndThePosition) {
   EXPECT_EQ(experiments_stored(), 0);
 }
 
+TEST_F(Experiments, RejectsABodyThatGoesOnAfterANulByte) {
+  const std::string body = valid_request().dump() + std::string("\0xyz", 4);
+  const auto response = call(http::verb::post, "/api/experiments", body);
+  EXPECT_EQ(response.result_int(), 400);
+  EXPECT_EQ(json_of(response)["position"], body.size() - 3);
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
+TEST_F(Experiments, ANumberBeyondADoubleIsA422NamingItsField) {
+  for (const char* target : {"/api/experiments", "/api/experiments/import"}) {
+    auto body = valid_request().dump();
+    body.replace(body.find("\"duration_s\":60"), 16, "\"duration_s\":1e309");
+    const auto response = call(http::verb::post, target, body);
+    EXPECT_EQ(response.result_int(), 422) << target << ": " << response.body();
+    EXPECT_EQ(error_paths(json_of(response)), std::vector<std::string>{"/duration_s"}) << target;
+  }
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
 TEST_F(Experiments, ListsEveryInvalidFieldAtOnceWith422) {
   const json body = {{"scenario", "world9"},      {"robot_counts", {0, 3, 1001}},
                      {"runs_per_count", 0},       {"duration_s", 0.5},
