@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "store/instance_lock.hpp"
 #include "store/migrator.hpp"
 
 namespace endoswarm::cli {
@@ -13,10 +14,13 @@ void add_migrate_command(CLI::App& app, Context& context) {
   command->add_option("--db", *db, "SQLite database file")->required();
   command->callback([db, &context] {
     try {
+      const store::InstanceLock lock(*db);  // not under a running server
       const auto report = store::migrate(*db);
       std::cout << "migrated " << *db << " from schema version " << report.from_version << " to "
                 << report.to_version << "\n";
       context.exit_code = exit_ok;
+    } catch (const store::DatabaseInUse& e) {
+      throw UsageError(std::string("migrate: ") + e.what());  // exit status 2
     } catch (const store::StoreError& e) {
       std::cerr << "endoswarm migrate: " << e.what() << "\n";
       context.exit_code = exit_failure;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "cli/commands.hpp"
@@ -95,12 +96,17 @@ int serve(const ServeFlags& flags) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
-  service::Service service(options);
-  service.start();
+  std::optional<service::Service> service;
+  try {
+    service.emplace(options);
+  } catch (const store::DatabaseInUse& e) {
+    throw UsageError(std::string("serve: ") + e.what());  // exit status 2
+  }
+  service->start();
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
   spdlog::info("event=signal_received signal={}", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
-  service.shutdown();
+  service->shutdown();
   return exit_ok;
 }
 

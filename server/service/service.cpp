@@ -7,6 +7,8 @@
 namespace endoswarm::service {
 
 Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::move(options)) {
+  // A second server on the file would requeue the first one's running runs.
+  lock_ = std::make_unique<store::InstanceLock>(options_.database_path);
   store_ = std::make_unique<store::Store>(options_.database_path);
   // The live hub sees every run; /ws upgrades are handed to it.
   hub_ = std::make_shared<LiveHub>();
@@ -48,6 +50,7 @@ void Service::shutdown() {
   const int requeued = workers_->stop(options_.grace);
   http_->stop();
   store_.reset();
+  lock_.reset();
   spdlog::info("event=shutdown_done requeued_runs={}", requeued);
 }
 

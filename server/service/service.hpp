@@ -12,6 +12,7 @@
 #include "service/worker_pool.hpp"
 #include "service/ws_hub.hpp"
 #include "service/ws_session.hpp"
+#include "store/instance_lock.hpp"
 #include "store/store.hpp"
 
 namespace endoswarm::service {
@@ -48,6 +49,8 @@ class Service {
 
  private:
   ServiceOptions options_;
+  // Taken before the store opens (and migrates) the file, released last.
+  std::unique_ptr<store::InstanceLock> lock_;
   std::unique_ptr<store::Store> store_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<Api> api_;

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <set>
 #include <thread>
@@ -142,6 +143,49 @@ TEST(Chaos, SigtermMidSweepExitsWithinTheGracePeriodAndLosesNothing) {
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(30s), 0);
   EXPECT_EQ(sqlite_integrity(db), "ok\n");
+}
+
+TEST(Chaos, ASecondServerOnTheSameDatabaseExits2NamingTheFirst) {
+  TempDir dir;
+  const auto db = dir.file("db.sqlite");
+  auto first = std::make_unique<ServerProcess>(
+      std::vector<std::string>{"--db", db, "--workers", "1", "--web-root", ""}, dir.file("log1"));
+  const json request = {{"scenario", "world1"}, {"robot_counts", {1}},    {"runs_per_count", 1},
+                        {"duration_s", 600},    {"checkpoints_s", {600}}, {"speed", 10}};
+  ASSERT_EQ(first->post("/api/experiments", request).status, 201);
+  ASSERT_TRUE(
+      eventually([&] { return first->get("/api/health").json()["busy_workers"] == 1; }, 30s));
+  // Bounded by timeout(1): a second server that did start would be stopped
+  // after 20 s and show status 124.
+  const std::vector<std::string> second = {
+      "/usr/bin/timeout", "20", ENDOSWARM_EXE, "serve", "--port", "0", "--db", db, "--web-root", ""};
+  // Another spelling of the same file meets the same lock.
+  const std::vector<std::string> respelled = {
+      "/usr/bin/timeout", "20",   ENDOSWARM_EXE, "serve", "--port", "0",
+      "--db",             dir.file("./db.sqlite"), "--web-root", ""};
+  for (const auto& argv : {second, respelled}) {
+    const auto refused = run_process(argv);
+    EXPECT_EQ(refused.status, 2) << refused.err;
+    EXPECT_NE(refused.err.find("in use by another endoswarm process (PID " +
+                               std::to_string(first->pid()) + ")"),
+              std::string::npos)
+        << refused.err;
+  }
+  const auto migrate = run_process({ENDOSWARM_EXE, "migrate", "--db", db});
+  EXPECT_EQ(migrate.status, 2) << migrate.err;
+  // The first server's run is still its own: running, once.
+  const auto run = first->get("/api/runs/1").json();
+  EXPECT_EQ(run["status"], "running") << run.dump();
+  EXPECT_EQ(run["attempts"], 1) << run.dump();
+  // kill -9 releases the lock: the next server takes the file and requeues the run.
+  first->signal(SIGKILL);
+  EXPECT_EQ(first->wait(10s), 128 + SIGKILL);
+  first.reset();
+  ServerProcess next({"--db", db, "--workers", "1", "--web-root", "", "--grace-s", "0.1"},
+                     dir.file("log2"));
+  EXPECT_NE(next.log().find("event=runs_requeued count=1"), std::string::npos) << next.log();
+  next.signal(SIGTERM);
+  EXPECT_EQ(next.wait(30s), 0);
 }
 
 // A tmpfs of its own, unmounted at the end; empty when mounting is not permitted.

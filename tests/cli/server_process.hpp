@@ -38,6 +38,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   unsigned short port() const { return port_; }
+  int pid() const { return pid_; }
   /// Sends `signal_number` to the child.
   void signal(int signal_number);
   /// Waits for the child to exit (bounded); its exit status, 128 + signal, or
