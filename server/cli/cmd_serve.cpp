@@ -31,6 +31,7 @@ struct ServeFlags {
   std::string cors_origin;
   std::vector<std::string> allow_origins;
   double grace_s = 10;
+  int max_crashes = 3;
   double read_timeout_s = 30;
 };
 
@@ -80,6 +81,7 @@ int serve(const ServeFlags& flags) {
   options.live.allowed_origins = flags.allow_origins;
   if (!flags.cors_origin.empty()) options.live.allowed_origins.push_back(flags.cors_origin);
   options.grace = std::chrono::milliseconds(static_cast<long long>(flags.grace_s * 1000));
+  options.max_crashes = flags.max_crashes;
   options.api.token = token_from(flags.token_file);
   if (!flags.web_root.empty() && std::filesystem::is_directory(flags.web_root))
     options.api.web_root = flags.web_root;
@@ -140,6 +142,12 @@ void add_serve_command(CLI::App& app, Context& context) {
       ->add_option("--grace-s", flags->grace_s,
                    "Seconds running runs may take to finish at shutdown before being requeued")
       ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  command
+      ->add_option("--max-crashes", flags->max_crashes,
+                   "A run that was running when the server died this many times is failed at "
+                   "the next start instead of being tried again")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   command
       ->add_option("--read-timeout-s", flags->read_timeout_s,

@@ -30,8 +30,13 @@ Service::~Service() {
 }
 
 void Service::start() {
-  if (const int requeued = store_->requeue_abandoned_runs(); requeued > 0)
-    spdlog::info("event=runs_requeued count={} reason=left_running_by_previous_process", requeued);
+  const auto abandoned = store_->recover_abandoned_runs(options_.max_crashes, store::unix_now());
+  if (abandoned.requeued > 0)
+    spdlog::info("event=runs_requeued count={} reason=left_running_by_previous_process",
+                 abandoned.requeued);
+  if (abandoned.failed > 0)
+    spdlog::warn("event=runs_failed count={} reason=crashed_the_server max_crashes={}",
+                 abandoned.failed, options_.max_crashes);
   workers_->start();
   http_->start();
   running_ = true;

@@ -26,6 +26,9 @@ struct ServiceOptions {
   LiveSessionOptions live;
   /// How long running runs may take to finish at shutdown before they are requeued.
   std::chrono::milliseconds grace{10000};
+  /// A run left running by this many dead processes is failed at the next
+  /// start instead of being tried again (a run that crashes the server).
+  int max_crashes = 3;
 };
 
 class Service {

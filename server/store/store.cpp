@@ -450,23 +450,46 @@ void Store::requeue_run(std::int64_t run_id) {
   });
 }
 
-int Store::requeue_abandoned_runs() {
-  return write(false, [&]() -> int {
+Store::AbandonedRuns Store::recover_abandoned_runs(int max_crashes, double now) {
+  return write(false, [&]() -> AbandonedRuns {
     WriteTransaction transaction(*writer_);
-    std::vector<std::int64_t> abandoned;
+    struct Abandoned {
+      std::int64_t id, experiment_id;
+      int crashes;
+    };
+    std::vector<Abandoned> abandoned;
     {
-      auto select = writer_->prepare("SELECT id FROM runs WHERE status = 'running'");
-      while (select->step()) abandoned.push_back(select->int64(0));
+      auto select = writer_->prepare(
+          "SELECT id, experiment_id, crashes + 1 FROM runs WHERE status = 'running'");
+      while (select->step())
+        abandoned.push_back(
+            {select->int64(0), select->int64(1), static_cast<int>(select->int64(2))});
     }
-    for (const auto id : abandoned) {
-      delete_run_outputs(id);
-      auto update = writer_->prepare(
-          "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL WHERE id = ?");
-      update->bind(1, id);
-      update->run();
+    AbandonedRuns outcome;
+    for (const auto& run : abandoned) {
+      delete_run_outputs(run.id);
+      if (run.crashes >= max_crashes) {
+        auto fail = writer_->prepare(
+            "UPDATE runs SET status = 'failed', crashes = ?2, finished_at = ?3, error = ?4 "
+            "WHERE id = ?1");
+        fail->bind(1, run.id).bind(2, run.crashes).bind(3, now);
+        fail->bind(4, "crashed the server " + std::to_string(run.crashes) +
+                          (run.crashes == 1 ? " time" : " times") +
+                          " (it was running when the process died); not tried again");
+        fail->run();
+        update_experiment_status(run.experiment_id, now);
+        ++outcome.failed;
+      } else {
+        auto requeue = writer_->prepare(
+            "UPDATE runs SET status = 'queued', progress = 0, started_at = NULL, crashes = ?2 "
+            "WHERE id = ?1");
+        requeue->bind(1, run.id).bind(2, run.crashes);
+        requeue->run();
+        ++outcome.requeued;
+      }
     }
     transaction.commit();
-    return static_cast<int>(abandoned.size());
+    return outcome;
   });
 }
 

@@ -64,8 +64,17 @@ class Store {
   void finish_run_cancelled(std::int64_t run_id, double now);
   /// Puts a running run back in the queue, discarding what it wrote (shutdown).
   void requeue_run(std::int64_t run_id);
-  /// At start-up: every run left running goes back to the queue. Returns how many.
-  int requeue_abandoned_runs();
+  /// What a start-up does with the runs a dead process left `running`.
+  struct AbandonedRuns {
+    /// Put back in the queue.
+    int requeued = 0;
+    /// Failed: they had been left running `max_crashes` times.
+    int failed = 0;
+  };
+  /// Each run left `running` counts one crash; it is put back in the queue, or
+  /// failed ("crashed the server N times") once its crashes reach
+  /// `max_crashes`, and its experiment goes on.
+  AbandonedRuns recover_abandoned_runs(int max_crashes, double now);
   CancelResult cancel_experiment(std::int64_t experiment_id, double now);
   DeleteOutcome delete_experiment(std::int64_t experiment_id);
 

@@ -62,8 +62,10 @@ TEST(Chaos, TwentyKillNinesDuringASweepLoseNothing) {
   std::uniform_int_distribution<int> pause_ms(0, 400);
   int kills = 0;
   int requeued_logs = 0;
+  // A run may be in hand at many of the kills: --max-crashes well above 20
+  // keeps every run in play (ARunThatKeepsCrashingTheServer... tests the cap).
   for (int round = 0; round < 20; ++round) {
-    ServerProcess server({"--db", db, "--workers", "2", "--web-root", ""},
+    ServerProcess server({"--db", db, "--workers", "2", "--web-root", "", "--max-crashes", "100"},
                          dir.file("log" + std::to_string(round)));
     if (round == 0) {
       const auto created = server.post("/api/experiments", request);
@@ -186,6 +188,38 @@ TEST(Chaos, ASecondServerOnTheSameDatabaseExits2NamingTheFirst) {
   EXPECT_NE(next.log().find("event=runs_requeued count=1"), std::string::npos) << next.log();
   next.signal(SIGTERM);
   EXPECT_EQ(next.wait(30s), 0);
+}
+
+TEST(Chaos, ARunThatKeepsCrashingTheServerIsFailedAfterMaxCrashes) {
+  TempDir dir;
+  const auto db = dir.file("db.sqlite");
+  // One long paced run and a short one; the long one is in hand at each kill -9.
+  const json request = {{"scenario", "world1"}, {"robot_counts", {1}},     {"runs_per_count", 2},
+                        {"duration_s", 600},    {"checkpoints_s", {600}}, {"speed", 10}};
+  const std::vector<std::string> flags = {"--db",          db, "--workers", "1", "--web-root", "",
+                                          "--max-crashes", "2"};
+  std::int64_t id = 0;
+  for (int crash = 1; crash <= 2; ++crash) {
+    ServerProcess server(flags, dir.file("log" + std::to_string(crash)));
+    if (crash == 1) id = server.post("/api/experiments", request).json()["id"].get<std::int64_t>();
+    ASSERT_TRUE(eventually(
+        [&] { return server.get("/api/runs/1").json()["status"] == "running"; }, 30s));
+    server.signal(SIGKILL);
+    EXPECT_EQ(server.wait(10s), 128 + SIGKILL);
+  }
+  ServerProcess server(flags, dir.file("log3"));
+  EXPECT_NE(server.log().find("event=runs_failed count=1 reason=crashed_the_server"),
+            std::string::npos)
+      << server.log();
+  const auto poison = server.get("/api/runs/1").json();
+  EXPECT_EQ(poison["status"], "failed");
+  EXPECT_EQ(poison["attempts"], 2);
+  EXPECT_EQ(poison["error"],
+            "crashed the server 2 times (it was running when the process died); not tried again");
+  // The experiment goes on with its other run.
+  ASSERT_TRUE(
+      eventually([&] { return server.get("/api/runs/2").json()["status"] == "running"; }, 30s));
+  EXPECT_EQ(server.get("/api/experiments/" + std::to_string(id)).json()["status"], "running");
 }
 
 // A tmpfs of its own, unmounted at the end; empty when mounting is not permitted.

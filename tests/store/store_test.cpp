@@ -228,7 +228,9 @@ TEST_F(StoreTest, RequeuesRunsLeftRunningAndDropsTheirPartialTraces) {
   store.create_experiment("a", "{}", runs_for({1}, 2), 1.0);
   const auto run = store.claim_next_run(2.0);
   store.write_traces(run->run.id, std::vector<TraceRowData>(3));
-  EXPECT_EQ(store.requeue_abandoned_runs(), 1);
+  const auto recovered = store.recover_abandoned_runs(3, 2.5);
+  EXPECT_EQ(recovered.requeued, 1);
+  EXPECT_EQ(recovered.failed, 0);
   const auto again = store.run(run->run.id);
   EXPECT_EQ(again->status, "queued");
   int traces = 0;
@@ -237,6 +239,35 @@ TEST_F(StoreTest, RequeuesRunsLeftRunningAndDropsTheirPartialTraces) {
   const auto reclaimed = store.claim_next_run(3.0);
   EXPECT_EQ(reclaimed->run.id, run->run.id);
   EXPECT_EQ(reclaimed->run.attempts, 2);
+}
+
+TEST_F(StoreTest, ARunThatKeepsCrashingTheServerIsFailedAndItsExperimentGoesOn) {
+  const auto id = store.create_experiment("a", "{}", runs_for({1}, 2), 1.0);
+  const auto poison = store.claim_next_run(2.0)->run.id;
+  // Two crashes with the run in hand: requeued each time.
+  for (int crash = 1; crash <= 2; ++crash) {
+    const auto recovered = store.recover_abandoned_runs(3, 2.0 + crash);
+    EXPECT_EQ(recovered.requeued, 1);
+    EXPECT_EQ(recovered.failed, 0);
+    ASSERT_EQ(store.claim_next_run(3.0 + crash)->run.id, poison);
+  }
+  // The third: failed with the count, and the other run is claimed next.
+  const auto third = store.recover_abandoned_runs(3, 6.0);
+  EXPECT_EQ(third.requeued, 0);
+  EXPECT_EQ(third.failed, 1);
+  const auto failed = store.run(poison);
+  EXPECT_EQ(failed->status, "failed");
+  EXPECT_EQ(failed->error,
+            "crashed the server 3 times (it was running when the process died); not tried again");
+  EXPECT_EQ(failed->attempts, 3);
+  const auto next = store.claim_next_run(7.0);
+  ASSERT_TRUE(next);
+  EXPECT_NE(next->run.id, poison);
+  store.finish_run_succeeded(next->run.id, output_with(2), 8.0);
+  EXPECT_EQ(store.experiment(id)->status, "failed");  // one run failed, none left
+  // Nothing is left running: a later start changes nothing.
+  const auto later = store.recover_abandoned_runs(3, 9.0);
+  EXPECT_EQ(later.requeued + later.failed, 0);
 }
 
 TEST_F(StoreTest, ListsNewestFirstWithCursorAndStatusFilter) {
