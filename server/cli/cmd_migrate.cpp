@@ -21,6 +21,8 @@ void add_migrate_command(CLI::App& app, Context& context) {
       context.exit_code = exit_ok;
     } catch (const store::DatabaseInUse& e) {
       throw UsageError(std::string("migrate: ") + e.what());  // exit status 2
+    } catch (const store::DatabaseRefused& e) {
+      throw UsageError(std::string("migrate: ") + e.what());
     } catch (const store::StoreError& e) {
       std::cerr << "endoswarm migrate: " << e.what() << "\n";
       context.exit_code = exit_failure;

@@ -32,6 +32,7 @@ struct ServeFlags {
   std::vector<std::string> allow_origins;
   double grace_s = 10;
   int max_crashes = 3;
+  bool check_db = false;
   double read_timeout_s = 30;
 };
 
@@ -82,6 +83,7 @@ int serve(const ServeFlags& flags) {
   if (!flags.cors_origin.empty()) options.live.allowed_origins.push_back(flags.cors_origin);
   options.grace = std::chrono::milliseconds(static_cast<long long>(flags.grace_s * 1000));
   options.max_crashes = flags.max_crashes;
+  options.full_check = flags.check_db;
   options.api.token = token_from(flags.token_file);
   if (!flags.web_root.empty() && std::filesystem::is_directory(flags.web_root))
     options.api.web_root = flags.web_root;
@@ -103,6 +105,8 @@ int serve(const ServeFlags& flags) {
     service.emplace(options);
   } catch (const store::DatabaseInUse& e) {
     throw UsageError(std::string("serve: ") + e.what());  // exit status 2
+  } catch (const store::DatabaseRefused& e) {
+    throw UsageError(std::string("serve: ") + e.what());
   }
   service->start();
   int signal_number = 0;
@@ -143,6 +147,9 @@ void add_serve_command(CLI::App& app, Context& context) {
                    "Seconds running runs may take to finish at shutdown before being requeued")
       ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
+  command->add_flag("--check-db", flags->check_db,
+                    "Check the whole database (PRAGMA integrity_check) before serving; without "
+                    "it, start-up runs the quicker quick_check");
   command
       ->add_option("--max-crashes", flags->max_crashes,
                    "A run that was running when the server died this many times is failed at "

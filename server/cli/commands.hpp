@@ -31,6 +31,7 @@ void add_sweep_command(CLI::App& app, Context& context);
 void add_train_command(CLI::App& app, Context& context);
 void add_serve_command(CLI::App& app, Context& context);
 void add_migrate_command(CLI::App& app, Context& context);
+void add_db_command(CLI::App& app, Context& context);
 void add_health_command(CLI::App& app, Context& context);
 void add_reproduce_command(CLI::App& app, Context& context);
 void add_plan_command(CLI::App& app, Context& context);

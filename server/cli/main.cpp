@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   // Subcommands (each helper file registers one).
   add_serve_command(app, context);
   add_migrate_command(app, context);
+  add_db_command(app, context);
   add_health_command(app, context);
   add_train_command(app, context);
   add_run_command(app, context);

@@ -9,7 +9,9 @@ namespace endoswarm::service {
 Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::move(options)) {
   // A second server on the file would requeue the first one's running runs.
   lock_ = std::make_unique<store::InstanceLock>(options_.database_path);
-  store_ = std::make_unique<store::Store>(options_.database_path);
+  store_ = std::make_unique<store::Store>(
+      options_.database_path,
+      options_.full_check ? store::IntegrityCheck::full : store::IntegrityCheck::quick);
   // The live hub sees every run; /ws upgrades are handed to it.
   hub_ = std::make_shared<LiveHub>();
   if (!executor) executor = live_simulation_executor(hub_);

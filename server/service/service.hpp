@@ -29,6 +29,8 @@ struct ServiceOptions {
   /// A run left running by this many dead processes is failed at the next
   /// start instead of being tried again (a run that crashes the server).
   int max_crashes = 3;
+  /// PRAGMA integrity_check at start-up instead of the quicker quick_check.
+  bool full_check = false;
 };
 
 class Service {

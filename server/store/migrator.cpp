@@ -33,21 +33,20 @@ std::vector<Migration> load_builtin() {
   return migrations;
 }
 
-// Refuses a non-empty file whose first 16 bytes are not SQLite's magic string.
+}  // namespace
+
 void check_sqlite_header(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) return;
   if (!std::filesystem::is_regular_file(path, error))
-    throw StoreError("refusing " + path + ": not a regular file");
+    throw DatabaseRefused("refusing " + path + ": not a regular file");
   if (std::filesystem::file_size(path, error) == 0) return;
   std::ifstream in(path, std::ios::binary);
   std::array<char, 16> header{};
   in.read(header.data(), header.size());
   if (in.gcount() != 16 || std::memcmp(header.data(), "SQLite format 3\0", 16) != 0)
-    throw StoreError("refusing " + path + ": not an SQLite database (left unchanged)");
+    throw DatabaseRefused("refusing " + path + ": not an SQLite database (left unchanged)");
 }
-
-}  // namespace
 
 std::span<const Migration> builtin_migrations() {
   static const std::vector<Migration> migrations = load_builtin();
@@ -89,7 +88,22 @@ MigrationReport migrate(Connection& connection, std::span<const Migration> migra
   return report;
 }
 
-MigrationReport migrate(const std::string& path, std::span<const Migration> migrations) {
+std::string integrity_problems(Connection& connection, IntegrityCheck check, int max_lines) {
+  auto select = connection.prepare(check == IntegrityCheck::quick
+                                       ? "PRAGMA quick_check(" + std::to_string(max_lines) + ")"
+                                       : "PRAGMA integrity_check(" + std::to_string(max_lines) + ")");
+  std::string problems;
+  while (select->step()) {
+    const auto line = select->text(0);
+    if (line == "ok") continue;
+    if (!problems.empty()) problems += '\n';
+    problems += line;
+  }
+  return problems;
+}
+
+MigrationReport migrate(const std::string& path, std::span<const Migration> migrations,
+                        IntegrityCheck check) {
   check_sqlite_header(path);
   Connection connection(path, OpenMode::read_write_create);
   const int latest = static_cast<int>(migrations.size());
@@ -99,16 +113,30 @@ MigrationReport migrate(const std::string& path, std::span<const Migration> migr
     app_id = connection.scalar("PRAGMA application_id");
     objects = connection.scalar("SELECT count(*) FROM sqlite_schema");
   } catch (const StoreError& e) {
-    throw StoreError("refusing " + path + ": unreadable database (" + e.what() + ")");
+    throw DatabaseRefused("refusing " + path + ": unreadable database (" + e.what() + ")");
   }
   if (app_id != application_id && (version != 0 || objects != 0))
-    throw StoreError("refusing " + path +
+    throw DatabaseRefused("refusing " + path +
                      ": it is an SQLite database of another application (no endoswarm "
                      "application_id); left unchanged");
   if (version > latest)
-    throw StoreError("refusing " + path + ": its schema version " + std::to_string(version) +
+    throw DatabaseRefused("refusing " + path + ": its schema version " + std::to_string(version) +
                      " is newer than this endoswarm binary supports (" + std::to_string(latest) +
                      "); upgrade endoswarm");
+  if (objects != 0) {
+    std::string problems;
+    try {
+      problems = integrity_problems(connection, check);
+    } catch (const StoreError& e) {
+      problems = e.what();
+    }
+    if (!problems.empty())
+      throw DatabaseRefused(
+          "refusing " + path + ": it is damaged (" +
+          (check == IntegrityCheck::quick ? "PRAGMA quick_check" : "PRAGMA integrity_check") +
+          ": " + problems.substr(0, problems.find('\n')) +
+          "); left unchanged: restore a backup, or see `endoswarm db check --db " + path + "`");
+  }
   connection.exec("PRAGMA journal_mode = WAL");
   connection.exec("PRAGMA foreign_keys = ON");
   return migrate(connection, migrations);

@@ -28,6 +28,28 @@ std::span<const Migration> builtin_migrations();
 /// The schema version this binary writes (the last migration's number).
 int latest_schema_version();
 
+/// A database file this binary will not open, left untouched: not an SQLite
+/// file, another application's, newer than the binary, or damaged.
+class DatabaseRefused : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
+/// Refuses (DatabaseRefused) a path that is not a regular file, or a non-empty
+/// file whose first 16 bytes are not SQLite's magic string; a missing or empty
+/// file passes.
+void check_sqlite_header(const std::string& path);
+
+/// How thoroughly a file is checked before it is used: `quick` is PRAGMA
+/// quick_check (page structure, O(pages)), `full` PRAGMA integrity_check (also
+/// indexes against their tables).
+enum class IntegrityCheck { quick, full };
+
+/// The check's findings on `connection`: empty when the file is sound, else
+/// SQLite's messages, one per line (at most `max_lines`).
+std::string integrity_problems(Connection& connection, IntegrityCheck check,
+                               int max_lines = 20);
+
 struct MigrationReport {
   int from_version = 0;
   int to_version = 0;
@@ -35,10 +57,12 @@ struct MigrationReport {
 
 /// Opens (or creates) `path`, checks that it is an endoswarm database no newer
 /// than `migrations`, switches it to WAL and applies the pending migrations.
-/// Throws StoreError, leaving the file's bytes untouched, when it is not an
-/// SQLite file, is another application's database, or is newer than the binary.
+/// Throws DatabaseRefused, leaving the file's bytes untouched, when it is not
+/// an SQLite file, is another application's database, is newer than the
+/// binary, or fails `check` (run on every existing endoswarm file).
 MigrationReport migrate(const std::string& path,
-                        std::span<const Migration> migrations = builtin_migrations());
+                        std::span<const Migration> migrations = builtin_migrations(),
+                        IntegrityCheck check = IntegrityCheck::quick);
 
 /// Applies pending migrations on an already checked, open connection.
 MigrationReport migrate(Connection& connection, std::span<const Migration> migrations);

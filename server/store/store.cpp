@@ -100,8 +100,8 @@ class Store::ReaderLease {
   std::unique_ptr<Connection> connection_;
 };
 
-Store::Store(const std::string& path) : path_(path) {
-  migrate(path);
+Store::Store(const std::string& path, IntegrityCheck check) : path_(path) {
+  migrate(path, builtin_migrations(), check);
   writer_ = std::make_unique<Connection>(path, OpenMode::read_write);
   configure(*writer_);
 }

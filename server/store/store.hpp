@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "store/migrator.hpp"
 #include "store/rows.hpp"
 #include "store/sqlite.hpp"
 
@@ -36,7 +37,7 @@ struct ImportedRun {
 class Store {
  public:
   /// Opens `path`, creating and migrating it as needed (see migrate()).
-  explicit Store(const std::string& path);
+  explicit Store(const std::string& path, IntegrityCheck check = IntegrityCheck::quick);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;

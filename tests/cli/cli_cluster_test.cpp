@@ -32,11 +32,6 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-ProcessResult endoswarm(std::vector<std::string> args) {
-  args.insert(args.begin(), ENDOSWARM_EXE);
-  return run_process(args);
-}
-
 // A child with stdout discarded and stderr in `stderr_path`, for a test to kill.
 pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& stderr_path) {
   posix_spawn_file_actions_t actions;

@@ -279,12 +279,12 @@ TEST(Migrate, CreatesASchemaAndRefusesForeignFilesUntouched) {
   EXPECT_NE(created.out.find("from schema version 0 to"), std::string::npos) << created.out;
   std::ofstream(dir.file("notes.txt")) << "not a database";
   const auto refused = run_process({ENDOSWARM_EXE, "migrate", "--db", dir.file("notes.txt")});
-  EXPECT_EQ(refused.status, 1);
+  EXPECT_EQ(refused.status, 2);
   EXPECT_NE(refused.err.find("not an SQLite database"), std::string::npos) << refused.err;
   EXPECT_EQ(read_bytes(dir.file("notes.txt")), "not a database");
   const auto serve = run_process(
       {ENDOSWARM_EXE, "serve", "--port", "0", "--db", dir.file("notes.txt"), "--web-root", ""});
-  EXPECT_EQ(serve.status, 1);
+  EXPECT_EQ(serve.status, 2);
   EXPECT_EQ(read_bytes(dir.file("notes.txt")), "not a database");
 }
 

@@ -16,4 +16,12 @@ struct ProcessResult {
 /// `stdin_text` is written to the child's standard input, which is then closed.
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& stdin_text = {});
 
+#ifdef ENDOSWARM_EXE
+/// `endoswarm ARGS...`: the executable under test.
+inline ProcessResult endoswarm(std::vector<std::string> args) {
+  args.insert(args.begin(), ENDOSWARM_EXE);
+  return run_process(args);
+}
+#endif
+
 }  // namespace endoswarm::test
