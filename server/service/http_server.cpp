@@ -74,7 +74,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (path == "/ws" && upgrade_) {
         // Hand the connection (and any bytes already read) to the WebSocket side.
         stream_.expires_never();
-        upgrade_(std::move(stream_), std::move(request));
+        upgrade_(std::move(stream_), std::move(request), std::move(buffer_));
         return;
       }
     }

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <chrono>
 #include <functional>
@@ -27,7 +28,10 @@ using RequestHandler = std::function<Response(const Request&)>;
 
 /// Takes over a connection whose request is a WebSocket upgrade to /ws (issue 6:
 /// the hub accepts it with websocket::stream::async_accept(request)).
-using UpgradeHandler = std::function<void(boost::beast::tcp_stream stream, Request request)>;
+/// `already_read` holds the bytes the HTTP reader took from the socket past the
+/// request (a client's first WebSocket frames, sent with the upgrade).
+using UpgradeHandler = std::function<void(boost::beast::tcp_stream stream, Request request,
+                                          boost::beast::flat_buffer already_read)>;
 
 struct HttpServerOptions {
   std::string bind_address = "127.0.0.1";

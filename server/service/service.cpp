@@ -18,9 +18,7 @@ Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::m
   if (live->token.empty()) live->token = options_.api.token;
   http_ = std::make_unique<HttpServer>(
       options_.http, [api = api_.get()](const Request& r) { return api->handle(r); },
-      [hub = hub_, live](boost::beast::tcp_stream stream, Request request) {
-        start_live_session(std::move(stream), std::move(request), hub, live);
-      });
+      live_upgrade_handler(hub_, live));
 }
 
 Service::~Service() {

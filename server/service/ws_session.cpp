@@ -17,6 +17,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <utility>
 
 namespace endoswarm::service {
@@ -113,7 +114,7 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
 
   ~LiveSession() override = default;
 
-  void start(http::request<http::string_body> request) {
+  void start(http::request<http::string_body> request, beast::flat_buffer already_read) {
     std::string reason;
     if (const int status = check_live_handshake(request, *options_, reason); status != 0) {
       reject(status, reason, request);
@@ -128,8 +129,19 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
     ws_.read_message_max(options_->read_message_max);
     ws_.text(true);
     request_ = std::move(request);
-    ws_.async_accept(request_,
-                     beast::bind_front_handler(&LiveSession::on_accept, shared_from_this()));
+    auto on_accept = beast::bind_front_handler(&LiveSession::on_accept, shared_from_this());
+    if (already_read.size() == 0) {
+      ws_.async_accept(request_, std::move(on_accept));
+      return;
+    }
+    // async_accept(request) discards what the stream buffered; async_accept(bytes)
+    // parses the upgrade from `bytes` and keeps what follows as the first frames.
+    // So the request goes back to its header bytes, with the bytes read past it.
+    // (Beast buffers 1536 bytes there: a longer request with frames behind it
+    // fails the handshake instead of losing the frames.)
+    std::ostringstream handshake;
+    handshake << request_.base() << beast::buffers_to_string(already_read.data());
+    ws_.async_accept(net::buffer(handshake.str()), std::move(on_accept));
   }
 
   void deliver_frame(std::int64_t run_id, SharedMessage message) override {
@@ -344,10 +356,19 @@ void handle_live_message(std::string_view text, LiveHub& hub,
 }
 
 void start_live_session(beast::tcp_stream stream, http::request<http::string_body> request,
-                        std::shared_ptr<LiveHub> hub,
+                        beast::flat_buffer already_read, std::shared_ptr<LiveHub> hub,
                         std::shared_ptr<const LiveSessionOptions> options) {
   std::make_shared<LiveSession>(std::move(stream), std::move(hub), std::move(options))
-      ->start(std::move(request));
+      ->start(std::move(request), std::move(already_read));
+}
+
+UpgradeHandler live_upgrade_handler(std::shared_ptr<LiveHub> hub,
+                                    std::shared_ptr<const LiveSessionOptions> options) {
+  return [hub = std::move(hub), options = std::move(options)](
+             beast::tcp_stream stream, Request request, beast::flat_buffer already_read) {
+    start_live_session(std::move(stream), std::move(request), std::move(already_read), hub,
+                       options);
+  };
 }
 
 }  // namespace endoswarm::service

@@ -3,6 +3,7 @@
 // that relays a LiveHub's messages to one browser. Protocol: docs/live.md.
 #pragma once
 
+#include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/string_body.hpp>
@@ -12,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "service/http_server.hpp"
 #include "service/ws_hub.hpp"
 
 namespace endoswarm::service {
@@ -48,11 +50,17 @@ void handle_live_message(std::string_view text, LiveHub& hub,
                          const std::shared_ptr<LiveSubscriber>& subscriber);
 
 /// Takes over a connection whose upgrade request was read by the HTTP session:
-/// answers 401/403 and closes, or completes the handshake and serves the client.
-/// The stream's executor should be the connection's strand.
+/// answers 401/403 and closes, or completes the handshake and serves the client,
+/// reading `already_read` (bytes the HTTP session read past the request) as the
+/// start of the client's frames. The stream's executor should be the connection's
+/// strand.
 void start_live_session(boost::beast::tcp_stream stream,
                         boost::beast::http::request<boost::beast::http::string_body> request,
-                        std::shared_ptr<LiveHub> hub,
+                        boost::beast::flat_buffer already_read, std::shared_ptr<LiveHub> hub,
                         std::shared_ptr<const LiveSessionOptions> options);
+
+/// The HttpServer's upgrade handler for /ws: start_live_session on `hub`.
+UpgradeHandler live_upgrade_handler(std::shared_ptr<LiveHub> hub,
+                                    std::shared_ptr<const LiveSessionOptions> options);
 
 }  // namespace endoswarm::service

@@ -1,6 +1,7 @@
 // The live WebSocket: subscribe → world then frames in order, a client that never
 // reads does not hold up the producer, Origin and bearer-token checks, a client
-// message over read_message_max, and a finished run answered with its final state.
+// message over read_message_max, a finished run answered with its final state, and
+// a first frame sent in one write with the upgrade request.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -253,6 +254,25 @@ TEST(LiveWebSocket, FinishedRunIsAnsweredWithItsFinalState) {
 
   client.send({{"type", "subscribe"}});
   EXPECT_TRUE(client.read_until("error"));
+}
+
+// A client may send its first frame right behind the upgrade request: the HTTP
+// server has read it with the request, and the session must still answer it.
+TEST(LiveWebSocket, AFrameSentWithTheUpgradeRequestIsAnswered) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveTestServer server(hub, {});
+  testing::LoopbackConnection connection(server.port());
+  connection.write(testing::websocket_upgrade_request(server.port()) +
+                   testing::masked_text_frame(R"({"type":"subscribe","lifecycle":true})"));
+  const auto handshake = connection.read_response();
+  ASSERT_TRUE(handshake);
+  EXPECT_EQ(handshake->result_int(), 101);
+  EXPECT_EQ((*handshake)[boost::beast::http::field::sec_websocket_accept],
+            "s3pPLMBiTxaQ9kYGzzhZRbK+xOo=");
+  const auto answer = connection.read_text_frame();
+  ASSERT_TRUE(answer);
+  EXPECT_EQ(nlohmann::json::parse(*answer),
+            nlohmann::json({{"type", "subscribed"}, {"lifecycle", true}}));
 }
 
 TEST(LiveWebSocket, LifecycleAndExperimentSubscribersSeeChanges) {

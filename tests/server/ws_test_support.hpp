@@ -1,5 +1,5 @@
-// A loopback server that hands every /ws upgrade to the live session (exactly what
-// the HTTP session does), and a Beast WebSocket client with read timeouts.
+// The real HTTP server on loopback with the live session behind /ws, and a Beast
+// WebSocket client with read timeouts.
 #pragma once
 
 #include <boost/asio.hpp>
@@ -14,6 +14,9 @@
 #include <thread>
 #include <vector>
 
+#include "loopback_test_support.hpp"
+#include "service/http_server.hpp"
+#include "service/problem.hpp"
 #include "service/ws_hub.hpp"
 #include "service/ws_session.hpp"
 
@@ -25,54 +28,24 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
-/// Accepts on 127.0.0.1:0, reads one HTTP request per connection and hands
-/// upgrades on /ws to start_live_session; anything else gets 404.
+/// The real HttpServer on 127.0.0.1 (an ephemeral port), handing /ws upgrades to
+/// the live session exactly as `endoswarm serve` does; other requests get 404.
 class LiveTestServer {
  public:
   LiveTestServer(std::shared_ptr<LiveHub> hub, LiveSessionOptions options, int threads = 1)
-      : hub_(std::move(hub)),
-        options_(std::make_shared<const LiveSessionOptions>(std::move(options))),
-        acceptor_(io_, tcp::endpoint(net::ip::make_address("127.0.0.1"), 0)) {
-    do_accept();
-    for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { io_.run(); });
+      : server_(
+            loopback_server_options(threads),
+            [](const Request& request) {
+              return problem_response(request, HttpError(http::status::not_found, "not /ws"));
+            },
+            live_upgrade_handler(std::move(hub),
+                                 std::make_shared<const LiveSessionOptions>(std::move(options)))) {
+    server_.start();
   }
-  ~LiveTestServer() {
-    io_.stop();
-    for (auto& thread : threads_) thread.join();
-  }
-  unsigned short port() const { return acceptor_.local_endpoint().port(); }
+  unsigned short port() const { return server_.port(); }
 
  private:
-  struct Pending {
-    beast::tcp_stream stream;
-    beast::flat_buffer buffer;
-    http::request<http::string_body> request;
-    explicit Pending(tcp::socket&& socket) : stream(std::move(socket)) {}
-  };
-
-  void do_accept() {
-    acceptor_.async_accept(
-        net::make_strand(io_), [this](beast::error_code error, tcp::socket socket) {
-          if (error) return;
-          auto pending = std::make_shared<Pending>(std::move(socket));
-          pending->stream.expires_after(std::chrono::seconds(10));
-          http::async_read(pending->stream, pending->buffer, pending->request,
-                           [this, pending](beast::error_code read_error, std::size_t) {
-                             if (read_error) return;
-                             if (is_live_upgrade(pending->request)) {
-                               start_live_session(std::move(pending->stream),
-                                                  std::move(pending->request), hub_, options_);
-                             }
-                           });
-          do_accept();
-        });
-  }
-
-  std::shared_ptr<LiveHub> hub_;
-  std::shared_ptr<const LiveSessionOptions> options_;
-  net::io_context io_;
-  tcp::acceptor acceptor_;
-  std::vector<std::thread> threads_;
+  HttpServer server_;
 };
 
 /// A blocking client; every read gives up after a timeout.

@@ -1,0 +1,200 @@
+// HttpServer over loopback: pipelined keep-alive requests answered in order,
+// Connection: close, 413 and 431 answers, the read timeout, WebSocket upgrades
+// on /ws handed over with the bytes read past them, and stop_accepting.
+#include "service/http_server.hpp"
+
+#include <gmock/gmock.h>
+
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <string>
+
+#include "loopback_test_support.hpp"
+
+namespace endoswarm::service::testing {
+namespace {
+
+using ::testing::HasSubstr;
+using Clock = std::chrono::steady_clock;
+
+// Answers "METHOD target body" and counts what it answered.
+class EchoHandler {
+ public:
+  RequestHandler handler() {
+    return [this](const Request& request) {
+      ++requests_;
+      Response response(http::status::ok, request.version());
+      response.body() = std::string(request.method_string()) + " " +
+                        std::string(request.target()) + " " + request.body();
+      response.keep_alive(request.keep_alive());
+      response.prepare_payload();
+      return response;
+    };
+  }
+  int requests() const { return requests_.load(); }
+
+ private:
+  std::atomic<int> requests_{0};
+};
+
+// What an upgrade handler was handed.
+struct HandedOver {
+  std::string target;
+  std::string already_read;
+};
+
+TEST(HttpServer, AnswersPipelinedRequestsInOrderOnOneConnection) {
+  EchoHandler echo;
+  HttpServer server(loopback_server_options(), echo.handler());
+  server.start();
+  ASSERT_NE(server.port(), 0);
+  LoopbackConnection connection(server.port());
+  connection.write(
+      "GET /first HTTP/1.1\r\nHost: x\r\n\r\n"
+      "POST /second HTTP/1.1\r\nHost: x\r\nContent-Length: 5\r\n\r\nhello"
+      "GET /third?q=1 HTTP/1.1\r\nHost: x\r\n\r\n");
+  for (const char* expected : {"GET /first ", "POST /second hello", "GET /third?q=1 "}) {
+    const auto response = connection.read_response();
+    ASSERT_TRUE(response) << expected;
+    EXPECT_EQ(response->result_int(), 200);
+    EXPECT_EQ(response->body(), expected);
+    EXPECT_TRUE(response->keep_alive());
+  }
+  EXPECT_EQ(echo.requests(), 3);
+}
+
+TEST(HttpServer, ConnectionCloseIsAnsweredThenClosed) {
+  EchoHandler echo;
+  HttpServer server(loopback_server_options(), echo.handler());
+  server.start();
+  LoopbackConnection connection(server.port());
+  connection.write("GET /bye HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  const auto response = connection.read_response();
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->body(), "GET /bye ");
+  EXPECT_FALSE(response->keep_alive());
+  EXPECT_TRUE(connection.closed_by_server());
+}
+
+TEST(HttpServer, ABodyOverTheLimitIsAnswered413WithoutReachingTheHandler) {
+  EchoHandler echo;
+  HttpServer server(loopback_server_options(), echo.handler());
+  server.start();
+  LoopbackConnection connection(server.port());
+  connection.write("POST /api/experiments HTTP/1.1\r\nHost: x\r\nContent-Length: " +
+                   std::to_string(max_body_bytes + 1) + "\r\n\r\n");
+  const auto response = connection.read_response();
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->result_int(), 413);
+  EXPECT_EQ((*response)[http::field::content_type], "application/problem+json");
+  const auto problem = nlohmann::json::parse(response->body());
+  EXPECT_EQ(problem["status"], 413);
+  EXPECT_EQ(problem["instance"], "/api/experiments");
+  EXPECT_THAT(problem["detail"].get<std::string>(), HasSubstr("1048576 bytes"));
+  EXPECT_FALSE(response->keep_alive());
+  EXPECT_TRUE(connection.closed_by_server());
+  EXPECT_EQ(echo.requests(), 0);
+}
+
+TEST(HttpServer, HeadersOverTheLimitAreAnswered431) {
+  EchoHandler echo;
+  HttpServer server(loopback_server_options(), echo.handler());
+  server.start();
+  LoopbackConnection connection(server.port());
+  connection.write("GET / HTTP/1.1\r\nHost: x\r\nX-Padding: " + std::string(max_header_bytes, 'a') +
+                   "\r\n\r\n");
+  const auto response = connection.read_response();
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->result_int(), 431);
+  EXPECT_THAT(response->body(), HasSubstr("16384 bytes"));
+  EXPECT_TRUE(connection.closed_by_server());
+  EXPECT_EQ(echo.requests(), 0);
+}
+
+TEST(HttpServer, AnUnfinishedRequestIsDroppedAfterTheReadTimeout) {
+  EchoHandler echo;
+  auto options = loopback_server_options();
+  options.read_timeout = std::chrono::milliseconds(100);
+  HttpServer server(options, echo.handler());
+  server.start();
+  LoopbackConnection connection(server.port());
+  const auto sent = Clock::now();
+  connection.write("GET /slow HTTP/1.1\r\nHost: x\r\n");
+  EXPECT_TRUE(connection.closed_by_server(std::chrono::milliseconds(5000)));
+  EXPECT_GE(Clock::now() - sent, std::chrono::milliseconds(90));
+  EXPECT_EQ(echo.requests(), 0);
+}
+
+// The bytes behind the upgrade request (a client's first frame) go with it.
+TEST(HttpServer, AWebSocketUpgradeOnWsIsHandedOverWithTheBytesReadPastIt) {
+  EchoHandler echo;
+  std::promise<HandedOver> handed_over;
+  HttpServer server(loopback_server_options(), echo.handler(),
+                    [&](boost::beast::tcp_stream, Request request,
+                        boost::beast::flat_buffer already_read) {
+                      handed_over.set_value(
+                          {std::string(request.target()),
+                           boost::beast::buffers_to_string(already_read.data())});
+                    });
+  server.start();
+  LoopbackConnection connection(server.port());
+  connection.write(websocket_upgrade_request(server.port(), "/ws?token=t") + "first frame bytes");
+  auto future = handed_over.get_future();
+  ASSERT_EQ(future.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+  const auto upgrade = future.get();
+  EXPECT_EQ(upgrade.target, "/ws?token=t");
+  EXPECT_EQ(upgrade.already_read, "first frame bytes");
+  EXPECT_EQ(echo.requests(), 0);
+}
+
+TEST(HttpServer, AnUpgradeElsewhereOrWithoutAnUpgradeHandlerGoesToTheRequestHandler) {
+  EchoHandler echo;
+  std::atomic<int> upgrades{0};
+  HttpServer with_upgrades(loopback_server_options(), echo.handler(),
+                           [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer) {
+                             ++upgrades;
+                           });
+  HttpServer without_upgrades(loopback_server_options(), echo.handler());
+  with_upgrades.start();
+  without_upgrades.start();
+  LoopbackConnection elsewhere(with_upgrades.port()), unhandled(without_upgrades.port());
+  elsewhere.write(websocket_upgrade_request(with_upgrades.port(), "/other"));
+  unhandled.write(websocket_upgrade_request(without_upgrades.port(), "/ws"));
+  const auto elsewhere_response = elsewhere.read_response();
+  const auto unhandled_response = unhandled.read_response();
+  ASSERT_TRUE(elsewhere_response && unhandled_response);
+  EXPECT_EQ(elsewhere_response->body(), "GET /other ");
+  EXPECT_EQ(unhandled_response->body(), "GET /ws ");
+  EXPECT_EQ(upgrades.load(), 0);
+  EXPECT_EQ(echo.requests(), 2);
+}
+
+TEST(HttpServer, StopAcceptingRefusesNewConnectionsButServesOpenOnes) {
+  EchoHandler echo;
+  HttpServer server(loopback_server_options(), echo.handler());
+  server.start();
+  LoopbackConnection open(server.port());
+  // Served before, to be sure the server accepted it.
+  open.write("GET /before HTTP/1.1\r\nHost: x\r\n\r\n");
+  ASSERT_TRUE(open.read_response());
+  server.stop_accepting();
+  // The acceptor closes on its strand: connecting is refused from then on.
+  bool refused = false;
+  for (const auto give_up = Clock::now() + std::chrono::seconds(5);
+       !refused && Clock::now() < give_up;) {
+    try {
+      LoopbackConnection late(server.port());
+    } catch (const boost::system::system_error& error) {
+      refused = error.code() == boost::asio::error::connection_refused;
+    }
+  }
+  EXPECT_TRUE(refused);
+  open.write("GET /after HTTP/1.1\r\nHost: x\r\n\r\n");
+  const auto response = open.read_response();
+  ASSERT_TRUE(response);
+  EXPECT_EQ(response->body(), "GET /after ");
+}
+
+}  // namespace
+}  // namespace endoswarm::service::testing

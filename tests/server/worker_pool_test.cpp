@@ -1,0 +1,180 @@
+// The worker pool on a real store: every queued run executed and its outcome
+// committed (succeeded, failed, thrown), cancels before and during a run, the
+// grace of stop() and the requeue after it, progress of running runs, notify()
+// waking an idle worker, and after_recorded called once the outcome is stored.
+#include "service/worker_pool.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+
+#include "api_test_support.hpp"
+
+namespace endoswarm::service::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+class WorkerPoolTest : public ::testing::Test {
+ protected:
+  WorkerPoolTest() { spdlog::set_level(spdlog::level::warn); }
+
+  /// Queues an experiment of `runs` runs (robots 1, 2, ..., repetition 0) and
+  /// returns their ids in order.
+  std::vector<std::int64_t> queue_runs(int runs) {
+    std::vector<store::NewRun> new_runs;
+    for (int i = 0; i < runs; ++i) new_runs.push_back({i + 1, 0, std::uint64_t(10 + i)});
+    experiment_id = store.create_experiment("pool", "{}", new_runs, store::unix_now());
+    std::vector<std::int64_t> ids;
+    for (const auto& run : store.runs_of(experiment_id)) ids.push_back(run.id);
+    return ids;
+  }
+  std::string status_of(std::int64_t run_id) { return store.run(run_id)->status; }
+
+  /// An executor that marks the run started, sets its progress to 0.25 per robot
+  /// and runs until cancelled (at most 5 s), then ends cancelled.
+  RunExecutor until_cancelled() {
+    return [this](const store::ClaimedRun& claimed, RunControl& control) {
+      control.progress = 0.25 * claimed.run.robots;
+      ++started;
+      wait_until([&] { return control.cancel.load(); }, 5s);
+      requeue_seen = control.requeue.load();
+      ExecutedRun executed = fake_run(claimed, control);
+      if (control.cancel) executed.status = ExecutedRun::Status::cancelled;
+      return executed;
+    };
+  }
+
+  endoswarm::test::TempDir dir;
+  store::Store store{dir.file("endoswarm.sqlite")};
+  std::int64_t experiment_id = 0;
+  std::atomic<int> started{0};
+  std::atomic<bool> requeue_seen{false};
+};
+
+TEST_F(WorkerPoolTest, ExecutesEveryQueuedRunAndCommitsItsResults) {
+  const auto ids = queue_runs(3);
+  WorkerPool pool(store, 2, fake_run);
+  EXPECT_EQ(pool.size(), 2);
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 3; }));
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const int robots = int(i) + 1;
+    EXPECT_EQ(status_of(ids[i]), "succeeded");
+    const auto checkpoints = store.checkpoints(ids[i]);
+    ASSERT_EQ(checkpoints.size(), 2u);
+    EXPECT_EQ(checkpoints[1].collected, robots * 2 + (10 + robots - 1) % 3);
+    int trace_rows = 0;
+    store.for_each_trace(ids[i], {}, [&](const store::TraceRowData&) { ++trace_rows; });
+    EXPECT_EQ(trace_rows, robots);
+  }
+  EXPECT_EQ(store.experiment(experiment_id)->status, "succeeded");
+  EXPECT_TRUE(wait_until([&] { return pool.busy() == 0; }));
+}
+
+TEST_F(WorkerPoolTest, AFailedOrThrowingRunEndsFailedWithItsError) {
+  const auto ids = queue_runs(2);
+  WorkerPool pool(store, 1, [](const store::ClaimedRun& claimed, RunControl&) -> ExecutedRun {
+    if (claimed.run.robots == 1) throw std::runtime_error("the executor threw");
+    ExecutedRun failed;
+    failed.status = ExecutedRun::Status::failed;
+    failed.error = "the simulator refused";
+    return failed;
+  });
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 2; }));
+  EXPECT_EQ(status_of(ids[0]), "failed");
+  EXPECT_EQ(store.run(ids[0])->error, "the executor threw");
+  EXPECT_EQ(status_of(ids[1]), "failed");
+  EXPECT_EQ(store.run(ids[1])->error, "the simulator refused");
+}
+
+TEST_F(WorkerPoolTest, CancellingARunningRunStopsItAsCancelled) {
+  const auto ids = queue_runs(1);
+  WorkerPool pool(store, 1, until_cancelled());
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return started == 1; }));
+  const auto begun = std::chrono::steady_clock::now();
+  pool.cancel_runs(ids);
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 1; }));
+  EXPECT_LT(std::chrono::steady_clock::now() - begun, 4s);
+  EXPECT_EQ(status_of(ids[0]), "cancelled");
+  EXPECT_FALSE(requeue_seen);
+}
+
+TEST_F(WorkerPoolTest, ARunCancelledBeforeItStartsIsCancelledAtOnce) {
+  const auto ids = queue_runs(2);
+  WorkerPool pool(store, 1, until_cancelled());
+  const std::vector<std::int64_t> second = {ids[1]};
+  pool.cancel_runs(second);
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return started == 1; }));
+  pool.cancel_runs(std::vector<std::int64_t>{ids[0]});
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 2; }));
+  EXPECT_EQ(status_of(ids[0]), "cancelled");
+  EXPECT_EQ(status_of(ids[1]), "cancelled");
+  EXPECT_EQ(started, 2);
+}
+
+TEST_F(WorkerPoolTest, ReportsTheProgressOfRunsWhileTheyRun) {
+  const auto ids = queue_runs(2);
+  WorkerPool pool(store, 2, until_cancelled());
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return started == 2; }));
+  EXPECT_EQ(pool.busy(), 2);
+  EXPECT_EQ(pool.progress(ids[0]), 0.25);
+  EXPECT_EQ(pool.progress(ids[1]), 0.5);
+  EXPECT_EQ(pool.running_progress(experiment_id), 0.75);
+  EXPECT_EQ(pool.running_progress(experiment_id + 1), 0.0);
+  pool.cancel_runs(ids);
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 2; }));
+  EXPECT_EQ(pool.progress(ids[0]), std::nullopt);
+  EXPECT_EQ(pool.running_progress(experiment_id), 0.0);
+}
+
+TEST_F(WorkerPoolTest, StopRequeuesTheRunsStillRunningAfterTheGrace) {
+  const auto ids = queue_runs(2);
+  WorkerPool pool(store, 1, until_cancelled());
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return started == 1; }));
+  EXPECT_EQ(pool.stop(20ms), 1);
+  EXPECT_TRUE(requeue_seen);
+  // Both queued again: the first put back, the second never claimed.
+  EXPECT_EQ(status_of(ids[0]), "queued");
+  EXPECT_EQ(status_of(ids[1]), "queued");
+  EXPECT_EQ(store.queue_stats().queued, 2);
+  EXPECT_EQ(started, 1);
+}
+
+TEST_F(WorkerPoolTest, NotifyWakesAnIdleWorkerAtOnce) {
+  WorkerPool pool(store, 1, fake_run);
+  pool.start();
+  // The worker found nothing and waits (its own poll is every 2 s).
+  queue_runs(1);
+  pool.notify();
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 1; }));
+  const auto queued = std::chrono::steady_clock::now();
+  const auto ids = queue_runs(1);
+  pool.notify();
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 2; }));
+  EXPECT_LT(std::chrono::steady_clock::now() - queued, 1s);
+  EXPECT_EQ(status_of(ids[0]), "succeeded");
+}
+
+TEST_F(WorkerPoolTest, AfterRecordedIsCalledOnceTheOutcomeIsStored) {
+  const auto ids = queue_runs(1);
+  std::string status_when_told;
+  WorkerPool pool(store, 1, [&](const store::ClaimedRun& claimed, RunControl& control) {
+    auto executed = fake_run(claimed, control);
+    executed.after_recorded = [&, id = claimed.run.id] { status_when_told = status_of(id); };
+    return executed;
+  });
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 1; }));
+  EXPECT_EQ(status_when_told, "succeeded");
+}
+
+}  // namespace
+}  // namespace endoswarm::service::testing
