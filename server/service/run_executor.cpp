@@ -10,6 +10,9 @@
 namespace endoswarm::service {
 namespace {
 
+// Wall-clock seconds between progress updates of a run nobody watches live.
+constexpr double progress_interval_s = 0.05;
+
 // Keeps the world description for replay and the progress for the API, and
 // forwards everything to the live observer when there is one.
 class RecordingObserver final : public sim::RunObserver {
@@ -18,8 +21,10 @@ class RecordingObserver final : public sim::RunObserver {
       : control_(control), live_(std::move(live)) {}
 
   double frame_interval_s() const override {
-    // Without a live observer no frame is ever due, so none is built.
-    return live_ ? live_->frame_interval_s() : 1e12;
+    // Without a live observer only the progress is due (frames_wanted() is false,
+    // so no frame is built). It was 1e12 s, which overflowed the simulator's
+    // nanosecond clock (undefined behaviour; on x86 progress came every tick).
+    return live_ ? live_->frame_interval_s() : progress_interval_s;
   }
   bool frames_wanted() const override { return live_ && live_->frames_wanted(); }
   void on_world(const nlohmann::json& world) override {

@@ -68,10 +68,10 @@ TEST(CsvNumbers, IntegersAreWrittenWhole) {
 TEST(CsvTraceColumns, AreThoseOfEndoswarmRunWithTwoColumnsPerGland) {
   const std::vector<std::string> glands = {"energy", "load"};
   const auto columns = trace_columns(glands);
-  EXPECT_EQ(columns, (std::vector<std::string>{"t_s", "robot", "x_m", "y_m", "theta_rad",
-                                                "speed_mps", "battery", "carrying", "beacon",
-                                                "crashed", "behaviour", "a_energy", "c_energy",
-                                                "a_load", "c_load"}));
+  EXPECT_EQ(columns,
+            (std::vector<std::string>{"t_s", "robot", "x_m", "y_m", "theta_rad", "speed_mps",
+                                      "battery", "carrying", "beacon", "crashed", "behaviour",
+                                      "a_energy", "c_energy", "a_load", "c_load"}));
   EXPECT_EQ(columns[trace_column_carrying], "carrying");
   EXPECT_EQ(columns[trace_column_beacon], "beacon");
   EXPECT_EQ(columns[trace_column_crashed], "crashed");

@@ -166,8 +166,8 @@ TEST(ExperimentConfig, ExpandsIntoOneRunPerCountAndRepetitionWithItsOwnSeed) {
   for (std::size_t i = 0; i < runs.size(); ++i) {
     EXPECT_EQ(runs[i].robots, expected[i][0]);
     EXPECT_EQ(runs[i].repetition, expected[i][1]);
-    EXPECT_EQ(runs[i].seed, sim::run_seed(7, std::uint32_t(expected[i][0]),
-                                          std::uint32_t(expected[i][1])));
+    EXPECT_EQ(runs[i].seed,
+              sim::run_seed(7, std::uint32_t(expected[i][0]), std::uint32_t(expected[i][1])));
     seeds.insert(runs[i].seed);
   }
   EXPECT_EQ(seeds.size(), 4u);

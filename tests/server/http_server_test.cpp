@@ -8,7 +8,9 @@
 #include <atomic>
 #include <chrono>
 #include <future>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "loopback_test_support.hpp"
 
@@ -25,8 +27,8 @@ class EchoHandler {
     return [this](const Request& request) {
       ++requests_;
       Response response(http::status::ok, request.version());
-      response.body() = std::string(request.method_string()) + " " +
-                        std::string(request.target()) + " " + request.body();
+      response.body() = std::string(request.method_string()) + " " + std::string(request.target()) +
+                        " " + request.body();
       response.keep_alive(request.keep_alive());
       response.prepare_payload();
       return response;
@@ -38,16 +40,31 @@ class EchoHandler {
   std::atomic<int> requests_{0};
 };
 
+class HttpServerTest : public ::testing::Test {
+ protected:
+  /// A started server answering with `echo` (and handing upgrades to `upgrade`).
+  HttpServer& serve(HttpServerOptions options = loopback_server_options(),
+                    UpgradeHandler upgrade = {}) {
+    servers_.push_back(
+        std::make_unique<HttpServer>(std::move(options), echo.handler(), std::move(upgrade)));
+    servers_.back()->start();
+    return *servers_.back();
+  }
+
+  EchoHandler echo;
+
+ private:
+  std::vector<std::unique_ptr<HttpServer>> servers_;
+};
+
 // What an upgrade handler was handed.
 struct HandedOver {
   std::string target;
   std::string already_read;
 };
 
-TEST(HttpServer, AnswersPipelinedRequestsInOrderOnOneConnection) {
-  EchoHandler echo;
-  HttpServer server(loopback_server_options(), echo.handler());
-  server.start();
+TEST_F(HttpServerTest, AnswersPipelinedRequestsInOrderOnOneConnection) {
+  auto& server = serve();
   ASSERT_NE(server.port(), 0);
   LoopbackConnection connection(server.port());
   connection.write(
@@ -64,10 +81,8 @@ TEST(HttpServer, AnswersPipelinedRequestsInOrderOnOneConnection) {
   EXPECT_EQ(echo.requests(), 3);
 }
 
-TEST(HttpServer, ConnectionCloseIsAnsweredThenClosed) {
-  EchoHandler echo;
-  HttpServer server(loopback_server_options(), echo.handler());
-  server.start();
+TEST_F(HttpServerTest, ConnectionCloseIsAnsweredThenClosed) {
+  auto& server = serve();
   LoopbackConnection connection(server.port());
   connection.write("GET /bye HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   const auto response = connection.read_response();
@@ -77,10 +92,8 @@ TEST(HttpServer, ConnectionCloseIsAnsweredThenClosed) {
   EXPECT_TRUE(connection.closed_by_server());
 }
 
-TEST(HttpServer, ABodyOverTheLimitIsAnswered413WithoutReachingTheHandler) {
-  EchoHandler echo;
-  HttpServer server(loopback_server_options(), echo.handler());
-  server.start();
+TEST_F(HttpServerTest, ABodyOverTheLimitIsAnswered413WithoutReachingTheHandler) {
+  auto& server = serve();
   LoopbackConnection connection(server.port());
   connection.write("POST /api/experiments HTTP/1.1\r\nHost: x\r\nContent-Length: " +
                    std::to_string(max_body_bytes + 1) + "\r\n\r\n");
@@ -97,10 +110,8 @@ TEST(HttpServer, ABodyOverTheLimitIsAnswered413WithoutReachingTheHandler) {
   EXPECT_EQ(echo.requests(), 0);
 }
 
-TEST(HttpServer, HeadersOverTheLimitAreAnswered431) {
-  EchoHandler echo;
-  HttpServer server(loopback_server_options(), echo.handler());
-  server.start();
+TEST_F(HttpServerTest, HeadersOverTheLimitAreAnswered431) {
+  auto& server = serve();
   LoopbackConnection connection(server.port());
   connection.write("GET / HTTP/1.1\r\nHost: x\r\nX-Padding: " + std::string(max_header_bytes, 'a') +
                    "\r\n\r\n");
@@ -112,12 +123,10 @@ TEST(HttpServer, HeadersOverTheLimitAreAnswered431) {
   EXPECT_EQ(echo.requests(), 0);
 }
 
-TEST(HttpServer, AnUnfinishedRequestIsDroppedAfterTheReadTimeout) {
-  EchoHandler echo;
+TEST_F(HttpServerTest, AnUnfinishedRequestIsDroppedAfterTheReadTimeout) {
   auto options = loopback_server_options();
   options.read_timeout = std::chrono::milliseconds(100);
-  HttpServer server(options, echo.handler());
-  server.start();
+  auto& server = serve(options);
   LoopbackConnection connection(server.port());
   const auto sent = Clock::now();
   connection.write("GET /slow HTTP/1.1\r\nHost: x\r\n");
@@ -127,17 +136,13 @@ TEST(HttpServer, AnUnfinishedRequestIsDroppedAfterTheReadTimeout) {
 }
 
 // The bytes behind the upgrade request (a client's first frame) go with it.
-TEST(HttpServer, AWebSocketUpgradeOnWsIsHandedOverWithTheBytesReadPastIt) {
-  EchoHandler echo;
+TEST_F(HttpServerTest, AWebSocketUpgradeOnWsIsHandedOverWithTheBytesReadPastIt) {
   std::promise<HandedOver> handed_over;
-  HttpServer server(loopback_server_options(), echo.handler(),
-                    [&](boost::beast::tcp_stream, Request request,
-                        boost::beast::flat_buffer already_read) {
-                      handed_over.set_value(
-                          {std::string(request.target()),
-                           boost::beast::buffers_to_string(already_read.data())});
-                    });
-  server.start();
+  auto& server = serve(loopback_server_options(), [&](boost::beast::tcp_stream, Request request,
+                                                      boost::beast::flat_buffer already_read) {
+    handed_over.set_value(
+        {std::string(request.target()), boost::beast::buffers_to_string(already_read.data())});
+  });
   LoopbackConnection connection(server.port());
   connection.write(websocket_upgrade_request(server.port(), "/ws?token=t") + "first frame bytes");
   auto future = handed_over.get_future();
@@ -148,16 +153,12 @@ TEST(HttpServer, AWebSocketUpgradeOnWsIsHandedOverWithTheBytesReadPastIt) {
   EXPECT_EQ(echo.requests(), 0);
 }
 
-TEST(HttpServer, AnUpgradeElsewhereOrWithoutAnUpgradeHandlerGoesToTheRequestHandler) {
-  EchoHandler echo;
+TEST_F(HttpServerTest, AnUpgradeElsewhereOrWithoutAnUpgradeHandlerGoesToTheRequestHandler) {
   std::atomic<int> upgrades{0};
-  HttpServer with_upgrades(loopback_server_options(), echo.handler(),
-                           [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer) {
-                             ++upgrades;
-                           });
-  HttpServer without_upgrades(loopback_server_options(), echo.handler());
-  with_upgrades.start();
-  without_upgrades.start();
+  auto& with_upgrades =
+      serve(loopback_server_options(),
+            [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer) { ++upgrades; });
+  auto& without_upgrades = serve();
   LoopbackConnection elsewhere(with_upgrades.port()), unhandled(without_upgrades.port());
   elsewhere.write(websocket_upgrade_request(with_upgrades.port(), "/other"));
   unhandled.write(websocket_upgrade_request(without_upgrades.port(), "/ws"));
@@ -170,10 +171,8 @@ TEST(HttpServer, AnUpgradeElsewhereOrWithoutAnUpgradeHandlerGoesToTheRequestHand
   EXPECT_EQ(echo.requests(), 2);
 }
 
-TEST(HttpServer, StopAcceptingRefusesNewConnectionsButServesOpenOnes) {
-  EchoHandler echo;
-  HttpServer server(loopback_server_options(), echo.handler());
-  server.start();
+TEST_F(HttpServerTest, StopAcceptingRefusesNewConnectionsButServesOpenOnes) {
+  auto& server = serve();
   LoopbackConnection open(server.port());
   // Served before, to be sure the server accepted it.
   open.write("GET /before HTTP/1.1\r\nHost: x\r\n\r\n");

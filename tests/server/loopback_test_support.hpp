@@ -47,7 +47,8 @@ class LoopbackConnection {
   using Timeout = std::chrono::milliseconds;
 
   explicit LoopbackConnection(unsigned short port) {
-    stream_.connect(boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), port));
+    stream_.connect(
+        boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), port));
   }
 
   /// Sends `bytes` in one write.
@@ -75,10 +76,10 @@ class LoopbackConnection {
         const std::size_t short_length = static_cast<unsigned char>(bytes[1]) & 0x7f;
         const std::size_t header = short_length == 126 ? 4 : 2;
         if (bytes.size() >= header) {
-          const std::size_t length =
-              short_length == 126 ? std::size_t(static_cast<unsigned char>(bytes[2])) << 8 |
-                                        static_cast<unsigned char>(bytes[3])
-                                  : short_length;
+          const std::size_t length = short_length == 126
+                                         ? std::size_t(static_cast<unsigned char>(bytes[2])) << 8 |
+                                               static_cast<unsigned char>(bytes[3])
+                                         : short_length;
           if (bytes.size() >= header + length) {
             std::string payload(bytes.substr(header, length));
             buffer_.consume(header + length);

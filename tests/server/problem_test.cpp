@@ -13,8 +13,7 @@ using nlohmann::json;
 
 TEST(ProblemResponse, IsProblemJsonNamingStatusTitleDetailAndTarget) {
   Request request(http::verb::get, "/api/runs/99?fields=x", 11);
-  const auto response =
-      problem_response(request, HttpError(http::status::not_found, "no run 99"));
+  const auto response = problem_response(request, HttpError(http::status::not_found, "no run 99"));
   EXPECT_EQ(response.result_int(), 404);
   EXPECT_EQ(response.version(), 11);
   EXPECT_EQ(response[http::field::content_type], "application/problem+json");

@@ -19,7 +19,7 @@ using ::testing::HasSubstr;
 
 // Run 41 (3 robots, seed 12345) of a short world1 experiment with `changes`.
 store::ClaimedRun claimed_world1_run(const json& changes = json::object()) {
-  json body = {{"scenario", "world1"}, {"robot_counts", {3}}, {"runs_per_count", 1},
+  json body = {{"scenario", "world1"}, {"robot_counts", {3}},     {"runs_per_count", 1},
                {"duration_s", 4},      {"checkpoints_s", {2, 4}}, {"trace_interval_s", 1}};
   body.update(changes);
   store::ClaimedRun claimed;
@@ -76,16 +76,14 @@ TEST(RunExecutor, ExecutedRunTurnsEveryResultIntoRows) {
   result.metrics_document = std::make_shared<const json>(json{{"collected", 3}});
   result.wall_s = 0.5;
   result.simulated_s = 5;
-  sim::TraceRow row;
-  row.t_s = 1;
-  row.robot = 1;
-  row.x_m = 0.5;
-  row.battery = 0.75;
-  row.beacon = true;
-  row.behaviour = controller::Fap::recharge;
-  row.activation = {0.1, 0.2, 0.3};
-  row.concentration = {1.5, 2.5, 3.5};
-  result.trace = {row};
+  result.trace = {{.t_s = 1,
+                   .robot = 1,
+                   .x_m = 0.5,
+                   .battery = 0.75,
+                   .beacon = true,
+                   .behaviour = controller::Fap::recharge,
+                   .activation = {0.1, 0.2, 0.3},
+                   .concentration = {1.5, 2.5, 3.5}}};
 
   const auto executed = executed_run(result, R"({"arena":{}})");
   EXPECT_EQ(executed.status, ExecutedRun::Status::succeeded);
@@ -105,15 +103,14 @@ TEST(RunExecutor, ExecutedRunTurnsEveryResultIntoRows) {
   EXPECT_EQ(executed.output.simulated_s, 5.0);
   EXPECT_EQ(json::parse(executed.output.result_json)["checkpoints"][0]["collected"], 3);
   // Gland values beyond the run's glands are not stored.
-  store::TraceRowData expected;
-  expected.t_s = 1;
-  expected.robot = 1;
-  expected.x_m = 0.5;
-  expected.battery = 0.75;
-  expected.beacon = true;
-  expected.behaviour = "recharge";
-  expected.activation = {0.1, 0.2};
-  expected.concentration = {1.5, 2.5};
+  const store::TraceRowData expected = {.t_s = 1,
+                                        .robot = 1,
+                                        .x_m = 0.5,
+                                        .battery = 0.75,
+                                        .beacon = true,
+                                        .behaviour = "recharge",
+                                        .activation = {0.1, 0.2},
+                                        .concentration = {1.5, 2.5}};
   EXPECT_EQ(executed.traces, std::vector<store::TraceRowData>{expected});
 
   result.cancelled = true;

@@ -81,7 +81,9 @@ TEST(TraceSamples, HaveTheDocumentedLittleEndianLayout) {
   EXPECT_EQ(read_at<double>(blob, 5), 1.5);
   EXPECT_EQ(read_at<double>(blob, 5 + 4 * 8), 0.25);
   EXPECT_EQ(blob[45], 1 | 4);  // carrying, crashed
-  EXPECT_EQ(blob.substr(46, 5), "\x04" "drop");
+  EXPECT_EQ(blob.substr(46, 5),
+            "\x04"
+            "drop");
   EXPECT_EQ(blob[51], 1);
   EXPECT_EQ(read_at<double>(blob, 52), 0.5);
   EXPECT_EQ(blob[60], 0);
