@@ -139,9 +139,11 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
     // So the request goes back to its header bytes, with the bytes read past it.
     // (Beast buffers 1536 bytes there: a longer request with frames behind it
     // fails the handshake instead of losing the frames.)
+    // async_accept copies the bytes before it returns.
     std::ostringstream handshake;
     handshake << request_.base() << beast::buffers_to_string(already_read.data());
-    ws_.async_accept(net::buffer(handshake.str()), std::move(on_accept));
+    const std::string handshake_bytes = handshake.str();
+    ws_.async_accept(net::buffer(handshake_bytes), std::move(on_accept));
   }
 
   void deliver_frame(std::int64_t run_id, SharedMessage message) override {
