@@ -31,9 +31,14 @@ endoswarm_test_suite(controller_tests DIR controller LIBS endoswarm::controller 
 # unit of its own, or GCC inlines the replacements into the other tests.
 set_source_files_properties(controller/allocation_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endoswarm_test_suite(sim_tests DIR sim LIBS endoswarm::sim)
+# The unit tests of the sim's private headers (grid, geometry, json_reader, metrics).
+if(TARGET sim_tests)
+  target_include_directories(sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+endif()
 endoswarm_test_suite(store_tests DIR store LIBS endoswarm::store)
 endoswarm_test_suite(service_tests DIR server LIBS endoswarm::service)
-endoswarm_test_suite(cli_tests DIR cli LIBS nlohmann_json::nlohmann_json)
+# The CLI's processes (spawning `endoswarm`) and its units (parse, http_client).
+endoswarm_test_suite(cli_tests DIR cli LIBS endoswarm_cli nlohmann_json::nlohmann_json)
 if(TARGET cli_tests)
   add_dependencies(cli_tests endoswarm)
   target_compile_definitions(cli_tests PRIVATE ENDOSWARM_EXE="$<TARGET_FILE:endoswarm>")

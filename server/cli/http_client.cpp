@@ -34,9 +34,8 @@ HttpAnswer http_call(const HttpUrl& url, const std::string& method, const std::s
                      const std::string& body, const std::string& token, double timeout_s) {
   net::io_context io;
   beast::tcp_stream stream(io);
-  stream.expires_after(std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
   net::ip::tcp::resolver resolver(io);
-  stream.connect(resolver.resolve(url.host, url.port));
+  const auto endpoints = resolver.resolve(url.host, url.port);
   http::request<http::string_body> request(http::string_to_verb(method), target, 11);
   request.set(http::field::host, url.host);
   request.set(http::field::user_agent, "endoswarm-cli");
@@ -46,11 +45,24 @@ HttpAnswer http_call(const HttpUrl& url, const std::string& method, const std::s
     request.body() = body;
   }
   request.prepare_payload();
-  http::write(stream, request);
   beast::flat_buffer buffer;
   http::response_parser<http::string_body> parser;
   parser.body_limit(std::size_t{64} << 20);
-  http::read(stream, buffer, parser);
+  // Connect, write and read asynchronously: only asynchronous operations keep
+  // the stream's deadline (a synchronous read waits for ever on a server that
+  // accepts and never answers).
+  stream.expires_after(std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
+  beast::error_code failure;
+  stream.async_connect(endpoints, [&](beast::error_code ec, const auto&) {
+    if (ec) return void(failure = ec);
+    http::async_write(stream, request, [&](beast::error_code ec, std::size_t) {
+      if (ec) return void(failure = ec);
+      http::async_read(stream, buffer, parser,
+                       [&](beast::error_code ec, std::size_t) { failure = ec; });
+    });
+  });
+  io.run();
+  if (failure) throw beast::system_error(failure);
   beast::error_code ec;
   stream.socket().shutdown(net::ip::tcp::socket::shutdown_both, ec);
   return {static_cast<int>(parser.get().result_int()), parser.get().body()};

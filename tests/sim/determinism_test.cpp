@@ -1,14 +1,20 @@
-// Determinism, as Box2D's own test does it: drive world1 with a fixed scripted
-// controller (independent of the neural-endocrine parameters, so the constant
-// changes only when the simulator does), hash the trace and the final state
-// with FNV-1a over the bytes of doubles in a fixed order, and compare with a
-// committed value. The full run loop's repeatability is checked in run_test.cpp.
+// Determinism, as Box2D's own test does it: hash a run's trace and final
+// state with FNV-1a over the bytes of doubles in a fixed order, and compare
+// with a committed value. Two runs: world1 driven by a fixed scripted
+// controller (independent of the neural-endocrine parameters, so its constant
+// changes only when the simulator does), and the full run loop with the real
+// neural-endocrine controller (its constant changes also when the model or
+// default.json does). The run loop's repeatability across threads is also
+// checked by JSON in run_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <nlohmann/json.hpp>
+#include <thread>
 
+#include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/world.hpp"
 
@@ -91,6 +97,65 @@ TEST(Determinism, ScriptedWorld1RunMatchesTheCommittedHash) {
   const std::uint64_t hash = scripted_run_hash(5, 3000, 42);
   EXPECT_EQ(hash, scripted_run_hash(5, 3000, 42));
   constexpr std::uint64_t committed = 0xcfebb83d02c782f1ULL;
+  EXPECT_EQ(hash, committed) << "hash 0x" << std::hex << hash;
+}
+
+// A 120 s world1 run of 5 robots with the default neural-endocrine controller:
+// the trace every second (poses, speeds, batteries, patterns, every gland's
+// activation and concentration), the events, the checkpoints and each robot's
+// collected count and distance. (It has 5 pickups and 2 drops, 2 pieces in the bin.)
+std::uint64_t neural_endocrine_run_hash() {
+  RunConfig c;
+  c.scenario = find_builtin_scenario("world1");
+  c.robots = 5;
+  c.duration_s = 120;
+  c.seed = 42;
+  c.checkpoints_s = {60, 120};
+  c.trace_interval_s = 1.0;
+  const RunResult r = run(c);
+  Fnv1a h;
+  for (const auto& row : r.trace) {
+    for (const double v : {row.t_s, static_cast<double>(row.robot), row.x_m, row.y_m,
+                           row.theta_rad, row.speed_mps, row.battery,
+                           static_cast<double>(row.carrying), static_cast<double>(row.beacon),
+                           static_cast<double>(row.crashed), static_cast<double>(row.behaviour)})
+      h.add(v);
+    for (std::size_t g = 0; g < r.gland_names.size(); ++g) {
+      h.add(row.activation[g]);
+      h.add(row.concentration[g]);
+    }
+  }
+  for (const auto& e : r.events) {
+    h.add(e.t_s);
+    h.add(e.robot);
+    h.add(static_cast<double>(e.kind));
+    h.add(e.success);
+  }
+  for (const auto& cp : r.checkpoints) {
+    h.add(cp.t_s);
+    for (const int n : cp.per_robot) h.add(n);
+  }
+  const auto m = r.metrics();
+  for (const auto& n : m["per_robot"]) h.add(n.get<double>());
+  for (const auto& d : m["distance_per_robot_m"]) h.add(d.get<double>());
+  return h.value();
+}
+
+// The real controller's behaviour, pinned exactly. When the model, default.json,
+// the simulator or world1 change on purpose, the constant changes: run
+//   build/ci/tests/sim_tests --gtest_filter='Determinism.NeuralEndocrine*'
+// take the printed hash, check that the dev (clang) build prints the same one,
+// and commit it with the change that moved it (docs/simulation.md, Determinism).
+TEST(Determinism, NeuralEndocrineWorld1RunMatchesTheCommittedHashOnAnyThread) {
+  const std::uint64_t hash = neural_endocrine_run_hash();
+  std::uint64_t on_other_threads[2] = {};
+  std::thread a([&] { on_other_threads[0] = neural_endocrine_run_hash(); });
+  std::thread b([&] { on_other_threads[1] = neural_endocrine_run_hash(); });
+  a.join();
+  b.join();
+  EXPECT_EQ(on_other_threads[0], hash);
+  EXPECT_EQ(on_other_threads[1], hash);
+  constexpr std::uint64_t committed = 0x4916ceb4d3d5d8d2ULL;
   EXPECT_EQ(hash, committed) << "hash 0x" << std::hex << hash;
 }
 

@@ -1,5 +1,6 @@
 // The run loop with the real controller: checkpoints, trace, events, cancel,
-// observer frames, and determinism (repeat, threads, and a committed hash).
+// observer frames, and determinism (repeat and threads; the committed hash of a
+// real run is in determinism_test.cpp).
 #include "endoswarm/sim/run.hpp"
 
 #include <gtest/gtest.h>
