@@ -178,7 +178,10 @@ class TokenFrom : public ::testing::Test {
   }
   void TearDown() override {
     std::remove(path_.c_str());
-    if (saved_) setenv("ENDOSWARM_TOKEN", saved_->c_str(), 1);
+    if (saved_)
+      setenv("ENDOSWARM_TOKEN", saved_->c_str(), 1);
+    else
+      unsetenv("ENDOSWARM_TOKEN");  // the servers other tests start inherit it
   }
   std::string write(const std::string& text) {
     std::ofstream(path_, std::ios::binary) << text;

@@ -146,6 +146,7 @@ std::uint64_t neural_endocrine_run_hash() {
 //   build/ci/tests/sim_tests --gtest_filter='Determinism.NeuralEndocrine*'
 // take the printed hash, check that the dev (clang) build prints the same one,
 // and commit it with the change that moved it (docs/simulation.md, Determinism).
+// A refactoring or optimisation meant to be exact must leave it alone.
 TEST(Determinism, NeuralEndocrineWorld1RunMatchesTheCommittedHashOnAnyThread) {
   const std::uint64_t hash = neural_endocrine_run_hash();
   std::uint64_t on_other_threads[2] = {};

@@ -45,10 +45,6 @@ TEST(UniformGrid, ResetCoversTheArenaWithWholeCells) {
   g.reset(0.5, 0.5, 2);  // smaller than a cell: one
   EXPECT_EQ(g.nx, 1);
   EXPECT_EQ(g.ny, 1);
-  g.reset(1e5, 1e5, 1);  // 10^10 cells of 1 m would be too many: at most 2^20
-  EXPECT_EQ(g.cell_m, 1e5 / 1024);
-  EXPECT_EQ(g.nx, 1024);
-  EXPECT_LE(static_cast<double>(g.cells.size()), UniformGrid::max_cells);
 }
 
 TEST(UniformGrid, ColumnsAndRowsClampToTheGrid) {

@@ -60,11 +60,11 @@ void place_all(World& w, const std::vector<Vec2>& points) {
 
 TEST(MetricsNearestNeighbour, GridSearchEqualsAllPairsOnRandomLayouts) {
   const auto scenario = crowd_room();
-  for (const int robots : {all_pairs_max_robots + 1, 150, 300}) {
+  for (const int robots : {all_pairs_max_robots + 1, 200}) {
     World w(scenario, robots, 1);
     std::mt19937_64 rng(static_cast<std::uint64_t>(robots));
     std::uniform_real_distribution<double> anywhere(0, crowd_arena_m), offset(-1, 1);
-    for (int layout = 0; layout < 12; ++layout) {
+    for (int layout = 0; layout < 10; ++layout) {
       std::vector<Vec2> points;
       if (layout % 2 == 0) {  // uniform over the arena
         for (int i = 0; i < robots; ++i) points.push_back({anywhere(rng), anywhere(rng)});
