@@ -37,6 +37,16 @@ Perception low_battery_at_a_charger() {
   return with_blob(p, BlobKind::charger, 0.0, 0.3);
 }
 
+// The pattern `fap` ended as failed on the last tick, leaving `c` in `state`.
+::testing::AssertionResult failed_into(const FsmController& c, FsmState state, Fap fap) {
+  const Snapshot& s = c.snapshot();
+  if (c.state() == state && s.ended_fap == fap && !s.ended_success)
+    return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "in " << fsm_state_name(c.state()) << ", ended " << fap_name(s.ended_fap)
+         << (s.ended_success ? " (succeeded)" : " (failed)");
+}
+
 // The FSM drives the same body: rubbish in reach is grasped, the bin is sought
 // while carrying, a low battery sends it to a charger; no glands.
 TEST(Fsm, ForagesThroughItsStates) {
@@ -205,19 +215,15 @@ TEST(Fsm, ApproachTimesOutAsAFailedPickup) {
   int ticks = 0;
   for (; ticks < 400 && (ticks == 0 || c.state() == FsmState::approach_rubbish); ++ticks)
     c.tick(out_of_reach);
-  EXPECT_EQ(c.state(), FsmState::search);
+  EXPECT_TRUE(failed_into(c, FsmState::search, Fap::pickup));
   EXPECT_NEAR(ticks * BodyLimits{}.tick_s, params->pickup.timeout_s, 0.25);
-  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
-  EXPECT_FALSE(c.snapshot().ended_success);
 }
 
 TEST(Fsm, AFailedDrawOrGripAbandonsTheRubbish) {
   FsmController unlucky(attempts_succeeding_with(0.0), BodyLimits{}, 1);
   const Action a = unlucky.tick(rubbish_in_reach);
   EXPECT_EQ(a.gripper, GripperCommand::hold);  // the draw failed: no attempt
-  EXPECT_EQ(unlucky.state(), FsmState::search);
-  EXPECT_EQ(unlucky.snapshot().ended_fap, Fap::pickup);
-  EXPECT_FALSE(unlucky.snapshot().ended_success);
+  EXPECT_TRUE(failed_into(unlucky, FsmState::search, Fap::pickup));
 
   FsmController c(attempts_succeeding_with(1.0), BodyLimits{}, 1);
   EXPECT_EQ(c.tick(rubbish_in_reach).gripper, GripperCommand::close);
@@ -228,9 +234,7 @@ TEST(Fsm, AFailedDrawOrGripAbandonsTheRubbish) {
   Perception failed = rubbish_in_reach;
   failed.last_gripper = AttemptOutcome::failed;
   c.tick(failed);
-  EXPECT_EQ(c.state(), FsmState::search);
-  EXPECT_EQ(c.snapshot().ended_fap, Fap::pickup);
-  EXPECT_FALSE(c.snapshot().ended_success);
+  EXPECT_TRUE(failed_into(c, FsmState::search, Fap::pickup));
 }
 
 TEST(Fsm, AFailedDropTriesTheBinAgain) {
@@ -242,9 +246,7 @@ TEST(Fsm, AFailedDropTriesTheBinAgain) {
   Perception failed = carrying_at_the_bin();
   failed.last_gripper = AttemptOutcome::failed;
   c.tick(failed);
-  EXPECT_EQ(c.state(), FsmState::go_to_bin);
-  EXPECT_EQ(c.snapshot().ended_fap, Fap::drop);
-  EXPECT_FALSE(c.snapshot().ended_success);
+  EXPECT_TRUE(failed_into(c, FsmState::go_to_bin, Fap::drop));
   EXPECT_EQ(c.snapshot().active_fap, Fap::none);
 }
 
@@ -256,9 +258,7 @@ TEST(Fsm, AFailedDockOrAnEarlyUndockSeeksTheChargerAgain) {
   Perception failed = low_battery_at_a_charger();
   failed.last_dock = AttemptOutcome::failed;
   c.tick(failed);
-  EXPECT_EQ(c.state(), FsmState::seek_charger);
-  EXPECT_EQ(c.snapshot().ended_fap, Fap::recharge);
-  EXPECT_FALSE(c.snapshot().ended_success);
+  EXPECT_TRUE(failed_into(c, FsmState::seek_charger, Fap::recharge));
 
   EXPECT_TRUE(c.tick(low_battery_at_a_charger()).dock);
   Perception docked = low_battery_at_a_charger();
@@ -271,9 +271,7 @@ TEST(Fsm, AFailedDockOrAnEarlyUndockSeeksTheChargerAgain) {
   Perception pushed_off = low_battery_at_a_charger();
   pushed_off.battery_fraction = 0.6;
   c.tick(pushed_off);
-  EXPECT_EQ(c.state(), FsmState::seek_charger);
-  EXPECT_EQ(c.snapshot().ended_fap, Fap::recharge);
-  EXPECT_FALSE(c.snapshot().ended_success);
+  EXPECT_TRUE(failed_into(c, FsmState::seek_charger, Fap::recharge));
 }
 
 // A low battery sends a searching or carrying robot to the charger, but waits
