@@ -15,7 +15,7 @@ std::vector<int> parse_int_set(std::string_view flag, std::string_view text, int
 /// "300,1200" -> {300, 1200}; each a finite number; the result is sorted and unique.
 std::vector<double> parse_number_list(std::string_view flag, std::string_view text);
 
-/// The shortest text that reads back as `v` (JSON's number form: 300, 0.1,
+/// The shortest text that reads back as `v` (JSON's number form: 300.0, 0.1,
 /// 1e+300), for echoing flag values in messages and reports.
 std::string format_number(double v);
 
