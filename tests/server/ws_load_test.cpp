@@ -1,14 +1,19 @@
 // A bounded load test on loopback: 200 WebSocket clients watch one real run, paced
-// (as a live run is) and unpaced. Prints the frames per second delivered, the run's
-// slowdown against the same run unwatched and the worker's time inside the hub;
-// fails only on gross regressions (the machine is shared, so the numbers are
-// printed rather than held to the 5% target).
+// (as a live run is) and unpaced. Each reading client must get at least half the
+// hub's frame rate (20 frames/s, LiveHubOptions::frame_interval_s); a paced run
+// must not be made late by its viewers; clients that never read during the run must
+// have been sent only a few of its frames. The frames per second, the slowdown against the
+// same run unwatched and the worker's time inside the hub are printed (the 5%
+// target lives in docs/live.md, not here: the machine is shared).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+
 #include <thread>
 #include <vector>
 
@@ -26,19 +31,33 @@ namespace websocket = beast::websocket;
 using tcp = net::ip::tcp;
 using testing::LiveTestServer;
 
-// A client that counts the frames it reads until its connection closes.
+// A client that counts the frames it reads until its connection closes. A slow
+// one asks for the least receive buffer and a small segment size before it
+// connects, so that its connection holds 25-45 kB instead of about 4 MB (measured
+// on loopback; Linux sizes the sender's buffer from the segment size): frames it
+// does not read then back up into its session within a run of a few seconds.
 class Viewer : public std::enable_shared_from_this<Viewer> {
  public:
   explicit Viewer(net::io_context& io) : ws_(net::make_strand(io)) {}
 
-  void connect_and_subscribe(unsigned short port, std::int64_t run_id) {
-    beast::get_lowest_layer(ws_).connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  void connect_and_subscribe(unsigned short port, std::int64_t run_id, bool slow = false) {
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    socket.open(tcp::v4());
+    if (slow) {
+      socket.set_option(net::socket_base::receive_buffer_size(1));  // Linux's least: 2304
+      socket.set_option(net::detail::socket_option::integer<IPPROTO_TCP, TCP_MAXSEG>(256));
+    }
+    socket.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
     ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
     ws_.write(net::buffer(nlohmann::json{{"type", "subscribe"}, {"run", run_id}}.dump()));
   }
 
-  void start_reading() { do_read(); }
+  /// Starts reading (on the viewer's strand: callable from any thread).
+  void start_reading() {
+    net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_read(); });
+  }
   int frames() const { return frames_.load(); }
+  long frame_bytes() const { return frame_bytes_.load(); }
   bool finished() const { return finished_.load(); }
 
  private:
@@ -49,6 +68,7 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
       self->buffer_.consume(self->buffer_.size());
       if (text.compare(0, 15, R"({"type":"frame")") == 0) {
         self->frames_.fetch_add(1);
+        self->frame_bytes_.fetch_add(static_cast<long>(text.size()));
       } else if (text.find(R"("finished":true)") != std::string::npos) {
         self->finished_.store(true);
         return;
@@ -60,6 +80,7 @@ class Viewer : public std::enable_shared_from_this<Viewer> {
   websocket::stream<beast::tcp_stream> ws_;
   beast::flat_buffer buffer_;
   std::atomic<int> frames_{0};
+  std::atomic<long> frame_bytes_{0};
   std::atomic<bool> finished_{false};
 };
 
@@ -94,11 +115,11 @@ class TimedObserver final : public sim::RunObserver {
   double seconds_inside_ = 0.0;
 };
 
-sim::RunConfig load_config(double speed) {
+sim::RunConfig load_config(double speed, double paced_duration_s = 120.0) {
   sim::RunConfig config;
   config.scenario = sim::find_builtin_scenario("world1");
   config.robots = 8;
-  config.duration_s = speed > 0 ? 120.0 : 1200.0;
+  config.duration_s = speed > 0 ? paced_duration_s : 1200.0;
   config.seed = 7;
   config.checkpoints_s = {config.duration_s};
   config.speed = speed;
@@ -110,6 +131,11 @@ struct Measured {
   double inside_observer_s = 0.0;
   long frames = 0;
   int fewest_frames = 0;
+  int most_frames = 0;
+  long frame_bytes = 0;
+  // Of the clients that did not read during the run, once they read at last.
+  int stalled_most_frames = 0;
+  bool stalled_all_finished = true;
 };
 
 // Resident memory of this process, kB (Linux).
@@ -125,53 +151,56 @@ long resident_kb() {
 }
 
 // Runs `config` once with `viewer_count` WebSocket clients subscribed, and
-// `stalled_count` more that subscribe and then never read a byte.
+// `stalled_count` slow ones that subscribe, read nothing until the run has ended,
+// then read everything they were sent.
 Measured run_watched_by(const sim::RunConfig& config, int viewer_count, std::int64_t run_id,
                         int stalled_count = 0, long* resident_growth_kb = nullptr) {
   auto hub = std::make_shared<LiveHub>();
   LiveTestServer server(hub, {}, 1);
   net::io_context client_io;
-  std::vector<std::shared_ptr<Viewer>> viewers;
+  std::vector<std::shared_ptr<Viewer>> viewers, stalled;
   for (int i = 0; i < viewer_count; ++i) {
     viewers.push_back(std::make_shared<Viewer>(client_io));
     viewers.back()->connect_and_subscribe(server.port(), run_id);
   }
-  net::io_context stalled_io;  // never run: these clients read nothing
-  std::vector<std::unique_ptr<websocket::stream<beast::tcp_stream>>> stalled;
   for (int i = 0; i < stalled_count; ++i) {
-    stalled.push_back(std::make_unique<websocket::stream<beast::tcp_stream>>(stalled_io));
-    auto& ws = *stalled.back();
-    beast::get_lowest_layer(ws).connect(
-        tcp::endpoint(net::ip::make_address("127.0.0.1"), server.port()));
-    ws.handshake("127.0.0.1:" + std::to_string(server.port()), "/ws");
-    ws.write(net::buffer(nlohmann::json{{"type", "subscribe"}, {"run", run_id}}.dump()));
+    stalled.push_back(std::make_shared<Viewer>(client_io));
+    stalled.back()->connect_and_subscribe(server.port(), run_id, true);
   }
-  viewer_count += stalled_count;  // for the subscription count below
   for (auto& viewer : viewers) viewer->start_reading();
+  // Kept running while the stalled clients read nothing.
+  auto work = net::make_work_guard(client_io);
   std::thread client_thread([&] { client_io.run(); });
   // Every subscription registered (or none wanted), then run.
+  const auto subscriptions = std::size_t(viewer_count + stalled_count);
   const auto give_up = Clock::now() + std::chrono::seconds(20);
-  while (hub->subscriber_count() < std::size_t(viewer_count) && Clock::now() < give_up) {
+  while (hub->subscriber_count() < subscriptions && Clock::now() < give_up) {
     std::this_thread::yield();
   }
-  EXPECT_EQ(hub->subscriber_count(), std::size_t(viewer_count));
+  EXPECT_EQ(hub->subscriber_count(), subscriptions);
   const long resident_before = resident_kb();
   TimedObserver observer(hub->run_started(run_id, 1));
   const auto result = sim::run(config, &observer);
   hub->run_finished(run_id, 1, {{"status", "succeeded"}});
-  client_thread.join();  // every viewer stops after its "finished" status
   if (resident_growth_kb) *resident_growth_kb = resident_kb() - resident_before;
-  viewer_count -= stalled_count;
+  for (auto& client : stalled) client->start_reading();
+  work.reset();
+  client_thread.join();  // every client stops after its "finished" status
 
   Measured measured;
   measured.wall_s = result.wall_s;
   measured.inside_observer_s = observer.seconds_inside();
   measured.fewest_frames = viewer_count > 0 ? 1 << 30 : 0;
-  EXPECT_EQ(viewers.size(), std::size_t(viewer_count));
   for (const auto& viewer : viewers) {
     EXPECT_TRUE(viewer->finished());
     measured.frames += viewer->frames();
+    measured.frame_bytes += viewer->frame_bytes();
     measured.fewest_frames = std::min(measured.fewest_frames, viewer->frames());
+    measured.most_frames = std::max(measured.most_frames, viewer->frames());
+  }
+  for (const auto& client : stalled) {
+    measured.stalled_all_finished = measured.stalled_all_finished && client->finished();
+    measured.stalled_most_frames = std::max(measured.stalled_most_frames, client->frames());
   }
   return measured;
 }
@@ -181,18 +210,55 @@ void report(const char* label, const sim::RunConfig& config, const Measured& alo
   std::printf(
       "[load] %s: %d viewers, %d robots, %.0f s simulated at speed %g: unwatched %.3f s, "
       "watched %.3f s (%+.1f%%); worker time inside the hub %.1f ms (%.2f%% of the run); "
-      "frames delivered %ld (%.0f/s in total, %.1f/s per client, fewest %d)\n",
+      "frames delivered %ld (%.0f/s in total, %.1f/s per client, fewest %d, most %d, "
+      "%.1f kB each)\n",
       label, viewers, config.robots, config.duration_s, config.speed, alone.wall_s, watched.wall_s,
       100.0 * (watched.wall_s / alone.wall_s - 1.0), 1000.0 * watched.inside_observer_s,
       100.0 * watched.inside_observer_s / watched.wall_s, watched.frames,
       double(watched.frames) / watched.wall_s, double(watched.frames) / viewers / watched.wall_s,
-      watched.fewest_frames);
+      watched.fewest_frames, watched.most_frames,
+      watched.frames > 0 ? 1e-3 * double(watched.frame_bytes) / double(watched.frames) : 0.0);
 }
 
-constexpr int viewer_count = 200;
+// Whether this build is instrumented by AddressSanitizer or ThreadSanitizer (the
+// dev and tsan presets), which makes Beast's and the hub's code 10-20 times slower.
+constexpr bool sanitized =
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+    true;
+#else
+    false;
+#endif
+#else
+    false;
+#endif
 
-// Timings (slowdown, worker time inside the hub) are printed for the notes, not
-// asserted: speed goals live in benchmarks, and this machine is shared.
+// 200 viewers in an optimised build, the load the 5% target is stated for. A
+// sanitizer build, whose job here is to see the same fan-out race-free and
+// memory-safe, gets a tenth of them: 200 would need more of the two shared cores
+// than there are, and would measure the sanitizer, not the hub.
+constexpr int viewer_count = sanitized ? 20 : 200;
+
+// The live frame rate (docs/live.md: "at most 20 per second of wall time", the
+// default of LiveHubOptions::frame_interval_s; world1 at 60x has 600 new states a
+// second). Each viewer that reads is owed at least half of it: a slow reader's
+// frames are coalesced, so it gets fewer only when the network threads cannot
+// keep up with it.
+constexpr double frames_per_s = 20.0;
+
+void expect_every_reader_served(const Measured& watched) {
+  EXPECT_GE(watched.fewest_frames, 0.5 * frames_per_s * watched.wall_s)
+      << "a viewer got " << watched.fewest_frames << " frames in " << watched.wall_s << " s";
+  EXPECT_LE(double(watched.frames) / viewer_count / watched.wall_s, 1.05 * frames_per_s);
+}
+
+// A paced run's wall time is set by its speed; its viewers must not make it late.
+void expect_not_late(const Measured& alone, const Measured& watched) {
+  EXPECT_LT(watched.wall_s, 1.5 * alone.wall_s + 0.5)
+      << "unwatched " << alone.wall_s << " s, watched " << watched.wall_s << " s";
+}
 
 // A live run is paced: watching it must not make it late.
 TEST(LiveLoad, TwoHundredViewersOfAPacedRun) {
@@ -201,33 +267,44 @@ TEST(LiveLoad, TwoHundredViewersOfAPacedRun) {
   const auto alone = run_watched_by(config, 0, 1);
   const auto watched = run_watched_by(config, viewer_count, 2);
   report("paced", config, alone, watched, viewer_count);
-  EXPECT_GE(watched.fewest_frames, 1);
-  EXPECT_LE(double(watched.frames) / viewer_count / watched.wall_s, 21.0);  // <= 20/s each
+  expect_every_reader_served(watched);
+  expect_not_late(alone, watched);
 }
 
-// 20 clients that subscribe and never read: their sessions keep a capped queue
-// and one frame, so memory stays bounded and the 200 readers still get frames.
+// 20 slow clients that subscribe and read nothing until the run has ended. Their
+// sessions keep the newest frame and a capped queue, so the readers are served as
+// before and, reading at last, each slow client is sent only the frames that were
+// already in its connection's buffers, then the newest one and the final status:
+// far fewer than a reader got. The run lasts 4 s: its 80 frames of 2.3 kB
+// overflow a slow client's buffers four times over.
 TEST(LiveLoad, TwoHundredViewersAndTwentyStalledClientsOfAPacedRun) {
-  const auto config = load_config(60.0);
+  const auto config = load_config(60.0, 240.0);
   const auto alone = run_watched_by(config, 0, 5);
   long growth_kb = 0;
   const auto watched = run_watched_by(config, viewer_count, 6, 20, &growth_kb);
   report("paced+stalled", config, alone, watched, viewer_count);
   std::printf(
-      "[load] paced+stalled: 20 clients never read; resident memory grew %ld kB during the run\n",
-      growth_kb);
-  EXPECT_GE(watched.fewest_frames, 1);
-  EXPECT_LT(growth_kb, 256 * 1024);  // bounded: far below what unbounded queues would take
+      "[load] paced+stalled: 20 clients never read during the run, then got at most %d frames "
+      "(a reader at most %d); resident memory grew %ld kB during the run\n",
+      watched.stalled_most_frames, watched.most_frames, growth_kb);
+  expect_every_reader_served(watched);
+  expect_not_late(alone, watched);
+  EXPECT_TRUE(watched.stalled_all_finished) << "a slow client did not get the final status";
+  EXPECT_GE(watched.stalled_most_frames, 1);
+  EXPECT_LE(watched.stalled_most_frames, watched.most_frames / 2)
+      << "slow clients were sent every frame: their sessions queued instead of dropping";
 }
 
-// As fast as possible: the worker's own cost in the hub stays small; the rest of
-// any slowdown is the network threads competing for this machine's two cores.
+// As fast as possible: every reader is still served at the live rate. The
+// slowdown is printed, not bounded: it is the network threads competing with the
+// worker for this machine's two cores, and swings by tens of percent between runs
+// (docs/live.md).
 TEST(LiveLoad, TwoHundredViewersOfAnUnpacedRun) {
   const auto config = load_config(0.0);
   const auto alone = run_watched_by(config, 0, 3);
   const auto watched = run_watched_by(config, viewer_count, 4);
   report("unpaced", config, alone, watched, viewer_count);
-  EXPECT_GE(watched.fewest_frames, 1);
+  expect_every_reader_served(watched);
 }
 
 }  // namespace
