@@ -41,7 +41,8 @@ describe("openapi.json", () => {
         if (!item[method]) continue;
         // Fill path parameters with an id no experiment or run has (or a known scenario),
         // so that no request changes anything: the answer is a 404 of the resource,
-        // never "no such endpoint" (404 naming the endpoint) or 405.
+        // never "no such endpoint" (404 naming the endpoint) or 405, and always one
+        // of the statuses the document lists for the operation, never a server error.
         const concrete = template.replace("{name}", "world1").replace(/\{[^}]+\}/g, "987654");
         const init = { method: method.toUpperCase() };
         if (method === "post") Object.assign(init, { headers: { "Content-Type": "application/json" }, body: "{}" });
@@ -49,7 +50,10 @@ describe("openapi.json", () => {
         const response = await fetch(new URL(concrete.slice(1), server.url), init);
         assert.notEqual(response.status, 405, `${method.toUpperCase()} ${template}`);
         const text = await response.text();
-        assert.doesNotMatch(text, /the endpoint '/, `${method.toUpperCase()} ${template} answered: ${text}`);
+        const answered = `${method.toUpperCase()} ${template} answered ${response.status}: ${text}`;
+        assert.doesNotMatch(text, /the endpoint '/, answered);
+        assert.ok(response.status < 500, answered);
+        assert.ok(String(response.status) in item[method].responses, `${answered} (documented: ${Object.keys(item[method].responses)})`);
       }
     }
   });
