@@ -3,18 +3,24 @@
 // message over read_message_max, and a finished run answered with its final state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <numeric>
 #include <thread>
+#include <vector>
 
 #include "ws_test_support.hpp"
+#include "ws_viewer.hpp"
 
 namespace endoswarm::service {
 namespace {
 
 using testing::LiveTestClient;
 using testing::LiveTestServer;
+using testing::Viewer;
+namespace net = boost::asio;
 namespace websocket = boost::beast::websocket;
 using Clock = std::chrono::steady_clock;
 
@@ -119,59 +125,101 @@ TEST(LiveWebSocket, SubscribeGetsWorldThenFramesInOrderThenFinished) {
 TEST(LiveWebSocket, ClientThatNeverReadsDoesNotDelayTheWorker) {
   auto hub = std::make_shared<LiveHub>(fast_hub_options());
   LiveTestServer server(hub, {});
-  LiveTestClient stuck, reader;
-  ASSERT_EQ(stuck.connect(server.port()), 101);
+  // The stuck client asks for small socket buffers (its connection then holds
+  // 25-45 kB, not 4 MB) and reads nothing until the run has ended.
+  net::io_context stuck_io;
+  auto stuck = std::make_shared<Viewer>(stuck_io);
+  stuck->connect_and_subscribe(server.port(), 5, true);
+  LiveTestClient reader;
   ASSERT_EQ(reader.connect(server.port()), 101);
-  for (auto* client : {&stuck, &reader}) {
-    client->send({{"type", "subscribe"}, {"run", 5}});
-    ASSERT_TRUE(client->read_until("status"));
-  }
+  reader.send({{"type", "subscribe"}, {"run", 5}});
+  ASSERT_TRUE(reader.read_until("status"));
+  const auto give_up = Clock::now() + std::chrono::seconds(20);
+  while (hub->subscriber_count() < 2 && Clock::now() < give_up) std::this_thread::yield();
+  ASSERT_EQ(hub->subscriber_count(), 2u);
 
-  // About 30 MB of frames: far more than the socket buffers of the stuck client.
-  constexpr int frame_count = 150;
-  const auto big_frame_robots = 1000;
+  // 300 frames of 8 robots, 2 kB each: 600 kB, more than ten times what the stuck
+  // client's connection holds, yet cheap to build, serialise and parse even at
+  // -O0 under the sanitizers, so that a call's own work stays small beside the
+  // waits it must not do.
+  constexpr int frame_count = 300;
   std::vector<nlohmann::json> frames;
-  for (int i = 1; i <= frame_count; ++i) frames.push_back(frame_at(0.1 * i, big_frame_robots));
-
-  auto observer = hub->run_started(5, 1);
-  observer->on_world(small_world());
-  double slowest_call_s = 0.0;
-  const auto start = Clock::now();
-  for (const auto& frame : frames) {
+  for (int i = 1; i <= frame_count; ++i) frames.push_back(frame_at(0.1 * i, 8));
+  // What on_frame must do once per frame, timed on its own: serialising one.
+  std::vector<double> serialise_s;
+  for (int i = 0; i < 9; ++i) {
     const auto before = Clock::now();
-    observer->on_frame(frame);
-    slowest_call_s =
-        std::max(slowest_call_s, std::chrono::duration<double>(Clock::now() - before).count());
+    const auto text = frames[i].dump();
+    serialise_s.push_back(std::chrono::duration<double>(Clock::now() - before).count());
   }
-  const double producing_s = std::chrono::duration<double>(Clock::now() - start).count();
-  hub->run_finished(5, 1, {{"status", "succeeded"}});
 
-  // The reading client is not held up by the stuck one: it sees the end.
-  auto finished = reader.read_until("status");
-  while (finished && (*finished)["finished"] != true) finished = reader.read_until("status");
-  ASSERT_TRUE(finished);
+  // The worker, on its own thread as in a real run, while the reader reads.
+  std::vector<double> call_s;
+  std::thread worker([&] {
+    auto observer = hub->run_started(5, 1);
+    observer->on_world(small_world());
+    for (const auto& frame : frames) {
+      const auto before = Clock::now();
+      observer->on_frame(frame);
+      call_s.push_back(std::chrono::duration<double>(Clock::now() - before).count());
+    }
+    hub->run_finished(5, 1, {{"status", "succeeded"}});
+  });
 
-  // Each on_frame is a serialisation plus pointer swaps, never a wait: had any
-  // call waited for the stuck client, which never reads, the loop above would
-  // never have ended. The times are reported, not asserted (they depend on the
-  // machine and the sanitizer).
-  std::printf("on_frame: slowest call %.3f s, %d frames in %.3f s\n", slowest_call_s, frame_count,
-              producing_s);
+  // The reading client is not held up by the stuck one: it sees the newest frame,
+  // then the end.
+  double reader_last_t_s = 0.0;
+  int reader_frames = 0;
+  bool reader_finished = false;
+  while (auto message = reader.read()) {
+    if ((*message)["type"] == "frame") {
+      ++reader_frames;
+      reader_last_t_s = (*message)["t_s"];
+    }
+    if ((*message)["type"] == "status" && (*message)["finished"] == true) {
+      reader_finished = true;
+      break;
+    }
+  }
 
   // The stuck client, reading at last, gets a few frames and the newest one, not
-  // all 300 (stale frames were replaced, not queued).
-  int received_frames = 0;
-  double last_t_s = 0.0;
-  while (auto message = stuck.read(std::chrono::seconds(10))) {
-    if ((*message)["type"] == "frame") {
-      ++received_frames;
-      last_t_s = (*message)["t_s"];
-    }
-    if ((*message)["type"] == "status" && (*message)["finished"] == true) break;
-  }
-  EXPECT_GE(received_frames, 1);
-  EXPECT_LT(received_frames, frame_count / 2);
-  EXPECT_DOUBLE_EQ(last_t_s, 0.1 * frame_count);
+  // all 300 (stale frames were replaced, not queued). Had on_frame waited for it,
+  // these reads free the worker.
+  stuck->start_reading();
+  stuck_io.run_for(std::chrono::seconds(10));
+  worker.join();
+
+  const auto median = [](std::vector<double> times) {
+    std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
+    return times[times.size() / 2];
+  };
+  ASSERT_EQ(call_s.size(), std::size_t(frame_count));
+  const double serialise = median(serialise_s);
+  const double typical_call = median(call_s);
+  const double slowest_call = *std::max_element(call_s.begin(), call_s.end());
+  std::printf(
+      "on_frame: slowest call %.2f ms, median %.2f ms, %d calls in %.3f s; serialising a frame "
+      "%.2f ms; the reader got %d frames, the stuck client %d\n",
+      1e3 * slowest_call, 1e3 * typical_call, frame_count,
+      std::accumulate(call_s.begin(), call_s.end(), 0.0), 1e3 * serialise, reader_frames,
+      stuck->frames());
+
+  // Each on_frame is a serialisation plus pointer swaps and posts, never a wait.
+  // A call that waited for the stuck client would wait until the reader, which
+  // needs the run's end, gave up (10 s); its slowest call stays within a quarter
+  // second of a serialisation (five frame intervals at 20 frames/s; scheduling
+  // delays on the shared 2-core machine were under 50 ms, even under the
+  // sanitizers). A typical call, with no more than half a frame interval (25 ms)
+  // beyond its serialisation, has waited for nothing either (a call that sleeps
+  // 50 ms fails here).
+  EXPECT_LT(slowest_call, serialise + 0.25);
+  EXPECT_LT(typical_call, serialise + 0.025);
+  EXPECT_TRUE(reader_finished) << "the reader never saw the run end";
+  EXPECT_DOUBLE_EQ(reader_last_t_s, 0.1 * frame_count);
+  EXPECT_TRUE(stuck->finished()) << "the stuck client never got the run's end";
+  EXPECT_GE(stuck->frames(), 1);
+  EXPECT_LT(stuck->frames(), frame_count / 2);
+  EXPECT_DOUBLE_EQ(stuck->last_t_s(), 0.1 * frame_count);
 }
 
 TEST(LiveWebSocket, ForeignOriginIsRefusedWith403) {

@@ -11,15 +11,13 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
-
 #include <thread>
 #include <vector>
 
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "ws_test_support.hpp"
+#include "ws_viewer.hpp"
 
 namespace endoswarm::service {
 namespace {
@@ -30,59 +28,7 @@ namespace net = boost::asio;
 namespace websocket = beast::websocket;
 using tcp = net::ip::tcp;
 using testing::LiveTestServer;
-
-// A client that counts the frames it reads until its connection closes. A slow
-// one asks for the least receive buffer and a small segment size before it
-// connects, so that its connection holds 25-45 kB instead of about 4 MB (measured
-// on loopback; Linux sizes the sender's buffer from the segment size): frames it
-// does not read then back up into its session within a run of a few seconds.
-class Viewer : public std::enable_shared_from_this<Viewer> {
- public:
-  explicit Viewer(net::io_context& io) : ws_(net::make_strand(io)) {}
-
-  void connect_and_subscribe(unsigned short port, std::int64_t run_id, bool slow = false) {
-    auto& socket = beast::get_lowest_layer(ws_).socket();
-    socket.open(tcp::v4());
-    if (slow) {
-      socket.set_option(net::socket_base::receive_buffer_size(1));  // Linux's least: 2304
-      socket.set_option(net::detail::socket_option::integer<IPPROTO_TCP, TCP_MAXSEG>(256));
-    }
-    socket.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-    ws_.handshake("127.0.0.1:" + std::to_string(port), "/ws");
-    ws_.write(net::buffer(nlohmann::json{{"type", "subscribe"}, {"run", run_id}}.dump()));
-  }
-
-  /// Starts reading (on the viewer's strand: callable from any thread).
-  void start_reading() {
-    net::post(ws_.get_executor(), [self = shared_from_this()] { self->do_read(); });
-  }
-  int frames() const { return frames_.load(); }
-  long frame_bytes() const { return frame_bytes_.load(); }
-  bool finished() const { return finished_.load(); }
-
- private:
-  void do_read() {
-    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code error, std::size_t) {
-      if (error) return;
-      const auto text = beast::buffers_to_string(self->buffer_.data());
-      self->buffer_.consume(self->buffer_.size());
-      if (text.compare(0, 15, R"({"type":"frame")") == 0) {
-        self->frames_.fetch_add(1);
-        self->frame_bytes_.fetch_add(static_cast<long>(text.size()));
-      } else if (text.find(R"("finished":true)") != std::string::npos) {
-        self->finished_.store(true);
-        return;
-      }
-      self->do_read();
-    });
-  }
-
-  websocket::stream<beast::tcp_stream> ws_;
-  beast::flat_buffer buffer_;
-  std::atomic<int> frames_{0};
-  std::atomic<long> frame_bytes_{0};
-  std::atomic<bool> finished_{false};
-};
+using testing::Viewer;
 
 // Forwards to the hub's observer and adds up the time the worker spends in it.
 class TimedObserver final : public sim::RunObserver {
@@ -115,11 +61,28 @@ class TimedObserver final : public sim::RunObserver {
   double seconds_inside_ = 0.0;
 };
 
+// Whether this build is instrumented by AddressSanitizer or ThreadSanitizer (the
+// dev and tsan presets), which makes Beast's and the hub's code 10-20 times slower.
+constexpr bool sanitized =
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+    true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+    true;
+#else
+    false;
+#endif
+#else
+    false;
+#endif
+
 sim::RunConfig load_config(double speed, double paced_duration_s = 120.0) {
   sim::RunConfig config;
   config.scenario = sim::find_builtin_scenario("world1");
   config.robots = 8;
-  config.duration_s = speed > 0 ? paced_duration_s : 1200.0;
+  // Unpaced, 1200 s take about 1 s in an optimised build; a quarter of that under
+  // the sanitizers, where the simulation is several times slower.
+  config.duration_s = speed > 0 ? paced_duration_s : sanitized ? 300.0 : 1200.0;
   config.seed = 7;
   config.checkpoints_s = {config.duration_s};
   config.speed = speed;
@@ -220,26 +183,13 @@ void report(const char* label, const sim::RunConfig& config, const Measured& alo
       watched.frames > 0 ? 1e-3 * double(watched.frame_bytes) / double(watched.frames) : 0.0);
 }
 
-// Whether this build is instrumented by AddressSanitizer or ThreadSanitizer (the
-// dev and tsan presets), which makes Beast's and the hub's code 10-20 times slower.
-constexpr bool sanitized =
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-    true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-    true;
-#else
-    false;
-#endif
-#else
-    false;
-#endif
-
 // 200 viewers in an optimised build, the load the 5% target is stated for. A
 // sanitizer build, whose job here is to see the same fan-out race-free and
-// memory-safe, gets a tenth of them: 200 would need more of the two shared cores
-// than there are, and would measure the sanitizer, not the hub.
-constexpr int viewer_count = sanitized ? 20 : 200;
+// memory-safe, gets a twentieth of them: the network threads' work per frame and
+// viewer is 10-20 times an optimised build's, and 20 viewers already made a
+// paced run 2.2 times late at a load average of 7 (the worker starved of CPU,
+// not waiting), which would measure the sanitizer, not the hub.
+constexpr int viewer_count = sanitized ? 10 : 200;
 
 // The live frame rate (docs/live.md: "at most 20 per second of wall time", the
 // default of LiveHubOptions::frame_interval_s; world1 at 60x has 600 new states a
