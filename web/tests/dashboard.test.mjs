@@ -162,6 +162,30 @@ describe("dashboard", () => {
     assert.ok(Number(await page.locator("#hormones-robot").getAttribute("data-points")) > 0);
     await page.screenshot({ path: screenshotPath("04-live"), fullPage: true });
 
+    // Paced at 6x, the run's frames advance six simulated seconds per wall second:
+    // timed in the page from one frame to the first one 12 simulated s later (2 s
+    // of wall time, frames 0.3 simulated s apart at the 20/s cap). Six robots need
+    // a few percent of a core, so only a broken pacing moves this far.
+    const paced = await page.evaluate(
+      () =>
+        new Promise((resolve) => {
+          const time = document.querySelector("#frame-time");
+          let t0, wall0;
+          const observer = new MutationObserver(() => {
+            const t = Number(time.dataset.t), now = performance.now();
+            if (t0 === undefined) [t0, wall0] = [t, now];
+            else if (t >= t0 + 12) {
+              observer.disconnect();
+              resolve({ simulated_s: t - t0, wall_s: (now - wall0) / 1000 });
+            }
+          });
+          observer.observe(time, { attributes: true, attributeFilter: ["data-t"] });
+        }),
+    );
+    const rate = paced.simulated_s / paced.wall_s;
+    console.log(`world1 live at speed 6: ${rate.toFixed(2)} simulated s per wall s`);
+    assert.ok(rate >= 0.75 * 6 && rate <= 1.25 * 6, `${paced.simulated_s.toFixed(1)} simulated s in ${paced.wall_s.toFixed(2)} s at speed 6`);
+
     // When it finishes the view switches to the stored trace, with a time slider.
     await page.waitForSelector('main[data-mode="replay"]', { timeout: 60000 });
     const slider = page.locator("#time-slider");
@@ -210,9 +234,12 @@ describe("dashboard", () => {
       `1000 robots: ${result.fps.toFixed(1)} frames/s, ${result.mean_draw_ms.toFixed(2)} ms per draw, ` +
         `${result.mean_parse_ms.toFixed(2)} ms to parse a ${(result.message_bytes / 1024).toFixed(0)} KiB frame message`,
     );
-    // The frame rate is reported (and written above), not asserted: speed goals
-    // live in benchmarks, and CI machines are shared.
-    assert.ok(result.fps > 0 && Number.isFinite(result.fps), `frames were drawn (got ${result.fps})`);
+    // The renderer must keep up with a live stream at 1x: 10 frames a second, one
+    // per simulated tick (docs/live.md), each a new position of every robot, as
+    // here. Measured on the shared 2-core machine: 31-52 frames/s at a load of
+    // about 7 (docs/dashboard.md), 12 with two sanitizer builds beside it.
+    assert.ok(result.seconds >= 3, `drew for ${result.seconds} s`);
+    assert.ok(result.fps >= 10, `drew ${result.frames} frames in ${result.seconds.toFixed(2)} s: ${result.fps.toFixed(1)}/s, under a 1x stream's 10/s`);
   });
 
   it("replays a run with a crash and marks the crashed robots as live does", async () => {
@@ -268,14 +295,16 @@ describe("dashboard", () => {
 
   let largeExperimentId;
   it("draws a live paced run of large1000 (1000 robots) and reports its frame rate", async () => {
+    const speed = 1;
     await openSubmitForm();
     await fill({ name: "large live", scenario: "large1000", robot_counts: "1000", duration_s: "600", checkpoints_s: "600", trace_interval_s: "0" });
-    await page.fill("#watch-speed", "1");
+    await page.fill("#watch-speed", String(speed));
     await page.click("#watch");
     await page.waitForURL(/#\/run\/\d+$/);
     const runId = Number(/#\/run\/(\d+)$/.exec(page.url())[1]);
     largeExperimentId = (await api("GET", `api/runs/${runId}`)).body.experiment_id;
-    await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 1, null, { timeout: 120000 });
+    // Past the start (a run that began late catches up flat out), then measure.
+    await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 5, null, { timeout: 120000 });
     // Over 6 s of wall time: frames received from the stream (at most one per
     // simulated tick, so 10/s at 1×), canvas draws (robots gliding between frames:
     // up to one per animation frame), the animation frames the page managed, the
@@ -308,6 +337,7 @@ describe("dashboard", () => {
       const draws = stats.draws - stats0.draws;
       return {
         wall_s,
+        frames_received: received,
         frames_received_per_s: received / wall_s,
         frames_drawn_per_s: (Number(canvas.dataset.frames) - frames0) / wall_s,
         mean_frame_kB: (stats.frame_bytes - stats0.frame_bytes) / Math.max(1, received) / 1000,
@@ -341,7 +371,23 @@ describe("dashboard", () => {
         `layout ${(100 * result.main_thread.layout_s_per_s).toFixed(0)} %, style ${(100 * result.main_thread.style_s_per_s).toFixed(0)} %)`,
     );
     await page.screenshot({ path: screenshotPath("09-large1000-live"), fullPage: true });
-    // Reported, not asserted (shared machines); only that the stream was drawn.
+    // Paced at 1x, the run simulates one second per wall second: never more (the
+    // pacing; a run that was late catches up, so a little more over this window).
+    // It may do less: a 1000-robot tick needs a quarter of a core, which the shared
+    // machine does not always give (0.83 at a load of 8, docs/dashboard.md; 0.40
+    // with two sanitizer builds beside it), so the floor is only that it advances.
+    assert.ok(
+      result.simulated_s_per_wall_s <= 1.25 * speed && result.simulated_s_per_wall_s > 0.1 * speed,
+      `${result.simulated_s_per_wall_s.toFixed(2)} simulated s per wall s at speed ${speed}`,
+    );
+    // One frame per simulated 0.1 s tick (the hub's 20/s cap is above that at 1x):
+    // the page must receive at least half of the run's new states.
+    const states_per_s = 10 * result.simulated_s_per_wall_s;
+    assert.ok(result.frames_received > 0, "frames of the live run were received");
+    assert.ok(
+      result.frames_received_per_s >= 0.5 * states_per_s,
+      `${result.frames_received_per_s.toFixed(1)} frames received/s of the run's ${states_per_s.toFixed(1)} new states/s`,
+    );
     assert.ok(result.frames_drawn_per_s > 0, "frames of the live run were drawn");
   });
 
