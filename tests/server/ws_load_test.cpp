@@ -1,8 +1,9 @@
-// A bounded load test on loopback: 200 WebSocket clients watch one real run, paced
-// (as a live run is) and unpaced. Each reading client must get at least half the
-// hub's frame rate (20 frames/s, LiveHubOptions::frame_interval_s); a paced run
-// must not be made late by its viewers; clients that never read during the run must
-// have been sent only a few of its frames. The frames per second, the slowdown against the
+// A bounded load test on loopback: 200 WebSocket clients (10 under the
+// sanitizers) watch one real run, paced (as a live run is) and unpaced. Each
+// reading client must get at least half the live rate of 20 frames/s; a paced run
+// must not be made late by its viewers (under 1.5 times its unwatched time plus
+// 0.5 s); slow clients that read nothing during the run must have been sent at
+// most half a reader's frames. The frames per second, the slowdown against the
 // same run unwatched and the worker's time inside the hub are printed (the 5%
 // target lives in docs/live.md, not here: the machine is shared).
 #include <gtest/gtest.h>
