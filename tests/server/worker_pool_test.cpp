@@ -65,7 +65,7 @@ TEST_F(WorkerPoolTest, ExecutesEveryQueuedRunAndCommitsItsResults) {
     EXPECT_EQ(status_of(ids[i]), "succeeded");
     const auto checkpoints = store.checkpoints(ids[i]);
     ASSERT_EQ(checkpoints.size(), 2u);
-    EXPECT_EQ(checkpoints[1].collected, robots * 2 + (10 + robots - 1) % 3);
+    EXPECT_EQ(checkpoints[1].collected, robots * 2 + (10 + robots - 1) % 97);
     int trace_rows = 0;
     store.for_each_trace(ids[i], {}, [&](const store::TraceRowData&) { ++trace_rows; });
     EXPECT_EQ(trace_rows, robots);
