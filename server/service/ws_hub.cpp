@@ -269,6 +269,19 @@ bool LiveHub::run_watched(std::int64_t run_id) const {
   return found != runs_.end() && found->second->watchers.load() > 0;
 }
 
+LiveHub::Admission LiveHub::admit_locked(const LiveSubscriber* subscriber, Target target) {
+  auto& targets = subscriptions_[subscriber];
+  if (targets.count(target) != 0) return Admission::repeated;
+  if (targets.size() >= options_.max_subscriptions_per_connection) return Admission::over_limit;
+  targets.insert(target);
+  return Admission::new_target;
+}
+
+std::string LiveHub::over_limit_problem() const {
+  return "at most " + std::to_string(options_.max_subscriptions_per_connection) +
+         " subscriptions per connection (unsubscribe first)";
+}
+
 std::optional<std::string> LiveHub::subscribe_run(
     std::int64_t run_id, const std::shared_ptr<LiveSubscriber>& subscriber) {
   // The stored state first, outside every hub lock (it may read the database).
@@ -293,6 +306,9 @@ std::optional<std::string> LiveHub::subscribe_run(
       // Queued (or about to start): wait in a channel the worker will find.
       channel = channel_locked(run_id);
     }
+    // Only a channel is a subscription (a finished run's state is sent once).
+    if (channel && admit_locked(subscriber.get(), {'r', run_id}) == Admission::over_limit)
+      return over_limit_problem();
   }
   if (finished_message) {
     subscriber->deliver_message(finished_message);
@@ -329,7 +345,14 @@ std::optional<std::string> LiveHub::subscribe_experiment(
   }
   {
     std::lock_guard lock(mutex_);
-    experiments_[experiment_id].push_back(subscriber);
+    switch (admit_locked(subscriber.get(), {'e', experiment_id})) {
+      case Admission::over_limit:
+        return over_limit_problem();
+      case Admission::repeated:
+        break;  // acknowledged; the current status is sent again below
+      case Admission::new_target:
+        experiments_[experiment_id].push_back(subscriber);
+    }
   }
   if (stored) {
     nlohmann::json body = {{"experiment", experiment_id},
@@ -341,15 +364,25 @@ std::optional<std::string> LiveHub::subscribe_experiment(
   return std::nullopt;
 }
 
-void LiveHub::subscribe_lifecycle(const std::shared_ptr<LiveSubscriber>& subscriber) {
+std::optional<std::string> LiveHub::subscribe_lifecycle(
+    const std::shared_ptr<LiveSubscriber>& subscriber) {
   std::lock_guard lock(mutex_);
-  lifecycle_.push_back(subscriber);
+  switch (admit_locked(subscriber.get(), {'l', 0})) {
+    case Admission::over_limit:
+      return over_limit_problem();
+    case Admission::repeated:
+      return std::nullopt;
+    case Admission::new_target:
+      lifecycle_.push_back(subscriber);
+  }
+  return std::nullopt;
 }
 
 void LiveHub::unsubscribe_all(const LiveSubscriber* subscriber) {
   std::vector<std::shared_ptr<RunChannel>> channels;
   {
     std::lock_guard lock(mutex_);
+    subscriptions_.erase(subscriber);
     erase_subscriber(lifecycle_, subscriber);
     for (auto it = experiments_.begin(); it != experiments_.end();) {
       erase_subscriber(it->second, subscriber);

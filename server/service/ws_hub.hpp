@@ -14,6 +14,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct LiveHubOptions {
   double progress_interval_s = 0.25;
   /// Finished runs whose final state is kept in memory for late subscribers.
   std::size_t finished_runs_kept = 256;
+  /// Distinct subscriptions (runs, experiments, the lifecycle channel) one
+  /// connection may hold; a repeated subscription counts once and is ignored.
+  std::size_t max_subscriptions_per_connection = 256;
   /// The run's current JSON (as GET /api/runs/{id}: with "status"), or nullopt when
   /// there is no such run. Called on a network thread, never under a hub lock.
   std::function<std::optional<nlohmann::json>(std::int64_t run_id)> find_run;
@@ -91,8 +95,9 @@ class LiveHub {
   /// Subscribes to an experiment's status and progress (its current state first).
   std::optional<std::string> subscribe_experiment(
       std::int64_t experiment_id, const std::shared_ptr<LiveSubscriber>& subscriber);
-  /// Subscribes to every run's and experiment's lifecycle changes.
-  void subscribe_lifecycle(const std::shared_ptr<LiveSubscriber>& subscriber);
+  /// Subscribes to every run's and experiment's lifecycle changes; nullopt, or
+  /// why not (too many subscriptions on the connection).
+  std::optional<std::string> subscribe_lifecycle(const std::shared_ptr<LiveSubscriber>& subscriber);
   /// Removes every subscription of a subscriber (a closed session).
   void unsubscribe_all(const LiveSubscriber* subscriber);
 
@@ -103,12 +108,21 @@ class LiveHub {
   std::shared_ptr<RunChannel> channel_locked(std::int64_t run_id);
   void publish_lifecycle(const SharedMessage& message);
   void publish_experiment(std::int64_t experiment_id, const SharedMessage& message);
+  // What a subscription is to: (kind, id); kind 'r' run, 'e' experiment, 'l' lifecycle.
+  using Target = std::pair<char, std::int64_t>;
+  enum class Admission { new_target, repeated, over_limit };
+  // Records `target` for `subscriber` (under mutex_).
+  Admission admit_locked(const LiveSubscriber* subscriber, Target target);
+  std::string over_limit_problem() const;
 
   LiveHubOptions options_;
   mutable std::mutex mutex_;
   std::map<std::int64_t, std::shared_ptr<RunChannel>> runs_;
   std::map<std::int64_t, std::vector<std::weak_ptr<LiveSubscriber>>> experiments_;
   std::vector<std::weak_ptr<LiveSubscriber>> lifecycle_;
+  // Each connection's subscriptions, so that a repeated one is ignored and
+  // their number is bounded: nothing one client sends grows the hub's lists.
+  std::map<const LiveSubscriber*, std::set<Target>> subscriptions_;
   // Final status messages of recently finished runs, oldest first.
   std::map<std::int64_t, SharedMessage> finished_;
   std::deque<std::int64_t> finished_order_;

@@ -112,7 +112,9 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
               std::shared_ptr<const LiveSessionOptions> options)
       : ws_(std::move(stream)), hub_(std::move(hub)), options_(std::move(options)) {}
 
-  ~LiveSession() override = default;
+  // The hub keys a connection's subscriptions by its address: never leave them
+  // behind for another session that might reuse it.
+  ~LiveSession() override { hub_->unsubscribe_all(this); }
 
   void start(http::request<http::string_body> request, beast::flat_buffer already_read) {
     std::string reason;
@@ -350,7 +352,10 @@ void handle_live_message(std::string_view text, LiveHub& hub,
     if (auto problem = hub.subscribe_experiment(experiment_id, subscriber)) send_error(*problem);
   } else if (const auto lifecycle = request.find("lifecycle");
              lifecycle != request.end() && lifecycle->is_boolean() && lifecycle->get<bool>()) {
-    hub.subscribe_lifecycle(subscriber);
+    if (auto problem = hub.subscribe_lifecycle(subscriber)) {
+      send_error(*problem);
+      return;
+    }
     subscriber->deliver_message(make_message("subscribed", {{"lifecycle", true}}));
   } else {
     send_error("subscribe needs one of run, experiment or lifecycle: true");

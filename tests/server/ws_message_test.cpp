@@ -78,5 +78,45 @@ TEST_F(LiveMessages, WellFormedMessagesStillSubscribeAndUnsubscribe) {
   EXPECT_EQ(hub.subscriber_count(), 0u);
 }
 
+TEST_F(LiveMessages, ARepeatedSubscriptionIsAcknowledgedAndHeldOnce) {
+  for (int repeat = 0; repeat < 1000; ++repeat) {
+    ASSERT_THAT(answer(R"({"type":"subscribe","lifecycle":true})"),
+                ::testing::ElementsAre("subscribed"));
+    ASSERT_THAT(answer(R"({"type":"subscribe","experiment":1})"), ::testing::Contains("subscribed"));
+    ASSERT_THAT(answer(R"({"type":"subscribe","run":7})"), ::testing::Contains("subscribed"));
+  }
+  EXPECT_EQ(hub.subscriber_count(), 3u);
+  // One change of the experiment reaches the client once per subscription:
+  // on its experiment channel and on the lifecycle channel.
+  recorder->messages.clear();
+  hub.experiment_changed(1, json{{"status", "running"}});
+  EXPECT_EQ(recorder->messages.size(), 2u);
+}
+
+TEST(LiveHubLimits, AConnectionHoldsABoundedNumberOfSubscriptions) {
+  LiveHubOptions options;
+  options.max_subscriptions_per_connection = 3;
+  LiveHub hub(options);
+  const auto any = [](std::int64_t id) -> std::optional<json> {
+    return json{{"id", id}, {"experiment_id", 1}, {"status", "queued"}};
+  };
+  hub.set_lookups(any, any);
+  const auto subscriber = std::make_shared<Recorder>();
+  for (std::int64_t run = 1; run <= 3; ++run) EXPECT_FALSE(hub.subscribe_run(run, subscriber));
+  EXPECT_FALSE(hub.subscribe_run(2, subscriber)) << "a repeat is not a new subscription";
+  const auto refused = hub.subscribe_experiment(1, subscriber);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(*refused, "at most 3 subscriptions per connection (unsubscribe first)");
+  EXPECT_TRUE(hub.subscribe_lifecycle(subscriber));
+  EXPECT_TRUE(hub.subscribe_run(4, subscriber));
+  EXPECT_EQ(hub.subscriber_count(), 3u);
+  // Another connection has a budget of its own.
+  const auto other = std::make_shared<Recorder>();
+  EXPECT_FALSE(hub.subscribe_lifecycle(other));
+  hub.unsubscribe_all(subscriber.get());
+  EXPECT_EQ(hub.subscriber_count(), 1u);
+  EXPECT_FALSE(hub.subscribe_experiment(1, subscriber));
+}
+
 }  // namespace
 }  // namespace endoswarm::service
