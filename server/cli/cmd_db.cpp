@@ -40,12 +40,7 @@ int check(const DbFlags& flags) {
   require_database("check", flags.db);
   store::Connection connection(flags.db, store::OpenMode::read_only);
   const auto check = flags.quick ? store::IntegrityCheck::quick : store::IntegrityCheck::full;
-  std::string problems;
-  try {
-    problems = store::integrity_problems(connection, check, 100);
-  } catch (const store::StoreError& e) {
-    problems = e.what();
-  }
+  const auto problems = store::integrity_problems(connection, check, 100);
   if (problems.empty()) {
     std::cout << flags.db << ": ok (" << (flags.quick ? "quick_check" : "integrity_check")
               << ")\n";

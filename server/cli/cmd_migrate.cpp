@@ -19,10 +19,8 @@ void add_migrate_command(CLI::App& app, Context& context) {
       std::cout << "migrated " << *db << " from schema version " << report.from_version << " to "
                 << report.to_version << "\n";
       context.exit_code = exit_ok;
-    } catch (const store::DatabaseInUse& e) {
+    } catch (const store::DatabaseRefused& e) {  // in use, foreign, newer or damaged
       throw UsageError(std::string("migrate: ") + e.what());  // exit status 2
-    } catch (const store::DatabaseRefused& e) {
-      throw UsageError(std::string("migrate: ") + e.what());
     } catch (const store::StoreError& e) {
       std::cerr << "endoswarm migrate: " << e.what() << "\n";
       context.exit_code = exit_failure;

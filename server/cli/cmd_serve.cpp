@@ -103,10 +103,8 @@ int serve(const ServeFlags& flags) {
   std::optional<service::Service> service;
   try {
     service.emplace(options);
-  } catch (const store::DatabaseInUse& e) {
+  } catch (const store::DatabaseRefused& e) {  // in use, foreign, newer or damaged
     throw UsageError(std::string("serve: ") + e.what());  // exit status 2
-  } catch (const store::DatabaseRefused& e) {
-    throw UsageError(std::string("serve: ") + e.what());
   }
   service->start();
   int signal_number = 0;

@@ -872,22 +872,22 @@ Response Routes::health() {
   // succeeded since (reads still answer then, but results are being lost), or
   // when the file's schema is not the one this binary writes (another
   // endoswarm migrated it meanwhile).
-  const bool readable = api_.store_.ping();
+  // Reading the schema version is also the check that the file can be read.
+  const auto read_version = api_.store_.schema_version();
+  const bool readable = read_version.has_value();
   const auto write_failure = api_.store_.write_failure();
-  // -1: the version could not be read.
-  const int schema_version = readable ? api_.store_.schema_version().value_or(-1) : -1;
   const int expected_version = store::latest_schema_version();
   std::string database = "ok";
-  if (schema_version < 0)
+  if (!readable)
     database = "failing";
   else if (write_failure)
     database = "error: " + *write_failure;
-  else if (schema_version != expected_version)
-    database = "error: the file's schema version is " + std::to_string(schema_version) +
+  else if (*read_version != expected_version)
+    database = "error: the file's schema version is " + std::to_string(*read_version) +
                ", this endoswarm writes version " + std::to_string(expected_version);
   json body = {{"status", database == "ok" ? "ok" : "unhealthy"},
                {"database", database},
-               {"schema_version", schema_version >= 0 ? json(schema_version) : json(nullptr)},
+               {"schema_version", readable ? json(*read_version) : json(nullptr)},
                {"workers", api_.workers_.size()},
                {"busy_workers", api_.workers_.busy()}};
   if (readable) {

@@ -11,10 +11,10 @@
 namespace endoswarm::store {
 
 /// Another process holds the lock.
-class DatabaseInUse : public StoreError {
+class DatabaseInUse : public DatabaseRefused {
  public:
   DatabaseInUse(const std::string& message, long holder_pid)
-      : StoreError(message), holder_pid_(holder_pid) {}
+      : DatabaseRefused(message), holder_pid_(holder_pid) {}
   /// The PID the lock file names (0 if it names none).
   long holder_pid() const noexcept { return holder_pid_; }
 

@@ -89,15 +89,22 @@ MigrationReport migrate(Connection& connection, std::span<const Migration> migra
 }
 
 std::string integrity_problems(Connection& connection, IntegrityCheck check, int max_lines) {
-  auto select = connection.prepare(check == IntegrityCheck::quick
-                                       ? "PRAGMA quick_check(" + std::to_string(max_lines) + ")"
-                                       : "PRAGMA integrity_check(" + std::to_string(max_lines) + ")");
   std::string problems;
-  while (select->step()) {
-    const auto line = select->text(0);
-    if (line == "ok") continue;
+  try {
+    auto select =
+        connection.prepare(check == IntegrityCheck::quick
+                               ? "PRAGMA quick_check(" + std::to_string(max_lines) + ")"
+                               : "PRAGMA integrity_check(" + std::to_string(max_lines) + ")");
+    while (select->step()) {
+      const auto line = select->text(0);
+      if (line == "ok") continue;
+      if (!problems.empty()) problems += '\n';
+      problems += line;
+    }
+  } catch (const StoreError& e) {
+    // A file too damaged for the check to run: that is its finding.
     if (!problems.empty()) problems += '\n';
-    problems += line;
+    problems += e.what();
   }
   return problems;
 }
@@ -124,12 +131,7 @@ MigrationReport migrate(const std::string& path, std::span<const Migration> migr
                      " is newer than this endoswarm binary supports (" + std::to_string(latest) +
                      "); upgrade endoswarm");
   if (objects != 0) {
-    std::string problems;
-    try {
-      problems = integrity_problems(connection, check);
-    } catch (const StoreError& e) {
-      problems = e.what();
-    }
+    const auto problems = integrity_problems(connection, check);
     if (!problems.empty())
       throw DatabaseRefused(
           "refusing " + path + ": it is damaged (" +

@@ -28,13 +28,6 @@ std::span<const Migration> builtin_migrations();
 /// The schema version this binary writes (the last migration's number).
 int latest_schema_version();
 
-/// A database file this binary will not open, left untouched: not an SQLite
-/// file, another application's, newer than the binary, or damaged.
-class DatabaseRefused : public StoreError {
- public:
-  using StoreError::StoreError;
-};
-
 /// Refuses (DatabaseRefused) a path that is not a regular file, or a non-empty
 /// file whose first 16 bytes are not SQLite's magic string; a missing or empty
 /// file passes.
@@ -46,7 +39,8 @@ void check_sqlite_header(const std::string& path);
 enum class IntegrityCheck { quick, full };
 
 /// The check's findings on `connection`: empty when the file is sound, else
-/// SQLite's messages, one per line (at most `max_lines`).
+/// SQLite's messages, one per line (at most `max_lines`), or the error that
+/// stopped the check from running.
 std::string integrity_problems(Connection& connection, IntegrityCheck check,
                                int max_lines = 20);
 

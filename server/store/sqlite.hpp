@@ -29,6 +29,14 @@ class StoreError : public std::runtime_error {
   int sqlite_code_ = 0;
 };
 
+/// A database file this process will not open, left untouched: not an SQLite
+/// file, another application's, newer than the binary, damaged, or in use by
+/// another endoswarm process (DatabaseInUse). The CLI's exit status 2.
+class DatabaseRefused : public StoreError {
+ public:
+  using StoreError::StoreError;
+};
+
 class Statement {
  public:
   explicit Statement(sqlite3_stmt* statement) : statement_(statement) {}

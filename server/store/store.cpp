@@ -667,15 +667,6 @@ QueueStats Store::queue_stats() {
   return stats;
 }
 
-bool Store::ping() noexcept {
-  try {
-    auto connection = reader();
-    return connection->scalar("SELECT 1") == 1;
-  } catch (...) {
-    return false;
-  }
-}
-
 std::optional<int> Store::schema_version() noexcept {
   try {
     auto connection = reader();

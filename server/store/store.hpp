@@ -95,10 +95,8 @@ class Store {
                       const std::function<void(const TraceRowData&)>& row);
   std::optional<std::string> run_world(std::int64_t run_id);
   QueueStats queue_stats();
-  /// A trivial query on a reader connection; false if the database fails.
-  bool ping() noexcept;
-  /// The file's schema version as the file says it (PRAGMA user_version);
-  /// nullopt if it cannot be read.
+  /// The file's schema version as the file says it (PRAGMA user_version), read
+  /// on a reader connection; nullopt if the database cannot be read.
   std::optional<int> schema_version() noexcept;
   /// Why the last write that was to store data (an experiment, a run's results
   /// or trace) failed for want of storage, e.g. "database or disk is full"
