@@ -24,6 +24,7 @@ find_package(SQLite3 REQUIRED)
 find_package(Boost 1.81 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(prometheus-cpp REQUIRED COMPONENTS core)  # Debian ships no version file
 find_package(Threads REQUIRED)
 
 add_subdirectory(controller)

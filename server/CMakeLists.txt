@@ -27,10 +27,13 @@ set(endoswarm_server_pch <boost/beast/core.hpp> <boost/beast/http.hpp> <boost/be
 if(service_sources)
   add_library(endoswarm_service STATIC ${service_sources})
   add_library(endoswarm::service ALIAS endoswarm_service)
-  target_include_directories(endoswarm_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(endoswarm_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                             PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  # prometheus-cpp's core only (registry, metric types, text serializer): GET
+  # /metrics is served by the service's own HTTP server, not prometheus-cpp's pull.
   target_link_libraries(endoswarm_service
     PUBLIC endoswarm::store endoswarm::sim Boost::headers spdlog::spdlog Threads::Threads
-    PRIVATE endoswarm::options)
+    PRIVATE endoswarm::options prometheus-cpp::core)
   endoswarm_embed(endoswarm_service NAMESPACE endoswarm::service::data
     FILES ${CMAKE_CURRENT_SOURCE_DIR}/service/openapi.json)
   endoswarm_build_speed(endoswarm_service PCH ${endoswarm_server_pch})

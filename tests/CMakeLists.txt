@@ -45,6 +45,50 @@ if(TARGET cli_tests)
   target_compile_definitions(cli_tests PRIVATE ENDOSWARM_EXE="$<TARGET_FILE:endoswarm>")
 endif()
 
+# Deployment, over the release binary only (not under the sanitizers): the
+# shipped Slurm scripts on a real single-node Slurm started for the test
+# (label slurm; skipped with the reason when the daemons cannot start), and the
+# manifests of `endoswarm plan --k8s-job` against the official Kubernetes
+# schemas (label k8s; tests/k8s/node_modules comes from scripts/bootstrap).
+if("cli" IN_LIST ENDOSWARM_TEST_SUITES AND NOT ENDOSWARM_SANITIZE)
+  add_test(NAME Slurm.ShardedArrayWithKilledTaskResubmittedCollectsToTheSweep
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/single-node
+                   ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep-end-to-end $<TARGET_FILE:endoswarm>)
+  set_tests_properties(Slurm.ShardedArrayWithKilledTaskResubmittedCollectsToTheSweep PROPERTIES
+                       LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
+  add_test(NAME K8s.GeneratedManifestsValidateAgainstTheSchemas
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/k8s/check $<TARGET_FILE:endoswarm>)
+  set_tests_properties(K8s.GeneratedManifestsValidateAgainstTheSchemas PROPERTIES
+                       LABELS k8s TIMEOUT 120)
+endif()
+
+# The contract: the CLI suites that speak HTTP to a real `endoswarm serve` run
+# again with their traffic through Stoplight Prism (`prism proxy --errors`,
+# tests/contract, installed by scripts/bootstrap), which checks every request
+# and response against the served OpenAPI document; any violation fails the
+# test (tests/cli/server_process.hpp). Tests about restarts, signals and raw
+# bytes (Chaos, Abuse, Serve's kill -9, SIGTERM and 413) are left out: each
+# Prism takes seconds to start, and they are not about the document; so are the
+# import tests that send invalid batches on purpose (Prism answers those itself).
+# Only the ci preset
+# (scripts/test) runs them: the sanitizer presets add nothing to a contract.
+option(ENDOSWARM_CONTRACT_TESTS "Run the HTTP suites again through Prism (tests/contract)" OFF)
+if(TARGET cli_tests AND ENDOSWARM_CONTRACT_TESTS)
+  set(prism ${PROJECT_SOURCE_DIR}/tests/contract/node_modules/.bin/prism)
+  foreach(suite Serve.RunsEqual Serve.ManyConcurrent Serve.Token Health Readme Cluster.ImportInto
+                Db.ABackup Load)
+    add_test(NAME contract.${suite} COMMAND cli_tests --gtest_filter=${suite}*)
+    set_tests_properties(contract.${suite} PROPERTIES LABELS contract
+      ENVIRONMENT "ENDOSWARM_CONTRACT_PROXY=${prism};SCARF_ANALYTICS=false")
+  endforeach()
+  add_test(NAME contract.redocly_lint
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/contract/node_modules/.bin/redocly lint
+            --config ${PROJECT_SOURCE_DIR}/tests/contract/redocly.yaml
+            ${PROJECT_SOURCE_DIR}/server/service/openapi.json)
+  set_tests_properties(contract.redocly_lint PROPERTIES LABELS contract
+    ENVIRONMENT "REDOCLY_TELEMETRY=off;REDOCLY_SUPPRESS_UPDATE_NOTICE=true")
+endif()
+
 if(ENDOSWARM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

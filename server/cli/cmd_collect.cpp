@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -31,6 +33,7 @@ struct CollectOptions {
   std::string into;
   std::string token_file;
   double timeout_s = 60;
+  std::size_t batch_bytes = 768 * 1024;
 };
 
 // Why a result file does not belong where it claims to, or "" when it does.
@@ -61,17 +64,35 @@ std::string mismatch(const json& r, const Plan& plan, std::size_t index) {
   return "";
 }
 
-std::string ranges(const std::vector<std::size_t>& indices) {
+std::string ranges(const std::vector<std::size_t>& indices, const char* separator = ", ") {
   std::string text;
   for (std::size_t i = 0; i < indices.size();) {
     std::size_t j = i;
     while (j + 1 < indices.size() && indices[j + 1] == indices[j] + 1) ++j;
-    if (!text.empty()) text += ", ";
+    if (!text.empty()) text += separator;
     text += std::to_string(indices[i]);
     if (j > i) text += "-" + std::to_string(indices[j]);
     i = j + 1;
   }
   return text;
+}
+
+// A shell word, quoted when it needs to be.
+std::string shell_word(const std::string& word) {
+  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                              "0123456789_-./=:,+@%") == std::string::npos)
+    return word;
+  std::string quoted = "'";
+  for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// The Slurm submission that runs exactly `missing` (docker/slurm/sweep.sbatch
+// runs the list's entries, spread over the array's tasks).
+std::string resubmit_line(const std::vector<std::size_t>& missing, const CollectOptions& o) {
+  const std::size_t tasks = std::min<std::size_t>(missing.size(), 16);
+  return "sbatch --array=0-" + std::to_string(tasks - 1) + " sweep.sbatch " +
+         shell_word(o.plan_file) + " " + shell_word(o.dir) + " " + ranges(missing, ",");
 }
 
 struct Collected {
@@ -156,17 +177,29 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
   list("corrupted", corrupted);
   list("foreign", foreign);
   list("mismatched", mismatched);
+  if (!missing.empty()) text += "\n  resubmit the missing runs: " + resubmit_line(missing, o);
+  if (o.json) {
+    // The report on stdout too, for scripts (docker/slurm/collect.sbatch).
+    const json report = {{"plan_id", plan.id},
+                         {"runs", plan.runs.size()},
+                         {"complete", false},
+                         {"missing", missing},
+                         {"missing_ranges", ranges(missing, ",")},
+                         {"duplicated", duplicated},
+                         {"corrupted", corrupted},
+                         {"foreign", foreign},
+                         {"mismatched", mismatched},
+                         {"resubmit", missing.empty() ? json(nullptr)
+                                                      : json(resubmit_line(missing, o))}};
+    std::cout << report.dump(2) << "\n" << std::flush;
+  }
   throw UsageError(text);
 }
 
-// The experiment as POST /api/experiments would have it: only built-in scenarios
-// exist in the service, and parameters are stored as overrides of default.json.
-json experiment_request(const Plan& plan) {
-  const auto builtin = sim::find_builtin_scenario(plan.scenario);
-  if (!builtin || sim::scenario_document(*builtin) != plan.scenario_document)
-    throw UsageError("--into: the service knows only its built-in scenarios, and scenario '" +
-                     plan.scenario + "' of the plan is not one of them (or differs from it)");
-  return {
+// The experiment as POST /api/experiments would have it; parameters are stored
+// as overrides of default.json. Traces are asked for only when they go along.
+json experiment_request(const Plan& plan, bool traces) {
+  json request = {
       {"name", plan.name},
       {"scenario", plan.scenario},
       {"robot_counts", plan.robot_counts},
@@ -174,34 +207,87 @@ json experiment_request(const Plan& plan) {
       {"duration_s", plan.duration_s},
       {"checkpoints_s", plan.checkpoints_s},
       {"seed", plan.seed},
-      {"trace_interval_s", plan.trace_interval_s},
-      {"speed", plan.speed},
-      {"params", plan.params_document == controller::default_params_json() ? json(nullptr)
-                                                                           : plan.params_document}};
+      // 0 in a plan means the default of `run --plan --trace-interval`, 0.1 s.
+      {"trace_interval_s", !traces ? 0.0 : plan.trace_interval_s > 0 ? plan.trace_interval_s : 0.1},
+      {"speed", plan.speed}};
+  // No "params" for the defaults (the document has it an object when present).
+  if (plan.params_document != controller::default_params_json())
+    request["params"] = plan.params_document;
+  return request;
 }
 
-void import_into(const Plan& plan, const Collected& collected, const CollectOptions& o) {
-  const auto url = parse_http_url(o.into, "--into");
-  const auto token = token_from(o.token_file);
-  json runs = json::array();
-  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
-    auto result = collected.results[i];
-    for (const char* key : {"plan_id", "plan_index", "repetition"}) result.erase(key);
-    runs.push_back({{"robots", plan.runs[i].robots},
-                    {"repetition", plan.runs[i].repetition},
-                    {"seed", plan.runs[i].seed},
-                    {"result", std::move(result)}});
+std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw std::runtime_error("collect: cannot read '" + path.string() + "'");
+  return text.str();
+}
+
+// Which of a run's CSVs go along: all runs have them, or none (else exit 2).
+bool all_or_none(const Plan& plan, const CollectOptions& o, const std::string& suffix) {
+  std::vector<std::size_t> without;
+  for (std::size_t i = 0; i < plan.runs.size(); ++i)
+    if (!std::filesystem::is_regular_file(std::filesystem::path(o.dir) / run_file_name(i, suffix)))
+      without.push_back(i);
+  if (without.empty()) return true;
+  if (without.size() == plan.runs.size()) return false;
+  throw UsageError("--into: " + std::to_string(plan.runs.size() - without.size()) + " of " +
+                   std::to_string(plan.runs.size()) + " runs have a run-I" + suffix +
+                   " file, and these do not: " + ranges(without) +
+                   " (rerun them with the same flags, or remove the files to import none)");
+}
+
+// Parts of a trace CSV, each its header plus whole samples (rows of one t_s),
+// at most about `part_bytes` each.
+std::vector<std::string> trace_parts(const std::string& csv, std::size_t part_bytes) {
+  std::vector<std::string> parts;
+  const auto header_end = csv.find('\n');
+  if (header_end == std::string::npos) return {csv};
+  const std::string header = csv.substr(0, header_end + 1);
+  std::string part = header;
+  std::string sample, sample_t;
+  const auto flush_sample = [&] {
+    if (part.size() > header.size() && part.size() + sample.size() > part_bytes) {
+      parts.push_back(std::move(part));
+      part = header;
+    }
+    part += sample;
+    sample.clear();
+  };
+  for (std::size_t at = header_end + 1; at < csv.size();) {
+    auto end = csv.find('\n', at);
+    if (end == std::string::npos) end = csv.size() - 1;
+    const std::string_view line(csv.data() + at, end + 1 - at);
+    const auto t = std::string(line.substr(0, line.find(',')));
+    if (t != sample_t && !sample.empty()) flush_sample();
+    sample_t = t;
+    sample.append(line);
+    at = end + 1;
   }
-  const json body = {
-      {"experiment", experiment_request(plan)}, {"plan_id", plan.id}, {"runs", runs}};
-  HttpAnswer answer;
-  try {
-    answer = http_call(url, "POST", "/api/experiments/import", body.dump(), token, o.timeout_s);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("--into: " + o.into + " did not answer: " + e.what());
-  }
-  const auto reply = json::parse(answer.body, nullptr, false);
-  if (answer.status != 201) {
+  if (!sample.empty()) flush_sample();
+  if (part.size() > header.size() || parts.empty()) parts.push_back(std::move(part));
+  return parts;
+}
+
+struct ImportClient {
+  HttpUrl url;
+  std::string token;
+  const CollectOptions& o;
+
+  // The answer to one request; refusals (4xx: exit 2, else 1) are thrown with the problem.
+  json call(const std::string& target, const json& body, std::initializer_list<int> ok,
+            int& status) const {
+    HttpAnswer answer;
+    try {
+      answer = http_call(url, "POST", target, body.dump(), token, o.timeout_s);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("--into: " + o.into + " did not answer: " + e.what());
+    }
+    status = answer.status;
+    auto reply = json::parse(answer.body, nullptr, false);
+    if (std::find(ok.begin(), ok.end(), answer.status) != ok.end() && reply.is_object())
+      return reply;
     std::string text =
         "--into: the service refused the import (" + std::to_string(answer.status) + ")";
     if (reply.is_object()) {
@@ -215,8 +301,73 @@ void import_into(const Plan& plan, const Collected& collected, const CollectOpti
     if (answer.status >= 400 && answer.status < 500) throw UsageError(text);
     throw std::runtime_error(text);
   }
-  std::cerr << "collect: imported as experiment " << reply.value("id", json()).dump() << " ("
-            << o.into << "/api/experiments/" << reply.value("id", json()).dump() << ")\n";
+};
+
+void report_experiment(const json& experiment, const CollectOptions& o, const char* how) {
+  const auto id = experiment.value("id", json()).dump();
+  std::cerr << "collect: " << how << " experiment " << id << " (" << o.into
+            << "/api/experiments/" << id << ")\n";
+}
+
+// Opens an import session, sends every run (with its events and trace when the
+// plan's tasks wrote them) in batches of at most o.batch_bytes, and commits.
+void import_into(const Plan& plan, const Collected& collected, const CollectOptions& o) {
+  const ImportClient client{parse_http_url(o.into, "--into"), token_from(o.token_file), o};
+  const bool traces = all_or_none(plan, o, ".trace.csv");
+  const bool events = all_or_none(plan, o, ".events.csv");
+  json opening = {{"plan_id", plan.id}, {"experiment", experiment_request(plan, traces)}};
+  const auto builtin = sim::find_builtin_scenario(plan.scenario);
+  if (!builtin || sim::scenario_document(*builtin) != plan.scenario_document)
+    opening["scenario_document"] = plan.scenario_document;
+  int status = 0;
+  const auto opened = client.call("/api/imports", opening, {200, 201}, status);
+  if (!opened.contains("import")) return report_experiment(opened, o, "already imported as");
+  const auto session = opened["import"].value("id", json()).dump();
+  const std::string target = "/api/imports/" + session;
+
+  // Room for the batch's own JSON around its items.
+  const std::size_t budget = o.batch_bytes - 64;
+  json batch = {{"runs", json::array()}, {"traces", json::array()}};
+  std::size_t batch_bytes = 0;
+  int batches = 0;
+  const auto send = [&](bool commit) {
+    if (commit) batch["commit"] = true;
+    const auto reply = client.call(target, batch, {200, 201}, status);
+    ++batches;
+    batch = {{"runs", json::array()}, {"traces", json::array()}};
+    batch_bytes = 0;
+    return reply;
+  };
+  const auto add = [&](const char* list, json item) {
+    const auto bytes = item.dump().size() + 1;
+    if (bytes > budget)
+      throw UsageError("--into: run " + item["index"].dump() + " is larger (" +
+                       std::to_string(bytes) + " bytes of JSON) than a batch (--batch-bytes " +
+                       std::to_string(o.batch_bytes) + ")");
+    if (batch_bytes + bytes > budget) send(false);
+    batch[list].push_back(std::move(item));
+    batch_bytes += bytes;
+  };
+  for (std::size_t i = 0; i < plan.runs.size(); ++i) {
+    auto result = collected.results[i];
+    for (const char* key : {"plan_id", "plan_index", "repetition"}) result.erase(key);
+    json run = {{"index", i},
+                {"robots", plan.runs[i].robots},
+                {"repetition", plan.runs[i].repetition},
+                {"seed", plan.runs[i].seed},
+                {"result", std::move(result)}};
+    const auto dir = std::filesystem::path(o.dir);
+    if (events) run["events_csv"] = read_text(dir / run_file_name(i, ".events.csv"));
+    add("runs", std::move(run));
+    if (traces)
+      // JSON escapes each newline as two bytes: leave room for it.
+      for (auto& part : trace_parts(read_text(dir / run_file_name(i, ".trace.csv")), budget * 3 / 4))
+        add("traces", json{{"index", i}, {"csv", std::move(part)}});
+  }
+  const auto committed = send(true);
+  std::cerr << "collect: sent " << plan.runs.size() << " runs" << (events ? " with events" : "")
+            << (traces ? " and traces" : "") << " in " << batches << " requests\n";
+  report_experiment(committed, o, "imported as");
 }
 
 }  // namespace
@@ -237,6 +388,10 @@ void add_collect_command(CLI::App& app, Context& context) {
                   "File holding the service's bearer token (or ENDOSWARM_TOKEN)");
   cmd->add_option("--timeout-s", o->timeout_s, "Give up on the service after this many seconds")
       ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--batch-bytes", o->batch_bytes,
+                  "With --into: the most bytes of one request (the service takes 1 MiB)")
+      ->check(CLI::Range(std::size_t{4096}, std::size_t{1024 * 1024}))
       ->capture_default_str();
   cmd->callback([o, &context] {
     const Plan plan = load_plan(o->plan_file);

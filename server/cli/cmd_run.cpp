@@ -4,15 +4,23 @@
 // shard) of a plan file instead, as a task of a cluster's job array, writing
 // DIR/run-I.json atomically.
 #include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <charconv>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "cli/commands.hpp"
 #include "cli/controller_flag.hpp"
@@ -48,25 +56,39 @@ struct RunOptions {
   bool trace = false, events = false;
 };
 
-// The trace CSV, written by the same code that serves GET /api/runs/{id}/trace?format=csv.
-void write_trace(std::ostream& out, const sim::RunResult& r) {
-  const auto columns = service::trace_columns(r.gland_names);
-  std::vector<std::size_t> all(columns.size());
-  std::string line;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    all[i] = i;
-    if (i) line.push_back(',');
-    line += columns[i];
+// Writes the trace CSV while the run runs (the same columns and number format
+// as GET /api/runs/{id}/trace?format=csv), so that a traced run's memory does
+// not grow with its duration.
+class TraceCsvWriter final : public sim::TraceSink {
+ public:
+  explicit TraceCsvWriter(std::ostream& out) : out_(out) {}
+  void begin(std::span<const std::string> gland_names) override {
+    glands_ = std::min(gland_names.size(), controller::max_glands);
+    const auto columns = service::trace_columns(gland_names);
+    all_.resize(columns.size());
+    line_.clear();
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      all_[i] = i;
+      if (i) line_.push_back(',');
+      line_ += columns[i];
+    }
+    line_.push_back('\n');
+    out_ << line_;
   }
-  out << line << '\n';
-  const auto rows = service::executed_run(r, std::nullopt).traces;
-  const std::size_t glands = std::min(r.gland_names.size(), controller::max_glands);
-  for (const auto& row : rows) {
-    line.clear();
-    service::append_trace_csv_row(line, row, all, glands);
-    out << line;
+  void rows(std::span<const sim::TraceRow> rows) override {
+    line_.clear();
+    for (const auto& row : rows)
+      service::append_trace_csv_row(line_, service::trace_row_data(row, glands_), all_, glands_);
+    out_ << line_;
+    if (!out_) throw std::runtime_error("could not write the trace CSV");
   }
-}
+
+ private:
+  std::ostream& out_;
+  std::size_t glands_ = 0;
+  std::vector<std::size_t> all_;
+  std::string line_;
+};
 
 void write_events(std::ostream& out, const sim::RunResult& r) {
   out << "t_s,robot,event,success\n";
@@ -160,6 +182,66 @@ std::filesystem::path prepare_out_dir(const std::string& dir) {
   return path;
 }
 
+// Writes `path` through `write` (which may run for as long as a whole run) so
+// that neither a reader nor a task killed midway ever finds a partial file
+// under any name: the bytes go to an unnamed file (O_TMPFILE) that is given a
+// name only once whole; the kernel frees it if the process dies first. Where
+// the file system has no unnamed files (some network file systems),
+// write_file_atomically's hidden temporary stands in, and a killed task's
+// leftover is removed by remove_stale_temporaries when the index runs again.
+void write_whole_or_nothing(const std::filesystem::path& path, const std::string& what,
+                            const std::function<void(std::ostream&)>& write) {
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  const int fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  if (fd < 0) return write_file_atomically(path, what, write);
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  const std::string self = "/proc/self/fd/" + std::to_string(fd);
+  {
+    std::ofstream out(self, std::ios::binary | std::ios::trunc);
+    if (!out) return write_file_atomically(path, what, write);  // no /proc
+    write(out);
+    if (!out.flush()) throw std::runtime_error(what + ": could not write '" + path.string() + "'");
+  }
+  // linkat cannot replace a file: link under a hidden name, then rename over.
+  std::string name = ".";
+  name += path.filename().string();
+  name += '.';
+  name += std::to_string(getpid());
+  name += ".tmp";
+  const auto named = dir / name;
+  std::error_code ec;
+  std::filesystem::remove(named, ec);
+  if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, named.c_str(), AT_SYMLINK_FOLLOW) == 0)
+    std::filesystem::rename(named, path, ec);
+  else
+    ec.assign(errno, std::generic_category());
+  if (ec) {
+    std::filesystem::remove(named, ec);
+    throw std::runtime_error(what + ": could not write '" + path.string() + "'");
+  }
+}
+
+// A task killed while it wrote a result file on a file system without unnamed
+// files, or between naming and renaming, leaves a hidden temporary
+// (.run-I.*.PID.tmp); the task that runs index I again removes those of every
+// earlier attempt before it starts. (Two tasks of one index at the same time
+// are not supported: the earlier then fails to rename its file, the later's
+// stands.)
+void remove_stale_temporaries(const std::filesystem::path& out, std::size_t index) {
+  const std::string prefix = "." + run_file_name(index, ".");
+  std::error_code ec;
+  std::vector<std::filesystem::path> stale;
+  for (auto it = std::filesystem::directory_iterator(out, ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    const auto name = it->path().filename().string();
+    if (name.starts_with(prefix) && name.ends_with(".tmp")) stale.push_back(it->path());
+  }
+  for (const auto& path : stale) std::filesystem::remove(path, ec);
+}
+
 void run_plan(const RunOptions& o, bool speed_given) {
   if (o.out_dir.empty()) throw UsageError("run --plan: --out DIR is required");
   const Plan plan = load_plan(o.plan_file);
@@ -176,14 +258,21 @@ void run_plan(const RunOptions& o, bool speed_given) {
       throw ValidationError("run --plan --index " + std::to_string(index), problems);
     // On stderr, so that stdout keeps one line per finished run: a job's log
     // shows which index was under way when a task was killed.
+    remove_stale_temporaries(out, index);
     std::cerr << "run " << index << " of plan " << plan.id << ": started, " << config.robots
               << " robots, seed " << config.seed << "\n"
               << std::flush;
-    const auto result = sim::run(config);
-    // The CSVs first, the JSON last: a run-I.json means the run is complete.
+    // The trace CSV is written while the run runs, the events after it, the
+    // JSON last: a run-I.json means the run is complete.
+    sim::RunResult result;
     if (o.trace)
-      write_file_atomically(out / run_file_name(index, ".trace.csv"), "--trace",
-                            [&](std::ostream& s) { write_trace(s, result); });
+      write_whole_or_nothing(out / run_file_name(index, ".trace.csv"), "--trace",
+                             [&](std::ostream& s) {
+                               TraceCsvWriter writer(s);
+                               result = sim::run(config, nullptr, nullptr, &writer);
+                             });
+    else
+      result = sim::run(config);
     if (o.events)
       write_file_atomically(out / run_file_name(index, ".events.csv"), "--events",
                             [&](std::ostream& s) { write_events(s, result); });
@@ -269,8 +358,9 @@ void add_run_command(CLI::App& app, Context& context) {
     std::ofstream trace, events;
     if (!o->trace_csv.empty()) trace = open_output(o->trace_csv, "--trace-csv");
     if (!o->events_csv.empty()) events = open_output(o->events_csv, "--events-csv");
-    const auto result = sim::run(config);
-    if (trace.is_open()) write_trace(trace, result);
+    std::optional<TraceCsvWriter> writer;
+    if (trace.is_open()) writer.emplace(trace);
+    const auto result = sim::run(config, nullptr, nullptr, writer ? &*writer : nullptr);
     if (events.is_open()) write_events(events, result);
     std::cout << sim::result_json(result).dump(2) << '\n';
     if ((trace.is_open() && !trace.flush()) || (events.is_open() && !events.flush())) {

@@ -1,7 +1,6 @@
 // `endoswarm serve`: the REST API, the durable queue and the worker pool.
 // SIGINT/SIGTERM stop it gracefully (see Service::shutdown); exit status 0.
 #include <pthread.h>
-#include <spdlog/sinks/base_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -15,6 +14,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/http_client.hpp"
+#include "cli/logging.hpp"
 #include "service/service.hpp"
 
 namespace endoswarm::cli {
@@ -34,40 +34,16 @@ struct ServeFlags {
   int max_crashes = 3;
   bool check_db = false;
   double read_timeout_s = 30;
+  // Budgets in robot-seconds (robots x duration_s, summed over runs).
+  double experiment_budget_robot_s = service::ApiOptions{}.limits.max_robot_seconds;
+  double server_budget_robot_s = service::ApiOptions{}.max_server_robot_seconds;
+  std::string port_file;
+  bool metrics_auth = false;
+  LoggingFlags logging;
 };
-
-// Standard output through stdio's buffer, flushed only when asked: request
-// lines cost no write(2) each (see configure_logging).
-class BufferedStdoutSink final : public spdlog::sinks::base_sink<std::mutex> {
- protected:
-  void sink_it_(const spdlog::details::log_msg& message) override {
-    spdlog::memory_buf_t line;
-    formatter_->format(message, line);
-    std::fwrite(line.data(), 1, line.size(), stdout);
-  }
-  void flush_() override { std::fflush(stdout); }
-};
-
-void configure_logging() {
-  // One line per event: time, level, then key=value pairs. Lifecycle events
-  // (the default logger) are flushed line by line. Request lines, thousands a
-  // second under load, go through stdio's buffer instead: no write(2) per request,
-  // and no hand-off to another thread (on two busy cores an async logger's
-  // wake-ups cost as much as the writes). They reach the output within a second,
-  // or with the next lifecycle event, in order, since both write to stdout.
-  if (spdlog::get(service::request_logger_name)) return;
-  auto requests = std::make_shared<spdlog::logger>(service::request_logger_name,
-                                                   std::make_shared<BufferedStdoutSink>());
-  requests->flush_on(spdlog::level::warn);
-  spdlog::register_logger(requests);
-  spdlog::flush_every(std::chrono::seconds(1));
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e%z %l %v");
-  if (const char* level = std::getenv("ENDOSWARM_LOG_LEVEL"))
-    spdlog::set_level(spdlog::level::from_str(level));
-}
 
 int serve(const ServeFlags& flags) {
-  configure_logging();
+  configure_serve_logging(flags.logging);
   service::ServiceOptions options;
   options.database_path = flags.db;
   options.workers =
@@ -85,6 +61,19 @@ int serve(const ServeFlags& flags) {
   options.max_crashes = flags.max_crashes;
   options.full_check = flags.check_db;
   options.api.token = token_from(flags.token_file);
+  options.api.limits.max_robot_seconds = flags.experiment_budget_robot_s;
+  options.api.max_server_robot_seconds = flags.server_budget_robot_s;
+  options.metrics_need_token = flags.metrics_auth;
+  if (flags.metrics_auth && options.api.token.empty())
+    throw UsageError("serve: --metrics-auth needs a token (--token-file or ENDOSWARM_TOKEN)");
+  if (!flags.port_file.empty()) {
+    const auto parent = std::filesystem::path(flags.port_file).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent))
+      throw UsageError("serve: --port-file: the folder " + parent.string() + " does not exist");
+    if (std::filesystem::is_directory(flags.port_file))
+      throw UsageError("serve: --port-file: " + flags.port_file + " is a folder");
+    options.port_file = flags.port_file;
+  }
   if (!flags.web_root.empty() && std::filesystem::is_directory(flags.web_root))
     options.api.web_root = flags.web_root;
   else if (!flags.web_root.empty())
@@ -111,6 +100,7 @@ int serve(const ServeFlags& flags) {
   sigwait(&stop_signals, &signal_number);
   spdlog::info("event=signal_received signal={}", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
   service->shutdown();
+  flush_logs();
   return exit_ok;
 }
 
@@ -136,7 +126,18 @@ void add_serve_command(CLI::App& app, Context& context) {
   command->add_option("--token-file", flags->token_file,
                       "File holding the bearer token mutating requests need (or ENDOSWARM_TOKEN)");
   command->add_option("--cors-origin", flags->cors_origin,
-                      "Send CORS headers allowing this origin (default: none)");
+                      "Let pages of this origin (scheme://host[:port], exactly as browsers send "
+                      "it) read the API: CORS headers for requests from it, preflights on the "
+                      "API's endpoints (default: none)")
+      ->check(CLI::Validator(
+          [](const std::string& origin) -> std::string {
+            const auto scheme = origin.find("://");
+            const bool ok = (origin.starts_with("http://") || origin.starts_with("https://")) &&
+                            origin.size() > scheme + 3 &&
+                            origin.find_first_of("/?#* \t", scheme + 3) == std::string::npos;
+            return ok ? "" : "must be an origin such as http://lab.example:5173 (no path, no *)";
+          },
+          "ORIGIN"));
   command->add_option("--allow-origin", flags->allow_origins,
                       "Also accept live WebSocket (/ws) connections from this origin (repeatable; "
                       "default: only the server's own)");
@@ -159,6 +160,47 @@ void add_serve_command(CLI::App& app, Context& context) {
                    "Seconds a client may take to send a whole request (slow or stalled "
                    "connections are closed)")
       ->check(CLI::Range(0.05, 3600.0))
+      ->capture_default_str();
+  // Budgets and fairness (docs/api.md, "Budgets and the fair queue").
+  command
+      ->add_option("--experiment-budget-robot-s", flags->experiment_budget_robot_s,
+                   "Most robot-seconds (robots x runs x duration_s) one experiment may ask for; "
+                   "more is refused with 422")
+      ->check(CLI::Range(1.0, 1e12))
+      ->capture_default_str();
+  command
+      ->add_option("--server-budget-robot-s", flags->server_budget_robot_s,
+                   "Most robot-seconds of queued and running work the server holds; an "
+                   "experiment that would exceed it is refused with 422")
+      ->check(CLI::Range(1.0, 1e12))
+      ->capture_default_str();
+  command->add_option("--port-file", flags->port_file,
+                      "Write the port listened on to this file (before the listening line; "
+                      "removed at shutdown)");
+  command->add_flag("--metrics-auth", flags->metrics_auth,
+                    "GET /metrics needs the bearer token too (default: open, as reads are)");
+  command
+      ->add_option("--log-level", flags->logging.level,
+                   std::string("Log level: ") + log_level_names +
+                       " (default: ENDOSWARM_LOG_LEVEL, else info; access lines are debug)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "warning", "error", "critical",
+                             "off"}));
+  command->add_option("--log-format", flags->logging.format,
+                      "text (time level key=value...) or json (one object per line)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
+  command->add_option("--access-log", flags->logging.access_log,
+                      "Write one line per HTTP request to this file, rotated by size (default: "
+                      "access lines only at --log-level debug, on standard output)");
+  command
+      ->add_option("--access-log-max-bytes", flags->logging.access_log_max_bytes,
+                   "Rotate the access log when it would grow past this many bytes")
+      ->check(CLI::Range(std::size_t{4096}, std::size_t{1} << 40))
+      ->capture_default_str();
+  command
+      ->add_option("--access-log-files", flags->logging.access_log_files,
+                   "Rotated access log files kept besides FILE (access.1.log ... for access.log)")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100}))
       ->capture_default_str();
   command->callback([flags, &context] { context.exit_code = serve(*flags); });
 }

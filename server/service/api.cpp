@@ -14,6 +14,7 @@
 #include "endoswarm/sim/stats.hpp"
 #include "service/csv.hpp"
 #include "service/experiment_config.hpp"
+#include "service/imports.hpp"
 #include "service/json_body.hpp"
 #include "service/problem.hpp"
 #include "store/migrator.hpp"
@@ -100,14 +101,6 @@ std::optional<std::int64_t> parse_id(std::string_view text) {
   return id;
 }
 
-std::optional<double> parse_double(std::string_view text) {
-  double value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc{} || end != text.data() + text.size() ||
-      !std::isfinite(value))
-    return std::nullopt;
-  return value;
-}
 
 [[noreturn]] void not_found(const std::string& what) {
   throw HttpError(http::status::not_found, what + " does not exist");
@@ -182,8 +175,8 @@ json run_summary(const store::RunRow& run, WorkerPool& workers) {
 // The route handlers, with access to the Api's members.
 class Routes {
  public:
-  Routes(Api& api, const Request& request, const Target& target)
-      : api_(api), request_(request), target_(target) {}
+  Routes(Api& api, const Request& request, const Target& target, std::string_view& endpoint)
+      : api_(api), request_(request), target_(target), endpoint_(endpoint) {}
 
   Response dispatch();
 
@@ -203,11 +196,16 @@ class Routes {
   void require_token();
   json request_json();
   std::int64_t id_at(std::size_t segment, const std::string& what);
-  json experiment_json(const store::ExperimentRow& row, bool with_statistics);
+  /// The experiment as JSON text, with `statistics` when asked.
+  std::string experiment_text(const store::ExperimentRow& row, bool with_statistics);
+  /// Appends an experiment of a list page to `out` (from memory once it has
+  /// finished); false when it no longer exists.
+  bool append_list_entry(std::string& out, const store::ExperimentHead& head);
 
   Response list_experiments();
   Response create_experiment();
   Response import_experiment();
+  Response import_batch();
   Response get_experiment();
   Response delete_experiment();
   Response cancel_experiment();
@@ -222,10 +220,13 @@ class Routes {
   Response default_params();
   Response health();
   Response openapi();
+  Response metrics();
 
   Api& api_;
   const Request& request_;
   const Target& target_;
+  // Receives the route template dispatch() matched (for the request metrics).
+  std::string_view& endpoint_;
 };
 
 void Routes::method_not_allowed(std::string allow) {
@@ -241,12 +242,13 @@ const std::vector<Routes::Route>& Routes::table() {
   static const std::vector<Route> routes = {
       {"/api/experiments", v::get, &Routes::list_experiments},
       {"/api/experiments", v::post, &Routes::create_experiment},
-      {"/api/experiments/import", v::post, &Routes::import_experiment},
+      {"/api/imports", v::post, &Routes::import_experiment},
       {"/api/experiments/{id}", v::get, &Routes::get_experiment},
       {"/api/experiments/{id}", v::delete_, &Routes::delete_experiment},
       {"/api/experiments/{id}/cancel", v::post, &Routes::cancel_experiment},
       {"/api/experiments/{id}/runs", v::get, &Routes::experiment_runs},
       {"/api/experiments/{id}/results.csv", v::get, &Routes::results_csv},
+      {"/api/imports/{id}", v::post, &Routes::import_batch},
       {"/api/runs/{id}", v::get, &Routes::get_run},
       {"/api/runs/{id}/events", v::get, &Routes::run_events},
       {"/api/runs/{id}/trace", v::get, &Routes::run_trace},
@@ -256,6 +258,7 @@ const std::vector<Routes::Route>& Routes::table() {
       {"/api/params/default", v::get, &Routes::default_params},
       {"/api/health", v::get, &Routes::health},
       {"/api/openapi.json", v::get, &Routes::openapi},
+      {"/metrics", v::get, &Routes::metrics},
   };
   return routes;
 }
@@ -276,6 +279,26 @@ bool matches(std::string_view path, const std::vector<std::string>& segments) {
     ++i;
   }
   return i == segments.size();
+}
+
+// The template of the endpoint `segments` name, empty when none: the first
+// that fits decides.
+std::string_view endpoint_of(const std::vector<std::string>& segments) {
+  for (const auto& route : Routes::table())
+    if (matches(route.path, segments)) return route.path;
+  return {};
+}
+
+// The methods `endpoint` answers, as an Allow header lists them.
+std::string methods_of(std::string_view endpoint) {
+  std::string allow;
+  for (const auto& route : Routes::table()) {
+    if (route.path != endpoint) continue;
+    if (!allow.empty()) allow += ", ";
+    allow += std::string_view(http::to_string(route.verb));
+    if (route.verb == http::verb::get) allow += ", HEAD";
+  }
+  return allow;
 }
 
 }  // namespace
@@ -329,37 +352,49 @@ std::int64_t Routes::id_at(std::size_t segment, const std::string& what) {
 
 Response Routes::dispatch() {
   const auto& s = target_.segments;
-  if (s.empty() || s[0] != "api") {
+  const bool is_metrics = s.size() == 1 && s[0] == "metrics";
+  if ((s.empty() || s[0] != "api") && !is_metrics) {
     if (request_.method() != http::verb::get && request_.method() != http::verb::head)
       method_not_allowed("GET, HEAD");
     if (auto file = api_.static_files_.serve(request_, target_.path)) return std::move(*file);
     not_found("the page '" + target_.path + "'");
   }
   // The first template that fits decides the endpoint; its methods decide 405.
-  std::string_view endpoint;
-  for (const auto& route : table())
-    if (matches(route.path, s)) {
-      endpoint = route.path;
-      break;
-    }
+  const std::string_view endpoint = endpoint_of(s);
   if (endpoint.empty()) not_found("the endpoint '" + target_.path + "'");
+  endpoint_ = endpoint;
   auto method = request_.method();
   if (method == http::verb::head) method = http::verb::get;
-  std::string allow;
-  for (const auto& route : table()) {
-    if (route.path != endpoint) continue;
-    if (route.verb == method) {
+  for (const auto& route : table())
+    if (route.path == endpoint && route.verb == method) {
       if (route.verb != http::verb::get) require_token();
       return (this->*route.handler)();
     }
-    if (!allow.empty()) allow += ", ";
-    allow += std::string_view(http::to_string(route.verb));
-    if (route.verb == http::verb::get) allow += ", HEAD";
-  }
-  method_not_allowed(allow);
+  method_not_allowed(methods_of(endpoint));
 }
 
-json Routes::experiment_json(const store::ExperimentRow& row, bool with_statistics) {
+namespace {
+
+// The stored configuration as the API shows it: the text as stored (to_json
+// wrote it, so it is JSON), except that a row stored before "params" was left
+// out when empty has its "params": null removed. No parse on the common path.
+std::string config_text(const std::string& stored) {
+  if (stored.find("\"params\":null") == std::string::npos) return stored;
+  json config = json::parse(stored);
+  if (const auto it = config.find("params"); it != config.end() && it->is_null())
+    config.erase(it);
+  return config.dump();
+}
+
+// `object` (a JSON object's text) with "config": `config` as its first member.
+std::string with_config(std::string object, const std::string& config) {
+  object.insert(1, "\"config\":" + config + (object.size() > 2 ? "," : ""));
+  return object;
+}
+
+}  // namespace
+
+std::string Routes::experiment_text(const store::ExperimentRow& row, bool with_statistics) {
   const int done = row.runs_succeeded + row.runs_failed + row.runs_cancelled;
   const double running = row.runs_running > 0 ? api_.workers_.running_progress(row.id) : 0.0;
   const double fraction =
@@ -377,7 +412,6 @@ json Routes::experiment_json(const store::ExperimentRow& row, bool with_statisti
       {"name", row.name},
       {"status", row.status},
       {"cancel_requested", row.cancel_requested},
-      {"config", json::parse(row.config_json)},
       {"created_at", iso_time(row.created_at)},
       {"started_at", optional_time(row.started_at)},
       {"finished_at", optional_time(row.finished_at)},
@@ -412,7 +446,29 @@ json Routes::experiment_json(const store::ExperimentRow& row, bool with_statisti
                             {"collected", sim::to_json(sim::box_stats(samples.first))},
                             {"collected_per_robot", sim::to_json(sim::box_stats(samples.second))}});
   }
-  return body;
+  return with_config(body.dump(), config_text(row.config_json));
+}
+
+bool Routes::append_list_entry(std::string& out, const store::ExperimentHead& head) {
+  if (is_terminal(head.status)) {
+    std::shared_lock lock(api_.cache_mutex_);
+    if (const auto it = api_.finished_summary_cache_.find(head.id);
+        it != api_.finished_summary_cache_.end()) {
+      out += it->second;
+      return true;
+    }
+  }
+  const auto row = api_.store_.experiment(head.id);
+  if (!row) return false;  // deleted since the page was read
+  std::string text = experiment_text(*row, false);
+  out += text;
+  if (is_terminal(row->status)) {
+    std::unique_lock lock(api_.cache_mutex_);
+    auto& cache = api_.finished_summary_cache_;
+    if (cache.size() >= Api::max_cached_list_entries) cache.erase(cache.begin());  // the oldest
+    cache[row->id] = std::move(text);
+  }
+  return true;
 }
 
 Response Routes::list_experiments() {
@@ -440,22 +496,29 @@ Response Routes::list_experiments() {
   if (!problems.empty())
     throw HttpError(http::status::bad_request, "invalid query parameters", problems);
   // One extra row tells whether there is a next page.
-  auto rows = api_.store_.list_experiments(limit + 1, cursor, status);
-  json next = nullptr;
-  if (rows.size() > std::size_t(limit)) {
-    rows.pop_back();
-    next = std::to_string(rows.back().id);
+  auto heads = api_.store_.list_experiment_heads(limit + 1, cursor, status);
+  std::string next = "null";
+  if (heads.size() > std::size_t(limit)) {
+    heads.pop_back();
+    next = '"' + std::to_string(heads.back().id) + '"';
   }
-  json list = json::array();
-  for (const auto& row : rows) list.push_back(experiment_json(row, false));
-  return json_response(request_, json{{"experiments", list}, {"next_cursor", next}});
+  std::string out = "{\"experiments\":[";
+  out.reserve(heads.size() * 800);
+  const auto first = out.size();
+  for (const auto& head : heads) {
+    const auto before = out.size();
+    if (before > first) out.push_back(',');
+    if (!append_list_entry(out, head)) out.resize(before);
+  }
+  out += "],\"next_cursor\":" + next + "}";
+  return json_response(request_, http::status::ok, std::move(out));
 }
 
 Response Routes::create_experiment() {
   const json body = request_json();
   ExperimentConfig config;
   try {
-    config = parse_experiment_request(body);
+    config = parse_experiment_request(body, api_.options_.limits);
   } catch (const ValidationError& e) {
     throw HttpError(http::status::unprocessable_entity,
                     "the experiment has " + std::to_string(e.problems().size()) +
@@ -463,140 +526,218 @@ Response Routes::create_experiment() {
                     e.problems());
   }
   const auto runs = expand_runs(config);
-  const auto id =
-      api_.store_.create_experiment(config.name, to_json(config).dump(), runs, store::unix_now());
+  std::int64_t id = 0;
+  try {
+    id = api_.store_.create_experiment(
+        config.name, to_json(config).dump(), runs, store::unix_now(), config.priority,
+        store::WorkBudget{api_.options_.max_server_robot_seconds, config.robot_seconds()});
+  } catch (const store::WorkBudgetExceeded& e) {
+    const auto number = [](double v) { return json(v).dump(); };
+    HttpError error(http::status::unprocessable_entity,
+                    "the server's budget of " + number(e.budget.max_robot_seconds) +
+                        " robot-seconds of queued and running work (serve "
+                        "--server-budget-robot-s) holds " +
+                        number(e.held_robot_seconds) + "; this experiment's " +
+                        number(e.budget.new_robot_seconds) +
+                        " would exceed it: submit it later, or a smaller one",
+                    {{"", "the server's work budget would be exceeded"}});
+    error.extra["budget"] = "server";
+    error.extra["budget_robot_seconds"] = e.budget.max_robot_seconds;
+    error.extra["held_robot_seconds"] = e.held_robot_seconds;
+    error.extra["experiment_robot_seconds"] = e.budget.new_robot_seconds;
+    throw error;
+  }
   api_.workers_.notify();
   spdlog::info("event=experiment_created experiment={} runs={} scenario={}", id, runs.size(),
                config.scenario);
   const auto row = api_.store_.experiment(id);
-  auto response = json_response(request_, experiment_json(*row, false), http::status::created);
+  auto response =
+      json_response(request_, http::status::created, experiment_text(*row, false));
   response.set(http::field::location, "/api/experiments/" + std::to_string(id));
   return response;
 }
 
 namespace {
 
-// A run that finished elsewhere: its `endoswarm run` JSON, checked against the
-// run the experiment expands to and turned into the rows a worker would write.
-std::optional<store::RunOutput> imported_output(const json& run, const store::NewRun& expected,
-                                                const ExperimentConfig& config,
-                                                const std::string& path,
-                                                std::vector<Problem>& problems) {
-  const auto fail = [&](const std::string& where, const std::string& message) {
-    problems.push_back({path + where, message});
-    return std::nullopt;
-  };
-  if (!run.is_object()) return fail("", "must be an object with robots, repetition, seed, result");
-  if (run.value("robots", json()) != json(expected.robots) ||
-      run.value("repetition", json()) != json(expected.repetition) ||
-      run.value("seed", json()) != json(expected.seed))
-    return fail("", "must be the run with robots " + std::to_string(expected.robots) +
-                        ", repetition " + std::to_string(expected.repetition) + " and seed " +
-                        std::to_string(expected.seed) + " (runs in the experiment's order)");
-  const auto it = run.find("result");
-  if (it == run.end() || !it->is_object())
-    return fail("/result", "must be the JSON object `endoswarm run` prints");
-  const json& r = *it;
-  if (r.value("robots", json()) != json(expected.robots) ||
-      r.value("seed", json()) != json(expected.seed))
-    return fail("/result", "is the result of another run (robots or seed differ)");
-  if (r.value("duration_s", json()) != json(config.duration_s))
-    return fail("/result/duration_s", "must be the experiment's duration");
-  if (r.value("cancelled", json()) != json(false))
-    return fail("/result/cancelled", "must be false: only finished runs can be imported");
-  const auto finite = [](const json& v, double max) {
-    return v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() >= 0 &&
-           v.get<double>() <= max;
-  };
-  if (!finite(r.value("simulated_s", json()), config.duration_s))
-    return fail("/result/simulated_s", "must be a number from 0 to the duration");
-  if (!finite(r.value("wall_s", json()), 1e9))
-    return fail("/result/wall_s", "must be a number of seconds");
-  const auto& metrics = r.value("metrics", json());
-  if (!metrics.is_object()) return fail("/result/metrics", "must be an object");
-  const auto& glands = r.value("glands", json());
-  if (!glands.is_array() || glands.size() > controller::max_glands)
-    return fail("/result/glands", "must be an array of gland names");
-  for (const auto& g : glands)
-    if (!g.is_string()) return fail("/result/glands", "must be an array of gland names");
-  const auto& checkpoints = r.value("checkpoints", json());
-  if (!checkpoints.is_array() || checkpoints.size() != config.checkpoints_s.size())
-    return fail("/result/checkpoints", "must hold one entry per checkpoint of the experiment");
-  store::RunOutput output;
-  for (std::size_t c = 0; c < checkpoints.size(); ++c) {
-    const auto& cp = checkpoints[c];
-    const std::string where = "/result/checkpoints/" + std::to_string(c);
-    if (!cp.is_object() || cp.value("t_s", json()) != json(config.checkpoints_s[c]))
-      return fail(where + "/t_s", "must be " + json(config.checkpoints_s[c]).dump());
-    const auto& collected = cp.value("collected", json());
-    const auto& per_robot = cp.value("per_robot", json());
-    if (!collected.is_number_unsigned() || collected.get<std::uint64_t>() > 1'000'000'000)
-      return fail(where + "/collected", "must be a whole number of rubbish items");
-    if (!per_robot.is_array() || per_robot.size() != std::size_t(expected.robots))
-      return fail(where + "/per_robot", "must hold one count per robot");
-    for (const auto& v : per_robot)
-      if (!v.is_number_unsigned() || v.get<std::uint64_t>() > 1'000'000'000)
-        return fail(where + "/per_robot", "must hold whole numbers");
-    output.checkpoints.push_back({config.checkpoints_s[c], collected.get<int>(), per_robot.dump()});
-  }
-  output.metrics_json = metrics.dump();
-  output.result_json = r.dump();
-  output.gland_names_json = glands.dump();
-  output.wall_s = r["wall_s"].get<double>();
-  output.simulated_s = r["simulated_s"].get<double>();
-  return output;
+json import_json(const store::ImportSession& session) {
+  return {{"import",
+           {{"id", session.id},
+            {"plan_id", session.plan_id},
+            {"runs_total", session.runs_total},
+            {"runs_received", session.runs_received},
+            {"link", "/api/imports/" + std::to_string(session.id)}}}};
+}
+
+HttpError invalid_import(std::vector<Problem> problems) {
+  const auto n = problems.size();
+  return HttpError(
+      http::status::unprocessable_entity,
+      "the import has " + std::to_string(n) + (n == 1 ? " invalid field" : " invalid fields"),
+      std::move(problems));
 }
 
 }  // namespace
 
+// Opens an import (or answers with the experiment that already holds the plan);
+// with "runs", the whole import in one request.
 Response Routes::import_experiment() {
   const json body = request_json();
-  if (!body.is_object() || !body.contains("experiment") || !body.contains("runs"))
-    throw HttpError(http::status::unprocessable_entity,
-                    "an import is an object with the experiment and its runs",
-                    {{"", "must be an object with \"experiment\" and \"runs\""}});
-  for (const auto& [key, value] : body.items())
-    if (key != "experiment" && key != "runs" && key != "plan_id")
-      throw HttpError(http::status::unprocessable_entity, "unknown field of an import",
-                      {{"/" + key, "is not a field of an import"}});
-  const auto invalid = [](std::vector<Problem> problems) {
-    const auto n = problems.size();
-    return HttpError(
-        http::status::unprocessable_entity,
-        "the import has " + std::to_string(n) + (n == 1 ? " invalid field" : " invalid fields"),
-        std::move(problems));
+  const auto header = parse_import_header(body, {"runs"});
+  const auto expected = expand_runs(header.config);
+  const auto opening = api_.store_.open_import(
+      header.plan_id, header.config.name, header.stored_config.dump(), int(expected.size()),
+      store::unix_now(), import_limits.max_sessions, import_limits.idle_s);
+  const auto experiment_answer = [this](std::int64_t id, http::status status) {
+    const auto row = api_.store_.experiment(id);
+    if (!row) not_found("experiment " + std::to_string(id));
+    auto response = json_response(request_, status, experiment_text(*row, false));
+    response.set(http::field::location, "/api/experiments/" + std::to_string(id));
+    return response;
   };
-  ExperimentConfig config;
-  try {
-    config = parse_experiment_request(body["experiment"]);
-  } catch (const ValidationError& e) {
+  if (opening.experiment_id) return experiment_answer(*opening.experiment_id, http::status::ok);
+  if (!opening.session)
+    throw HttpError(http::status::too_many_requests,
+                    std::to_string(opening.open_sessions) + " imports are open, the most there " +
+                        "may be; finish one, or wait until one has been idle for " +
+                        std::to_string(int(import_limits.idle_s)) + " s and is dropped");
+  const auto& session = *opening.session;
+  if (const auto runs = body.find("runs"); runs != body.end()) {
+    if (!runs->is_array() || runs->size() != expected.size())
+      throw invalid_import({{"/runs", "must hold the experiment's " +
+                                          std::to_string(expected.size()) +
+                                          " runs, every robot count x repetition once"}});
     std::vector<Problem> problems;
-    for (const auto& p : e.problems()) problems.push_back({"/experiment" + p.path, p.message});
-    throw invalid(std::move(problems));
+    std::vector<std::pair<int, std::string>> staged;
+    for (std::size_t i = 0; i < expected.size() && problems.size() < import_limits.max_problems;
+         ++i)
+      if (auto output = imported_output((*runs)[i], expected[i], header.config,
+                                        "/runs/" + std::to_string(i), problems))
+        staged.emplace_back(int(i), encode_staged_run(*output));
+    if (!problems.empty()) throw invalid_import(std::move(problems));
+    api_.store_.stage_import_runs(session.id, staged, store::unix_now());
+    const auto id =
+        api_.store_.commit_import(session.id, expected, decode_staged_run, store::unix_now());
+    spdlog::info("event=experiment_imported experiment={} runs={} scenario={} plan={}", id,
+                 expected.size(), header.config.scenario, header.plan_id);
+    return experiment_answer(id, http::status::created);
   }
-  const auto expected = expand_runs(config);
-  const json& runs = body["runs"];
-  if (!runs.is_array() || runs.size() != expected.size())
-    throw invalid({{"/runs", "must hold the experiment's " + std::to_string(expected.size()) +
-                                 " runs, every robot count x repetition once"}});
-  std::vector<Problem> problems;
-  std::vector<store::ImportedRun> imported;
-  imported.reserve(expected.size());
-  for (std::size_t i = 0; i < expected.size() && problems.size() < 50; ++i)
-    if (auto output =
-            imported_output(runs[i], expected[i], config, "/runs/" + std::to_string(i), problems))
-      imported.push_back({expected[i], std::move(*output)});
-  if (!problems.empty()) throw invalid(std::move(problems));
-  const auto id = api_.store_.import_experiment(config.name, to_json(config).dump(), imported,
-                                                store::unix_now());
-  spdlog::info("event=experiment_imported experiment={} runs={} scenario={} plan={}", id,
-               imported.size(), config.scenario,
-               body.value("plan_id", json("")).is_string() ? body.value("plan_id", std::string())
-                                                           : std::string());
-  const auto row = api_.store_.experiment(id);
-  auto response = json_response(request_, experiment_json(*row, false), http::status::created);
-  response.set(http::field::location, "/api/experiments/" + std::to_string(id));
+  spdlog::info("event=import_opened import={} runs={} plan={} resumed={}", session.id,
+               session.runs_total, header.plan_id, opening.resumed);
+  auto response = json_response(request_, import_json(session),
+                                opening.resumed ? http::status::ok : http::status::created);
+  response.set(http::field::location, "/api/imports/" + std::to_string(session.id));
   return response;
+}
+
+// A batch of an open import: {"runs": [...], "traces": [...], "commit": bool}.
+Response Routes::import_batch() {
+  const auto id = id_at(2, "import");
+  const json body = request_json();
+  auto session = api_.store_.import_session(id);
+  if (!session)
+    not_found("import " + std::to_string(id) +
+              " (it was committed, dropped after being idle, or the server restarted: open it "
+              "again with POST /api/imports)");
+  if (!body.is_object())
+    throw invalid_import({{"", "must be an object with runs, traces and commit"}});
+  for (const auto& [key, value] : body.items())
+    if (key != "runs" && key != "traces" && key != "commit")
+      throw invalid_import({{"/" + key, "is not a field of an import batch"}});
+  const auto config = import_config(session->config_json);
+  const auto expected = expand_runs(config);
+  std::vector<Problem> problems;
+  const auto index_of = [&](const json& item, const std::string& path) -> std::optional<int> {
+    const auto& index = item.is_object() ? item.value("index", json()) : json();
+    if (!index.is_number_unsigned() || index.get<std::uint64_t>() >= expected.size()) {
+      problems.push_back({path + "/index", "must be a run index of the plan, from 0 to " +
+                                               std::to_string(expected.size() - 1)});
+      return std::nullopt;
+    }
+    return index.get<int>();
+  };
+  std::vector<std::pair<int, std::string>> staged;
+  std::map<int, std::vector<std::string>> glands;  // of the runs in this batch
+  const auto& runs = body.value("runs", json::array());
+  if (!runs.is_array()) problems.push_back({"/runs", "must be an array of runs"});
+  for (std::size_t i = 0; runs.is_array() && i < runs.size(); ++i) {
+    if (problems.size() >= import_limits.max_problems) break;
+    const std::string path = "/runs/" + std::to_string(i);
+    const auto index = index_of(runs[i], path);
+    if (!index) continue;
+    if (auto output = imported_output(runs[i], expected[*index], config, path, problems)) {
+      glands[*index] = json::parse(output->gland_names_json).get<std::vector<std::string>>();
+      staged.emplace_back(*index, encode_staged_run(*output));
+    }
+  }
+  std::vector<std::pair<int, std::vector<store::TraceRowData>>> traces;
+  const auto& trace_items = body.value("traces", json::array());
+  if (!trace_items.is_array()) problems.push_back({"/traces", "must be an array of traces"});
+  for (std::size_t i = 0; trace_items.is_array() && i < trace_items.size(); ++i) {
+    if (problems.size() >= import_limits.max_problems) break;
+    const std::string path = "/traces/" + std::to_string(i);
+    const auto index = index_of(trace_items[i], path);
+    if (!index) continue;
+    const auto& csv = trace_items[i].value("csv", json());
+    if (!csv.is_string()) {
+      problems.push_back({path + "/csv", "must be the text of run-I.trace.csv (or a part)"});
+      continue;
+    }
+    if (max_trace_samples(config) == 0) {
+      problems.push_back({path, "the experiment has no traces (its trace_interval_s is 0)"});
+      continue;
+    }
+    if (!glands.count(*index)) {
+      const auto payload = api_.store_.staged_import_run(id, *index);
+      if (!payload) {
+        problems.push_back({path, "send run " + std::to_string(*index) +
+                                      " (in \"runs\") before or with its trace"});
+        continue;
+      }
+      glands[*index] = json::parse(decode_staged_run(*payload).gland_names_json)
+                           .get<std::vector<std::string>>();
+    }
+    if (auto rows = parse_trace_csv(csv.get_ref<const std::string&>(), glands[*index],
+                                    expected[*index].robots, config.duration_s, path + "/csv",
+                                    problems))
+      traces.emplace_back(*index, std::move(*rows));
+  }
+  const auto& commit = body.value("commit", json(false));
+  if (!commit.is_boolean()) problems.push_back({"/commit", "must be true or false"});
+  if (!problems.empty()) throw invalid_import(std::move(problems));
+  if (!staged.empty()) api_.store_.stage_import_runs(id, staged, store::unix_now());
+  for (const auto& [index, rows] : traces)
+    if (!api_.store_.stage_import_trace(id, index, rows, max_trace_samples(config),
+                                        store::unix_now()))
+      throw invalid_import({{"/traces", "run " + std::to_string(index) + " would hold more than " +
+                                            std::to_string(max_trace_samples(config)) +
+                                            " trace samples (duration / trace_interval_s + 2)"}});
+  if (commit.get<bool>()) {
+    if (const auto missing = api_.store_.missing_import_runs(id, 100); !missing.empty()) {
+      HttpError error(http::status::conflict,
+                      "the import cannot be committed: " +
+                          std::to_string(expected.size() - api_.store_.import_session(id)->runs_received) +
+                          " of its " + std::to_string(expected.size()) + " runs are missing");
+      error.extra["missing"] = missing;
+      throw error;
+    }
+    std::int64_t experiment = 0;
+    try {
+      experiment = api_.store_.commit_import(id, expected, decode_staged_run, store::unix_now());
+    } catch (const store::StoreError&) {
+      // A concurrent commit of the same import won: answer with its experiment.
+      const auto existing = api_.store_.experiment_of_plan(session->plan_id);
+      if (!existing) throw;
+      experiment = *existing;
+    }
+    spdlog::info("event=experiment_imported experiment={} runs={} scenario={} plan={}",
+                 experiment, expected.size(), config.scenario, session->plan_id);
+    const auto row = api_.store_.experiment(experiment);
+    auto response = json_response(request_, http::status::created, experiment_text(*row, false));
+    response.set(http::field::location, "/api/experiments/" + std::to_string(experiment));
+    return response;
+  }
+  session = api_.store_.import_session(id);
+  return json_response(request_, import_json(*session));
 }
 
 Response Routes::get_experiment() {
@@ -609,7 +750,7 @@ Response Routes::get_experiment() {
   }
   const auto row = api_.store_.experiment(id);
   if (!row) not_found("experiment " + std::to_string(id));
-  std::string body = experiment_json(*row, true).dump();
+  std::string body = experiment_text(*row, true);
   if (is_terminal(row->status)) {
     std::unique_lock lock(api_.cache_mutex_);
     if (api_.finished_experiment_cache_.size() >= 1024) api_.finished_experiment_cache_.clear();
@@ -633,6 +774,7 @@ Response Routes::delete_experiment() {
   {
     std::unique_lock lock(api_.cache_mutex_);
     api_.finished_experiment_cache_.erase(id);
+    api_.finished_summary_cache_.erase(id);
   }
   spdlog::info("event=experiment_deleted experiment={}", id);
   Response response(http::status::no_content, request_.version());
@@ -656,7 +798,7 @@ Response Routes::cancel_experiment() {
   spdlog::info("event=experiment_cancelled experiment={} running_runs={}", id,
                result.running_run_ids.size());
   const auto row = api_.store_.experiment(id);
-  return json_response(request_, experiment_json(*row, false), http::status::accepted);
+  return json_response(request_, http::status::accepted, experiment_text(*row, false));
 }
 
 Response Routes::experiment_runs() {
@@ -744,7 +886,7 @@ Response Routes::run_trace() {
   bool csv = false;
   const auto& q = target_.query;
   if (const auto it = q.find("robot"); it != q.end()) {
-    const auto v = parse_double(it->second);
+    const auto v = parse_number(it->second);
     if (!v || *v < 0 || std::floor(*v) != *v || *v >= run->robots)
       problems.push_back(
           {"robot", "must be a robot index from 0 to " + std::to_string(run->robots - 1)});
@@ -753,7 +895,7 @@ Response Routes::run_trace() {
   }
   for (const char* bound : {"from_s", "to_s"})
     if (const auto it = q.find(bound); it != q.end()) {
-      const auto v = parse_double(it->second);
+      const auto v = parse_number(it->second);
       if (!v)
         problems.push_back({bound, "must be a number of seconds"});
       else
@@ -885,11 +1027,22 @@ Response Routes::health() {
   else if (*read_version != expected_version)
     database = "error: the file's schema version is " + std::to_string(*read_version) +
                ", this endoswarm writes version " + std::to_string(expected_version);
-  json body = {{"status", database == "ok" ? "ok" : "unhealthy"},
+  // Degraded while a run's outcome could not be stored (its row says running,
+  // which no worker is doing); the pool retries it until the store takes it.
+  const auto unrecorded = api_.workers_.unrecorded();
+  json body = {{"status", database != "ok"       ? "unhealthy"
+                          : unrecorded.count > 0 ? "degraded"
+                                                 : "ok"},
                {"database", database},
                {"schema_version", readable ? json(*read_version) : json(nullptr)},
                {"workers", api_.workers_.size()},
-               {"busy_workers", api_.workers_.busy()}};
+               {"busy_workers", api_.workers_.busy()},
+               {"unrecorded_runs", unrecorded.count}};
+  if (unrecorded.count > 0)
+    body["cause"] = std::to_string(unrecorded.count) +
+                    (unrecorded.count == 1 ? " run's" : " runs'") +
+                    " outcome could not be stored (" + unrecorded.cause +
+                    "); retrying, and the run is failed with the reason once the store takes it";
   if (readable) {
     try {
       const auto stats = api_.store_.queue_stats();
@@ -911,22 +1064,36 @@ Response Routes::openapi() {
   return json_response(request_, http::status::ok, std::string(*document));
 }
 
+Response Routes::metrics() {
+  if (api_.metrics_.need_token) require_token();
+  return json_response(request_, http::status::ok, api_.metrics_.metrics->scrape(api_.store_),
+                       metrics_content_type);
+}
+
 // --- Api -----------------------------------------------------------------------------------
 
-Api::Api(store::Store& store, WorkerPool& workers, ApiOptions options)
+const char* const cors_exposed_headers = "Location, Content-Disposition, WWW-Authenticate, Allow";
+
+Api::Api(store::Store& store, WorkerPool& workers, ApiOptions options, MetricsEndpoint metrics)
     : store_(store),
       workers_(workers),
       options_(std::move(options)),
+      metrics_(std::move(metrics)),
       static_files_(options_.web_root),
       request_log_(spdlog::get(request_logger_name)) {
   if (!request_log_) request_log_ = spdlog::default_logger();
+  if (!metrics_.metrics) metrics_.metrics = std::make_shared<Metrics>();
 }
 
-Response Api::route(const Request& request) {
+Response Api::route(const Request& request, std::string_view& endpoint) {
   try {
     if (!options_.cors_origin.empty() && request.method() == http::verb::options) {
+      // A preflight: answered for the API's endpoints only, with their methods.
+      const Target target = parse_target(request.target());
+      const auto endpoint = endpoint_of(target.segments);
+      if (endpoint.empty()) not_found("the endpoint '" + target.path + "'");
       Response response(http::status::no_content, request.version());
-      response.set(http::field::access_control_allow_methods, "GET, HEAD, POST, DELETE");
+      response.set(http::field::access_control_allow_methods, methods_of(endpoint));
       response.set(http::field::access_control_allow_headers, "Authorization, Content-Type");
       response.set(http::field::access_control_max_age, "600");
       response.keep_alive(request.keep_alive());
@@ -938,7 +1105,7 @@ Response Api::route(const Request& request) {
           http::status::payload_too_large,
           "the request body is larger than " + std::to_string(max_body_bytes) + " bytes");
     const Target target = parse_target(request.target());
-    return Routes(*this, request, target).dispatch();
+    return Routes(*this, request, target, endpoint).dispatch();
   } catch (const HttpError& error) {
     return problem_response(request, error);
   } catch (const store::StoreError& error) {
@@ -962,21 +1129,33 @@ std::vector<std::pair<std::string, std::string>> Api::routes() {
 
 Response Api::handle(const Request& request) {
   const auto start = std::chrono::steady_clock::now();
-  Response response = route(request);
-  if (!options_.cors_origin.empty())
-    response.set(http::field::access_control_allow_origin, options_.cors_origin);
+  std::string_view endpoint;
+  Response response = route(request, endpoint);
+  if (!options_.cors_origin.empty()) {
+    // Only the configured origin is told it may read the answer.
+    response.set(http::field::vary, "Origin");
+    if (request[http::field::origin] == options_.cors_origin) {
+      response.set(http::field::access_control_allow_origin, options_.cors_origin);
+      response.set(http::field::access_control_expose_headers, cors_exposed_headers);
+    }
+  }
   if (request.method() == http::verb::head && !response.body().empty()) {
     const auto size = response.body().size();
     response.body().clear();
     response.content_length(size);
   }
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto target = request.target();
-  request_log_->info("event=request method={} path={} status={} ms={:.3f}",
-                     std::string_view(request.method_string()),
-                     std::string_view(target.data(), std::min(target.size(), target.find('?'))),
-                     response.result_int(), ms);
+  const std::string_view path(target.data(), std::min(target.size(), target.find('?')));
+  if (endpoint.empty())
+    endpoint = path == "/api" || path.starts_with("/api/") ? "unmatched" : "static";
+  metrics_.metrics->observe_request(std::string_view(request.method_string()), endpoint,
+                                    response.result_int(), seconds);
+  // Access lines are debug-level: only with --access-log FILE or at debug.
+  request_log_->debug("event=request method={} path={} status={} ms={:.3f}",
+                      std::string_view(request.method_string()), path, response.result_int(),
+                      seconds * 1000);
   return response;
 }
 

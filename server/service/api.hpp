@@ -11,7 +11,9 @@
 #include <utility>
 #include <vector>
 
+#include "service/experiment_config.hpp"
 #include "service/http_types.hpp"
+#include "service/metrics.hpp"
 #include "service/static_files.hpp"
 #include "service/worker_pool.hpp"
 #include "store/store.hpp"
@@ -22,6 +24,9 @@ class logger;
 
 namespace endoswarm::service {
 
+/// The response headers a page of the --cors-origin may read.
+extern const char* const cors_exposed_headers;
+
 /// The spdlog logger request lines go to when registered (`endoswarm serve`
 /// registers a buffered one); otherwise the default logger.
 inline constexpr const char* request_logger_name = "endoswarm.requests";
@@ -29,15 +34,34 @@ inline constexpr const char* request_logger_name = "endoswarm.requests";
 struct ApiOptions {
   /// When non-empty, mutating requests need `Authorization: Bearer <token>`.
   std::string token;
-  /// Adds Access-Control-Allow-Origin with this value (empty: no CORS headers).
+  /// Requests whose Origin is exactly this are answered with
+  /// Access-Control-Allow-Origin (and the headers a page may read); preflights
+  /// (OPTIONS) on the API's endpoints get 204. Empty: no CORS at all.
   std::string cors_origin;
   /// Dashboard files served at / (empty: none).
   std::filesystem::path web_root;
+  /// What one experiment submitted here may ask for; max_robot_seconds is the
+  /// per-experiment budget (serve --experiment-budget-robot-s), 1e8 by default:
+  /// it refuses a week's queue in one request (world1 with 8 robots x 1000
+  /// runs x 86 400 s is 6.9e8) and takes 1000 robots for a day (8.64e7).
+  /// Imports (runs done elsewhere) and plans keep ExperimentLimits' 1e9.
+  ExperimentLimits limits = {.max_robot_seconds = 1e8};
+  /// The per-server budget: robot-seconds of queued and running runs, the new
+  /// experiment's included (serve --server-budget-robot-s); 422 beyond it.
+  double max_server_robot_seconds = 1e9;
+};
+
+/// GET /metrics.
+struct MetricsEndpoint {
+  /// What it reports (requests are counted here); null: the Api makes its own.
+  std::shared_ptr<Metrics> metrics;
+  /// It needs the bearer token too (by default it is open, as reads are).
+  bool need_token = false;
 };
 
 class Api {
  public:
-  Api(store::Store& store, WorkerPool& workers, ApiOptions options);
+  Api(store::Store& store, WorkerPool& workers, ApiOptions options, MetricsEndpoint metrics = {});
 
   /// Answers one request. Never throws.
   Response handle(const Request& request);
@@ -46,17 +70,25 @@ class Api {
   /// matching order; GET routes also answer HEAD.
   static std::vector<std::pair<std::string, std::string>> routes();
 
+  /// Finished experiments whose list entry is kept rendered (GET /api/experiments).
+  static constexpr std::size_t max_cached_list_entries = 4096;
+
  private:
-  Response route(const Request& request);
+  /// `endpoint` receives the route template that matched (empty: none did).
+  Response route(const Request& request, std::string_view& endpoint);
 
   store::Store& store_;
   WorkerPool& workers_;
   ApiOptions options_;
+  MetricsEndpoint metrics_;
   StaticFiles static_files_;
   // Bodies of GET /api/experiments/{id} for finished experiments (immutable
   // until deleted), so the hottest read costs no query.
   std::shared_mutex cache_mutex_;
   std::map<std::int64_t, std::string> finished_experiment_cache_;
+  // Their list entries (no statistics), so that a page of finished
+  // experiments costs one index range and no rendering.
+  std::map<std::int64_t, std::string> finished_summary_cache_;
   std::shared_ptr<spdlog::logger> request_log_;
 
   friend class Routes;

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "store/rows.hpp"
@@ -14,6 +16,9 @@ namespace endoswarm::service {
 
 /// Appends `value` in the shortest form that reads back as the same double.
 void append_number(std::string& out, double value);
+/// A finite number written whole (digits, sign, point, exponent; nothing
+/// around it), as CSV cells and query parameters carry them; nullopt otherwise.
+std::optional<double> parse_number(std::string_view text);
 void append_number(std::string& out, long long value);
 
 /// Trace columns, as `endoswarm run --trace-csv` writes them: t_s, robot, x_m,

@@ -50,12 +50,22 @@ class Checker {
       add(path, "must be a whole number");
       return std::nullopt;
     }
-    const double v = value.get<double>();
-    if (v < double(min) || v > double(max)) {
+    // Integers are compared exactly (2^53 + 1 is not 2^53); a number written
+    // with a fraction or exponent is a double, exact only below 2^53.
+    const bool in_range =
+        value.is_number_unsigned()  ? value.get<std::uint64_t>() <= std::uint64_t(max) &&
+                                         (min <= 0 || value.get<std::uint64_t>() >= std::uint64_t(min))
+        : value.is_number_integer() ? value.get<std::int64_t>() >= min &&
+                                          value.get<std::int64_t>() <= max
+                                    : value.get<double>() >= double(min) &&
+                                          value.get<double>() <= double(max) &&
+                                          std::fabs(value.get<double>()) < double(max_json_integer);
+    if (!in_range) {
       add(path, "must be from " + std::to_string(min) + " to " + std::to_string(max));
       return std::nullopt;
     }
-    return static_cast<std::int64_t>(v);
+    return value.is_number_integer() ? value.get<std::int64_t>()
+                                     : static_cast<std::int64_t>(value.get<double>());
   }
 
   static bool is_integer(const json& value) {
@@ -72,13 +82,15 @@ class Checker {
 const std::set<std::string>& known_fields() {
   static const std::set<std::string> fields = {
       "name",          "scenario", "robot_counts",     "runs_per_count", "duration_s",
-      "checkpoints_s", "seed",     "trace_interval_s", "speed",          "params"};
+      "checkpoints_s", "seed",     "trace_interval_s", "speed",          "params",
+      "priority"};
   return fields;
 }
 
 }  // namespace
 
-ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimits& limits) {
+ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimits& limits,
+                                          std::shared_ptr<const sim::Scenario> custom_scenario) {
   std::vector<Problem> problems;
   Checker check(problems);
   ExperimentConfig config;
@@ -110,7 +122,11 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
     check.add("/scenario", "must be a string");
   } else {
     config.scenario = scenario->get<std::string>();
-    if (!sim::find_builtin_scenario(config.scenario)) {
+    if (custom_scenario) {
+      if (config.scenario != sim::scenario_name(*custom_scenario))
+        check.add("/scenario", "must be '" + sim::scenario_name(*custom_scenario) +
+                                   "', the name of the scenario document");
+    } else if (!sim::find_builtin_scenario(config.scenario)) {
       std::string known;
       for (const auto& n : sim::builtin_scenario_names()) {
         if (!known.empty()) known += ", ";
@@ -208,6 +224,13 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
     if (const auto v = check.number(*speed, "/speed", 0, limits.max_speed)) config.speed = *v;
   }
 
+  if (const auto priority = body.find("priority");
+      priority != body.end() && !priority->is_null()) {
+    if (const auto v = check.integer(*priority, "/priority", -limits.max_priority,
+                                     limits.max_priority))
+      config.priority = int(*v);
+  }
+
   if (const auto params = body.find("params"); params != body.end() && !params->is_null()) {
     if (!params->is_object()) {
       check.add("/params", "must be an object of overrides of the default parameters");
@@ -229,13 +252,12 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
                                        " runs; at most " + std::to_string(limits.max_runs) +
                                        " are allowed");
     if (duration_ok) {
-      double robot_sum = 0;
-      for (int n : config.robot_counts) robot_sum += n;
-      const double robot_seconds = robot_sum * config.runs_per_count * config.duration_s;
+      const double robot_seconds = config.robot_seconds();
       if (robot_seconds > limits.max_robot_seconds)
         check.add("/duration_s", "the experiment would simulate " + format_number(robot_seconds) +
-                                     " robot-seconds; at most " +
-                                     format_number(limits.max_robot_seconds) + " are allowed");
+                                     " robot-seconds (robots x runs x duration_s); the "
+                                     "per-experiment budget is " +
+                                     format_number(limits.max_robot_seconds));
       if (config.trace_interval_s > 0) {
         const double rows = robot_seconds / config.trace_interval_s;
         if (rows > limits.max_trace_rows)
@@ -250,7 +272,7 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
   // What only the simulator knows (e.g. start places of the scenario), per robot count.
   if (problems.empty()) {
     sim::RunConfig run;
-    run.scenario = sim::find_builtin_scenario(config.scenario);
+    run.scenario = custom_scenario ? custom_scenario : sim::find_builtin_scenario(config.scenario);
     run.duration_s = config.duration_s;
     run.checkpoints_s = config.checkpoints_s;
     run.trace_interval_s = config.trace_interval_s;
@@ -272,7 +294,7 @@ ExperimentConfig parse_experiment_request(const json& body, const ExperimentLimi
 }
 
 json to_json(const ExperimentConfig& config) {
-  return json{{"name", config.name},
+  json stored{{"name", config.name},
               {"scenario", config.scenario},
               {"robot_counts", config.robot_counts},
               {"runs_per_count", config.runs_per_count},
@@ -281,7 +303,10 @@ json to_json(const ExperimentConfig& config) {
               {"seed", config.seed},
               {"trace_interval_s", config.trace_interval_s},
               {"speed", config.speed},
-              {"params", config.params}};
+              {"priority", config.priority}};
+  // No overrides: no "params" (the document has it an object when present).
+  if (!config.params.is_null()) stored["params"] = config.params;
+  return stored;
 }
 
 ExperimentConfig config_from_json(const json& stored) {
@@ -295,6 +320,7 @@ ExperimentConfig config_from_json(const json& stored) {
   config.seed = stored.value("seed", std::uint64_t{1});
   config.trace_interval_s = stored.value("trace_interval_s", 0.0);
   config.speed = stored.value("speed", 0.0);
+  config.priority = stored.value("priority", 0);
   config.params = stored.contains("params") ? stored.at("params") : json(nullptr);
   return config;
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -11,6 +12,10 @@
 
 #include "endoswarm/controller/problems.hpp"
 #include "store/rows.hpp"
+
+namespace endoswarm::sim {
+struct Scenario;
+}
 
 namespace endoswarm::service {
 
@@ -21,7 +26,12 @@ struct ExperimentLimits {
   double min_duration_s = 1.0;
   double max_duration_s = 86400.0;
   int max_runs = 10000;
+  /// The per-experiment budget: robots x runs x duration_s summed over the
+  /// experiment. A served experiment has the server's (ApiOptions::limits,
+  /// 1e8 by default); plans and imports this one.
   double max_robot_seconds = 1e9;
+  /// `priority` from -max_priority to max_priority.
+  int max_priority = 1000;
   /// Trace rows (robots x samples) summed over every run of the experiment.
   double max_trace_rows = 5e7;
   double max_speed = 1000.0;
@@ -43,13 +53,26 @@ struct ExperimentConfig {
   double speed = 0;
   /// Overrides of the controller's default.json (RFC 7386 merge patch); null when none.
   nlohmann::json params = nullptr;
+  /// Experiments of higher priority are run first; equal ones take turns
+  /// (round-robin, one run each). Default 0.
+  int priority = 0;
 
   std::size_t run_count() const { return robot_counts.size() * std::size_t(runs_per_count); }
+  /// robots x runs x duration_s, summed over the runs: the work a budget counts.
+  double robot_seconds() const {
+    double robots = 0;
+    for (int n : robot_counts) robots += n;
+    return robots * runs_per_count * duration_s;
+  }
 };
 
 /// Validates a request body; throws ValidationError naming every invalid field.
+/// `scenario`, when given, is the experiment's scenario in place of a built-in
+/// one (an import of a plan made from a scenario file); the body's "scenario"
+/// must then be its name.
 ExperimentConfig parse_experiment_request(const nlohmann::json& body,
-                                          const ExperimentLimits& limits = {});
+                                          const ExperimentLimits& limits = {},
+                                          std::shared_ptr<const sim::Scenario> scenario = nullptr);
 
 /// The normalised configuration as stored (and echoed by the API).
 nlohmann::json to_json(const ExperimentConfig& config);

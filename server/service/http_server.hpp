@@ -7,12 +7,15 @@
 
 #include <atomic>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/error.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -32,6 +35,22 @@ using RequestHandler = std::function<Response(const Request&)>;
 /// request (a client's first WebSocket frames, sent with the upgrade).
 using UpgradeHandler = std::function<void(boost::beast::tcp_stream stream, Request request,
                                           boost::beast::flat_buffer already_read)>;
+
+/// The answer to a request Beast's parser refused with `ec` (RFC 9112): 413
+/// and 431 for the limits, 505 for a well-formed HTTP version other than 1.0
+/// and 1.1, 400 for any other malformed message (request line, line endings,
+/// header fields, Content-Length, chunk sizes, NUL bytes, a TLS handshake sent
+/// to the plain port). `received` is what the client had sent when the parser
+/// stopped (its first line names the version). Always Connection: close.
+/// nullopt when `ec` is no fault of the request (the connection ended between
+/// requests, was reset, or timed out): then nothing is answered. `target` is
+/// the request's, when its line was read (the problem's "instance").
+std::optional<Response> refused_request_response(boost::beast::error_code ec,
+                                                 std::string_view received,
+                                                 std::string_view target = {});
+/// The answer to a request that parsed but asks for what the server does not
+/// do: 501 for a transfer coding other than chunked. nullopt when supported.
+std::optional<Response> unsupported_request_response(const Request& request);
 
 struct HttpServerOptions {
   std::string bind_address = "127.0.0.1";

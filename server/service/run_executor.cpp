@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/scenario.hpp"
@@ -27,6 +31,10 @@ class RecordingObserver final : public sim::RunObserver {
     return live_ ? live_->frame_interval_s() : progress_interval_s;
   }
   bool frames_wanted() const override { return live_ && live_->frames_wanted(); }
+  // A viewer's set_speed reaches the run loop through here.
+  double speed(double configured) const override {
+    return live_ ? live_->speed(configured) : configured;
+  }
   void on_world(const nlohmann::json& world) override {
     world_json_ = world.dump();
     if (live_) live_->on_world(world);
@@ -67,6 +75,25 @@ sim::RunConfig run_config(const store::ClaimedRun& claimed) {
   return run;
 }
 
+store::TraceRowData trace_row_data(const sim::TraceRow& row, std::size_t glands) {
+  glands = std::min(glands, controller::max_glands);
+  store::TraceRowData data;
+  data.t_s = row.t_s;
+  data.robot = row.robot;
+  data.x_m = row.x_m;
+  data.y_m = row.y_m;
+  data.theta_rad = row.theta_rad;
+  data.speed_mps = row.speed_mps;
+  data.battery = row.battery;
+  data.carrying = row.carrying;
+  data.beacon = row.beacon;
+  data.crashed = row.crashed;
+  data.behaviour = std::string(controller::fap_name(row.behaviour));
+  data.activation.assign(row.activation.begin(), row.activation.begin() + long(glands));
+  data.concentration.assign(row.concentration.begin(), row.concentration.begin() + long(glands));
+  return data;
+}
+
 ExecutedRun executed_run(const sim::RunResult& result, std::optional<std::string> world_json) {
   ExecutedRun executed;
   executed.status =
@@ -86,32 +113,43 @@ ExecutedRun executed_run(const sim::RunResult& result, std::optional<std::string
   output.simulated_s = result.simulated_s;
   const std::size_t glands = std::min(result.gland_names.size(), controller::max_glands);
   executed.traces.reserve(result.trace.size());
-  for (const auto& row : result.trace) {
-    store::TraceRowData data;
-    data.t_s = row.t_s;
-    data.robot = row.robot;
-    data.x_m = row.x_m;
-    data.y_m = row.y_m;
-    data.theta_rad = row.theta_rad;
-    data.speed_mps = row.speed_mps;
-    data.battery = row.battery;
-    data.carrying = row.carrying;
-    data.beacon = row.beacon;
-    data.crashed = row.crashed;
-    data.behaviour = std::string(controller::fap_name(row.behaviour));
-    data.activation.assign(row.activation.begin(), row.activation.begin() + long(glands));
-    data.concentration.assign(row.concentration.begin(), row.concentration.begin() + long(glands));
-    executed.traces.push_back(std::move(data));
-  }
+  for (const auto& row : result.trace) executed.traces.push_back(trace_row_data(row, glands));
   return executed;
 }
+
+// Streams a running run's trace into the store, one transaction per batch
+// of whole samples: a traced run's memory does not grow with its duration.
+// What a run that does not succeed wrote is removed with its other outputs
+// (Store::finish_run_failed, finish_run_cancelled, requeue_run and the
+// start-up recovery all delete them).
+class StoreTraceSink final : public sim::TraceSink {
+ public:
+  StoreTraceSink(store::Store& store, std::int64_t run_id) : store_(store), run_id_(run_id) {}
+  void begin(std::span<const std::string> gland_names) override {
+    glands_ = std::min(gland_names.size(), controller::max_glands);
+    store_.begin_trace(run_id_, nlohmann::json(gland_names).dump());
+  }
+  void rows(std::span<const sim::TraceRow> rows) override {
+    batch_.clear();
+    for (const auto& row : rows) batch_.push_back(trace_row_data(row, glands_));
+    store_.write_traces(run_id_, batch_, batch_.size());
+  }
+
+ private:
+  store::Store& store_;
+  std::int64_t run_id_;
+  std::size_t glands_ = 0;
+  std::vector<store::TraceRowData> batch_;
+};
 
 RunExecutor simulation_executor(ObserverFactory observers) {
   return [observers = std::move(observers)](const store::ClaimedRun& claimed, RunControl& control) {
     const auto config = run_config(claimed);
     RecordingObserver observer(control, observers ? observers(claimed.run) : nullptr);
+    std::optional<StoreTraceSink> trace;
+    if (control.trace_store) trace.emplace(*control.trace_store, claimed.run.id);
     try {
-      const auto result = sim::run(config, &observer, &control.cancel);
+      const auto result = sim::run(config, &observer, &control.cancel, trace ? &*trace : nullptr);
       return executed_run(result, observer.world_json());
     } catch (const ValidationError& e) {
       ExecutedRun failed;

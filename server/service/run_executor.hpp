@@ -17,6 +17,10 @@ using ObserverFactory = std::function<std::shared_ptr<sim::RunObserver>(const st
 /// The sim::RunConfig of a claimed run (what `endoswarm run` would be given).
 sim::RunConfig run_config(const store::ClaimedRun& claimed);
 
+/// The store row of one trace row; `glands` activations and concentrations
+/// are kept (the run's gland count).
+store::TraceRowData trace_row_data(const sim::TraceRow& row, std::size_t glands);
+
 /// Store rows of a finished run.
 ExecutedRun executed_run(const sim::RunResult& result, std::optional<std::string> world_json);
 

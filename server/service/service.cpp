@@ -2,9 +2,27 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
 #include "service/live_run.hpp"
 
 namespace endoswarm::service {
+namespace {
+
+// Written beside the file and renamed over it: a reader sees no file or the whole port.
+void write_port_file(const std::string& path, unsigned short port) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::trunc);
+    out << port << '\n';
+    if (!out.flush()) throw std::runtime_error("cannot write the port file " + temporary);
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+}  // namespace
 
 Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::move(options)) {
   // A second server on the file would requeue the first one's running runs.
@@ -12,14 +30,21 @@ Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::m
   store_ = std::make_unique<store::Store>(
       options_.database_path,
       options_.full_check ? store::IntegrityCheck::full : store::IntegrityCheck::quick);
+  // GET /metrics: requests, runs, viewers and writes are counted as they happen.
+  metrics_ = std::make_shared<Metrics>();
+  store_->set_write_observer(
+      [metrics = metrics_](double seconds) { metrics->observe_write(seconds); });
   // The live hub sees every run; /ws upgrades are handed to it.
   hub_ = std::make_shared<LiveHub>();
   if (!executor) executor = live_simulation_executor(hub_);
   workers_ = std::make_unique<WorkerPool>(*store_, options_.workers, std::move(executor));
-  api_ = std::make_unique<Api>(*store_, *workers_, options_.api);
+  workers_->set_metrics(metrics_);
+  api_ = std::make_unique<Api>(*store_, *workers_, options_.api,
+                               MetricsEndpoint{metrics_, options_.metrics_need_token});
   connect_hub_to_api(*hub_, *api_);
   auto live = std::make_shared<LiveSessionOptions>(options_.live);
   if (live->token.empty()) live->token = options_.api.token;
+  if (!live->metrics) live->metrics = metrics_;
   http_ = std::make_unique<HttpServer>(
       options_.http, [api = api_.get()](const Request& r) { return api->handle(r); },
       live_upgrade_handler(hub_, live));
@@ -40,10 +65,13 @@ void Service::start() {
   workers_->start();
   http_->start();
   running_ = true;
+  if (!options_.port_file.empty()) write_port_file(options_.port_file, http_->port());
   const auto stats = store_->queue_stats();
-  spdlog::info("event=listening address={} port={} db={} workers={} queued_runs={} auth={}",
-               options_.http.bind_address, http_->port(), options_.database_path, options_.workers,
-               stats.queued, options_.api.token.empty() ? "off" : "bearer");
+  auto announce = spdlog::get(announce_logger_name);
+  if (!announce) announce = spdlog::default_logger();
+  announce->info("event=listening address={} port={} db={} workers={} queued_runs={} auth={}",
+                 options_.http.bind_address, http_->port(), options_.database_path,
+                 options_.workers, stats.queued, options_.api.token.empty() ? "off" : "bearer");
 }
 
 void Service::shutdown() {
@@ -56,6 +84,10 @@ void Service::shutdown() {
   http_->stop();
   store_.reset();
   lock_.reset();
+  if (!options_.port_file.empty()) {
+    std::error_code ignored;
+    std::filesystem::remove(options_.port_file, ignored);
+  }
   spdlog::info("event=shutdown_done requeued_runs={}", requeued);
 }
 

@@ -8,6 +8,7 @@
 
 #include "service/api.hpp"
 #include "service/http_server.hpp"
+#include "service/metrics.hpp"
 #include "service/run_executor.hpp"
 #include "service/worker_pool.hpp"
 #include "service/ws_hub.hpp"
@@ -17,11 +18,17 @@
 
 namespace endoswarm::service {
 
+/// The spdlog logger the listening line goes to when registered (`endoswarm
+/// serve` registers one that writes at every level); otherwise the default logger.
+inline constexpr const char* announce_logger_name = "endoswarm.announce";
+
 struct ServiceOptions {
   std::string database_path = "data/endoswarm.sqlite";
   int workers = 1;
   HttpServerOptions http;
   ApiOptions api;
+  /// GET /metrics needs the API's bearer token too.
+  bool metrics_need_token = false;
   /// The live WebSocket at /ws (its token defaults to api.token).
   LiveSessionOptions live;
   /// How long running runs may take to finish at shutdown before they are requeued.
@@ -31,6 +38,9 @@ struct ServiceOptions {
   int max_crashes = 3;
   /// PRAGMA integrity_check at start-up instead of the quicker quick_check.
   bool full_check = false;
+  /// When non-empty, the port listened on is written to this file (then a
+  /// newline) before the listening line is logged; removed at shutdown.
+  std::string port_file;
 };
 
 class Service {
@@ -51,12 +61,14 @@ class Service {
   WorkerPool& workers() { return *workers_; }
   Api& api() { return *api_; }
   LiveHub& hub() { return *hub_; }
+  Metrics& metrics() { return *metrics_; }
 
  private:
   ServiceOptions options_;
   // Taken before the store opens (and migrates) the file, released last.
   std::unique_ptr<store::InstanceLock> lock_;
   std::unique_ptr<store::Store> store_;
+  std::shared_ptr<Metrics> metrics_;
   std::unique_ptr<WorkerPool> workers_;
   std::unique_ptr<Api> api_;
   std::shared_ptr<LiveHub> hub_;

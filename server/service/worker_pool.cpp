@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 namespace endoswarm::service {
 namespace {
 
@@ -14,8 +16,9 @@ std::string one_line(std::string text) {
 
 }  // namespace
 
-WorkerPool::WorkerPool(store::Store& store, int workers, RunExecutor executor)
-    : store_(store), worker_count_(workers), executor_(std::move(executor)) {}
+WorkerPool::WorkerPool(store::Store& store, int workers, RunExecutor executor,
+                       RecoveryBackoff backoff)
+    : store_(store), worker_count_(workers), executor_(std::move(executor)), backoff_(backoff) {}
 
 WorkerPool::~WorkerPool() {
   stop(std::chrono::milliseconds(0));
@@ -24,7 +27,9 @@ WorkerPool::~WorkerPool() {
 void WorkerPool::start() {
   std::lock_guard lock(mutex_);
   if (!threads_.empty() || stopping_) return;
+  recovery_stopping_ = false;
   for (int i = 0; i < worker_count_; ++i) threads_.emplace_back([this, i] { work(i); });
+  recovery_thread_ = std::thread([this] { recover(); });
 }
 
 void WorkerPool::notify() {
@@ -63,7 +68,33 @@ int WorkerPool::stop(std::chrono::milliseconds grace) {
   for (auto& thread : threads_)
     if (thread.joinable()) thread.join();
   threads_.clear();
+  {
+    std::lock_guard lock(mutex_);
+    recovery_stopping_ = true;
+  }
+  recovery_wake_.notify_all();
+  if (recovery_thread_.joinable()) recovery_thread_.join();
+  std::lock_guard lock(mutex_);
+  for (const auto& left : unrecorded_)
+    spdlog::error(
+        "event=run_left_unrecorded run={} experiment={} tries={} error=\"{}\" note=\"still "
+        "running in the database; the next start requeues it\"",
+        left.run_id, left.experiment_id, left.tries, one_line(left.cause));
+  unrecorded_.clear();
   return requeued;
+}
+
+void WorkerPool::count_store_failure() {
+  ++store_failures_;
+  if (metrics_) metrics_->store_write_failed();
+}
+
+UnrecordedRuns WorkerPool::unrecorded() const {
+  std::lock_guard lock(mutex_);
+  UnrecordedRuns runs;
+  runs.count = static_cast<int>(unrecorded_.size());
+  if (!unrecorded_.empty()) runs.cause = unrecorded_.back().cause;
+  return runs;
 }
 
 std::optional<double> WorkerPool::progress(std::int64_t run_id) const {
@@ -97,6 +128,7 @@ void WorkerPool::work(int index) {
     try {
       claimed = store_.claim_next_run(store::unix_now());
     } catch (const std::exception& e) {
+      count_store_failure();
       spdlog::error("event=claim_failed worker={} error=\"{}\"", index, one_line(e.what()));
     }
     if (!claimed) {
@@ -109,6 +141,7 @@ void WorkerPool::work(int index) {
     }
     auto control = std::make_shared<RunControl>();
     control->experiment_id = claimed->run.experiment_id;
+    control->trace_store = &store_;
     {
       std::lock_guard lock(mutex_);
       running_[claimed->run.id] = control;
@@ -145,8 +178,12 @@ void WorkerPool::work(int index) {
 void WorkerPool::record(const store::ClaimedRun& claimed, RunControl& control,
                         ExecutedRun executed) {
   const auto id = claimed.run.id;
+  Unrecorded fallback;
+  fallback.run_id = id;
+  fallback.experiment_id = claimed.run.experiment_id;
   try {
     if (control.requeue) {
+      fallback.action = Unrecorded::Action::requeue;
       store_.requeue_run(id);
       spdlog::info("event=run_requeued run={} reason=shutdown", id);
       return;
@@ -157,24 +194,127 @@ void WorkerPool::record(const store::ClaimedRun& claimed, RunControl& control,
         store_.finish_run_succeeded(id, executed.output, store::unix_now());
         spdlog::info("event=run_succeeded run={} experiment={} wall_s={:.3f} trace_rows={}", id,
                      claimed.run.experiment_id, executed.output.wall_s, executed.traces.size());
+        if (metrics_)
+          metrics_->run_finished(Metrics::RunOutcome::succeeded, claimed.run.robots,
+                                 executed.output.wall_s, executed.output.simulated_s);
         break;
       case ExecutedRun::Status::cancelled:
+        fallback.action = Unrecorded::Action::cancel;
         store_.finish_run_cancelled(id, store::unix_now());
         spdlog::info("event=run_cancelled run={} experiment={}", id, claimed.run.experiment_id);
+        if (metrics_) metrics_->run_finished(Metrics::RunOutcome::cancelled, 0, 0, 0);
         break;
       case ExecutedRun::Status::failed:
         store_.finish_run_failed(id, executed.error, store::unix_now());
         spdlog::warn("event=run_failed run={} experiment={} error=\"{}\"", id,
                      claimed.run.experiment_id, one_line(executed.error));
+        if (metrics_) metrics_->run_finished(Metrics::RunOutcome::failed, 0, 0, 0);
         break;
     }
+    return;
   } catch (const std::exception& e) {
-    spdlog::error("event=run_store_failed run={} error=\"{}\"", id, one_line(e.what()));
-    try {
-      store_.finish_run_failed(id, std::string("storing results failed: ") + e.what(),
-                               store::unix_now());
-    } catch (const std::exception&) {
+    count_store_failure();
+    spdlog::error("event=run_store_failed run={} experiment={} error=\"{}\"", id,
+                  claimed.run.experiment_id, one_line(e.what()));
+    fallback.cause = e.what();
+    // A requeue or a cancel is retried as such; results that could not be
+    // stored make the run failed, with the reason.
+    fallback.error = executed.status == ExecutedRun::Status::failed
+                         ? "storing the failure failed: " + std::string(e.what()) +
+                               " (the run failed: " + executed.error + ")"
+                         : "storing results failed: " + std::string(e.what());
+  }
+  try {
+    write_fallback(fallback);
+    return;
+  } catch (const std::exception& e) {
+    count_store_failure();
+    fallback.cause = e.what();
+  }
+  // The row still says running: retried by the recovery thread until stored.
+  spdlog::error(
+      "event=run_unrecorded run={} experiment={} error=\"{}\" note=\"retrying with back-off; "
+      "health is degraded meanwhile\"",
+      id, claimed.run.experiment_id, one_line(fallback.cause));
+  fallback.tries = 1;
+  fallback.wait = backoff_.first_retry;
+  fallback.next_try = std::chrono::steady_clock::now() + fallback.wait;
+  {
+    std::lock_guard lock(mutex_);
+    unrecorded_.push_back(std::move(fallback));
+  }
+  recovery_wake_.notify_all();
+}
+
+void WorkerPool::write_fallback(const Unrecorded& unrecorded) {
+  switch (unrecorded.action) {
+    case Unrecorded::Action::fail:
+      store_.finish_run_failed(unrecorded.run_id, unrecorded.error, store::unix_now());
+      spdlog::warn("event=run_failed run={} experiment={} error=\"{}\"", unrecorded.run_id,
+                   unrecorded.experiment_id, one_line(unrecorded.error));
+      if (metrics_) metrics_->run_finished(Metrics::RunOutcome::failed, 0, 0, 0);
+      break;
+    case Unrecorded::Action::cancel:
+      store_.finish_run_cancelled(unrecorded.run_id, store::unix_now());
+      spdlog::info("event=run_cancelled run={} experiment={}", unrecorded.run_id,
+                   unrecorded.experiment_id);
+      if (metrics_) metrics_->run_finished(Metrics::RunOutcome::cancelled, 0, 0, 0);
+      break;
+    case Unrecorded::Action::requeue:
+      store_.requeue_run(unrecorded.run_id);
+      spdlog::info("event=run_requeued run={} reason=store_retry", unrecorded.run_id);
+      break;
+  }
+}
+
+void WorkerPool::recover() {
+  std::unique_lock lock(mutex_);
+  while (!recovery_stopping_) {
+    if (unrecorded_.empty()) {
+      recovery_wake_.wait(lock, [this] { return recovery_stopping_ || !unrecorded_.empty(); });
+      continue;
     }
+    auto due = std::min_element(unrecorded_.begin(), unrecorded_.end(),
+                                [](const Unrecorded& a, const Unrecorded& b) {
+                                  return a.next_try < b.next_try;
+                                });
+    if (due->next_try > std::chrono::steady_clock::now()) {
+      // Woken early by a new entry (whose retry may come first) or by stop().
+      const auto next_try = due->next_try;
+      const auto entries = unrecorded_.size();
+      recovery_wake_.wait_until(lock, next_try, [&] {
+        return recovery_stopping_ || unrecorded_.size() != entries;
+      });
+      continue;
+    }
+    Unrecorded attempt = *due;
+    lock.unlock();
+    bool recorded = false;
+    std::string cause;
+    try {
+      write_fallback(attempt);
+      recorded = true;
+    } catch (const std::exception& e) {
+      count_store_failure();
+      cause = e.what();
+    }
+    lock.lock();
+    const auto entry =
+        std::find_if(unrecorded_.begin(), unrecorded_.end(),
+                     [&](const Unrecorded& u) { return u.run_id == attempt.run_id; });
+    if (entry == unrecorded_.end()) continue;
+    if (recorded) {
+      spdlog::info("event=run_recorded_after_retry run={} experiment={} tries={}",
+                   attempt.run_id, attempt.experiment_id, attempt.tries + 1);
+      unrecorded_.erase(entry);
+      continue;
+    }
+    ++entry->tries;
+    entry->cause = cause;
+    entry->wait = std::min(entry->wait * 2, backoff_.max_retry);
+    entry->next_try = std::chrono::steady_clock::now() + entry->wait;
+    spdlog::warn("event=run_record_retry_failed run={} tries={} next_retry_ms={} error=\"{}\"",
+                 entry->run_id, entry->tries, entry->wait.count(), one_line(cause));
   }
 }
 

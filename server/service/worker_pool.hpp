@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "service/metrics.hpp"
 #include "store/store.hpp"
 
 namespace endoswarm::service {
@@ -31,6 +32,9 @@ struct RunControl {
   std::atomic<bool> requeue{false};
   /// Fraction of the duration simulated, [0, 1].
   std::atomic<double> progress{0.0};
+  /// The store a traced run streams its trace into while it runs (set by the
+  /// worker; an executor without it returns the trace in ExecutedRun::traces).
+  store::Store* trace_store = nullptr;
 };
 
 /// What executing a run produced.
@@ -38,6 +42,8 @@ struct ExecutedRun {
   enum class Status { succeeded, failed, cancelled };
   Status status = Status::succeeded;
   store::RunOutput output;
+  /// Trace rows not yet in the store (an executor that streamed them through
+  /// RunControl::trace_store leaves this empty).
   std::vector<store::TraceRowData> traces;
   std::string error;
   /// Called by the worker once the outcome is committed to the store (so that
@@ -49,13 +55,33 @@ struct ExecutedRun {
 /// Executes one claimed run (normally: the simulation, see run_executor.hpp).
 using RunExecutor = std::function<ExecutedRun(const store::ClaimedRun&, RunControl&)>;
 
+/// Runs whose outcome the store refused twice (the outcome, then "failed"):
+/// their row still says `running`, which is true of no worker. A recovery
+/// thread retries recording them with back-off until the store takes it.
+struct UnrecordedRuns {
+  int count = 0;
+  /// The last store error, e.g. "database or disk is full"; empty when count is 0.
+  std::string cause;
+};
+
+/// How the recovery thread retries: the first retry after `first_retry`, each
+/// next one after twice the wait, at most `max_retry` apart (bounded back-off,
+/// retried for as long as the server runs).
+struct RecoveryBackoff {
+  std::chrono::milliseconds first_retry{100};
+  std::chrono::milliseconds max_retry{5000};
+};
+
 class WorkerPool {
  public:
-  WorkerPool(store::Store& store, int workers, RunExecutor executor);
+  WorkerPool(store::Store& store, int workers, RunExecutor executor,
+             RecoveryBackoff backoff = {});
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
+  /// Counts finished runs in `metrics` (GET /metrics); call before start().
+  void set_metrics(std::shared_ptr<Metrics> metrics) { metrics_ = std::move(metrics); }
   void start();
   /// Wakes idle workers: new runs were queued.
   void notify();
@@ -73,14 +99,38 @@ class WorkerPool {
   double running_progress(std::int64_t experiment_id) const;
   /// Runs finished (any status) since start, for tests and health.
   std::uint64_t finished_count() const { return finished_.load(); }
+  /// Runs left unrecorded right now (health is degraded while there are any).
+  UnrecordedRuns unrecorded() const;
+  /// Store writes of this pool that failed since start (claims, outcomes,
+  /// retries), each also logged: a counter for metrics.
+  std::uint64_t store_failures() const { return store_failures_.load(); }
 
  private:
+  // What is still to be written for a run whose outcome the store refused.
+  struct Unrecorded {
+    enum class Action { fail, cancel, requeue };
+    std::int64_t run_id = 0;
+    std::int64_t experiment_id = 0;
+    Action action = Action::fail;
+    std::string error;  // the run's error, for Action::fail
+    std::string cause;  // the store's last error
+    int tries = 0;
+    std::chrono::steady_clock::time_point next_try;
+    std::chrono::milliseconds wait{0};
+  };
+
   void work(int index);
   void record(const store::ClaimedRun& claimed, RunControl& control, ExecutedRun executed);
+  /// Counts a failed store write (store_failures() and the metric).
+  void count_store_failure();
+  /// Writes a fallback outcome (failed, cancelled, requeued); throws when the store refuses.
+  void write_fallback(const Unrecorded& unrecorded);
+  void recover();
 
   store::Store& store_;
   const int worker_count_;
   RunExecutor executor_;
+  std::shared_ptr<Metrics> metrics_;
   std::vector<std::thread> threads_;
 
   mutable std::mutex mutex_;
@@ -93,6 +143,13 @@ class WorkerPool {
   std::set<std::int64_t> cancel_before_start_;
   std::atomic<int> busy_{0};
   std::atomic<std::uint64_t> finished_{0};
+  std::atomic<std::uint64_t> store_failures_{0};
+
+  const RecoveryBackoff backoff_;
+  std::vector<Unrecorded> unrecorded_;  // guarded by mutex_
+  bool recovery_stopping_ = false;       // guarded by mutex_
+  std::condition_variable recovery_wake_;
+  std::thread recovery_thread_;
 };
 
 }  // namespace endoswarm::service

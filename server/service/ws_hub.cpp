@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <cstdio>
 #include <limits>
 #include <utility>
 
@@ -59,6 +61,10 @@ struct RunChannel {
   bool started = false;
   SharedMessage world;
   SharedMessage latest_frame;
+  // A viewer's speed for the run (set_speed; 0 while none was set) and the speed
+  // it was submitted with (-1 until the run's first tick asks).
+  std::atomic<double> speed_set{0.0};
+  std::atomic<double> configured_speed{-1.0};
   Clock::time_point last_frame{};
   Clock::time_point last_progress{};
 };
@@ -84,6 +90,12 @@ class ChannelObserver final : public sim::RunObserver {
         frame_interval_s_(options.frame_interval_s) {}
 
   double frame_interval_s() const override { return frame_interval_s_; }
+  // A run submitted unpaced (0) stays so; a paced one follows its viewers' set_speed.
+  double speed(double configured) const override {
+    channel_->configured_speed.store(configured, std::memory_order_relaxed);
+    const double set = channel_->speed_set.load(std::memory_order_relaxed);
+    return configured > 0 && set > 0 ? set : configured;
+  }
   // Frames are built only while someone watches.
   bool frames_wanted() const override {
     return channel_->watchers.load(std::memory_order_relaxed) > 0;
@@ -333,6 +345,35 @@ std::optional<std::string> LiveHub::subscribe_run(
   }
   if (channel->world) subscriber->deliver_message(channel->world);
   if (channel->latest_frame) subscriber->deliver_frame(run_id, channel->latest_frame);
+  return std::nullopt;
+}
+
+std::optional<std::string> LiveHub::set_speed(std::int64_t run_id, double speed,
+                                             const LiveSubscriber* subscriber) {
+  if (!std::isfinite(speed) || speed < options_.min_live_speed || speed > options_.max_live_speed) {
+    char range[96];
+    std::snprintf(range, sizeof range, "/speed must be a number from %g to %g (simulated s per wall s)",
+                  options_.min_live_speed, options_.max_live_speed);
+    return std::string(range);
+  }
+  std::shared_ptr<RunChannel> channel;
+  {
+    std::lock_guard lock(mutex_);
+    const auto subscribed = subscriptions_.find(subscriber);
+    if (subscribed == subscriptions_.end() || !subscribed->second.count({'r', run_id}))
+      return "subscribe to run " + std::to_string(run_id) + " before setting its speed";
+    if (auto found = runs_.find(run_id); found != runs_.end()) channel = found->second;
+  }
+  if (!channel) return "run " + std::to_string(run_id) + " is not running";
+  std::lock_guard lock(channel->mutex);
+  if (!channel->started) return "run " + std::to_string(run_id) + " has not started yet";
+  if (channel->configured_speed.load(std::memory_order_relaxed) == 0.0)
+    return "run " + std::to_string(run_id) +
+           " runs as fast as possible (submitted with speed 0): only a paced run's speed can change";
+  channel->speed_set.store(speed, std::memory_order_relaxed);
+  auto message = make_message("speed", {{"run", run_id}, {"speed", speed}});
+  deliver_to_all(channel->subscribers,
+                 [&](LiveSubscriber& each) { each.deliver_message(message); });
   return std::nullopt;
 }
 

@@ -49,6 +49,9 @@ struct LiveHubOptions {
   /// Distinct subscriptions (runs, experiments, the lifecycle channel) one
   /// connection may hold; a repeated subscription counts once and is ignored.
   std::size_t max_subscriptions_per_connection = 256;
+  /// The speeds a viewer may set for a paced run (set_speed), simulated s per wall s.
+  double min_live_speed = 0.1;
+  double max_live_speed = 64.0;
   /// The run's current JSON (as GET /api/runs/{id}: with "status"), or nullopt when
   /// there is no such run. Called on a network thread, never under a hub lock.
   std::function<std::optional<nlohmann::json>(std::int64_t run_id)> find_run;
@@ -98,6 +101,12 @@ class LiveHub {
   /// Subscribes to every run's and experiment's lifecycle changes; nullopt, or
   /// why not (too many subscriptions on the connection).
   std::optional<std::string> subscribe_lifecycle(const std::shared_ptr<LiveSubscriber>& subscriber);
+  /// Sets a running, paced run's speed for the rest of the run (simulated s per
+  /// wall s, within LiveHubOptions' min/max_live_speed) for a subscriber watching
+  /// it, and tells every viewer of the run ({"type":"speed","run":ID,"speed":S}).
+  /// Returns why not: out of range, not subscribed, not running, or not paced.
+  std::optional<std::string> set_speed(std::int64_t run_id, double speed,
+                                       const LiveSubscriber* subscriber);
   /// Removes every subscription of a subscriber (a closed session).
   void unsubscribe_all(const LiveSubscriber* subscriber);
 

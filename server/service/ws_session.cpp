@@ -67,19 +67,44 @@ bool is_live_upgrade(const http::request<http::string_body>& request) {
   return websocket::is_upgrade(request) && path_of(request.target()) == "/ws";
 }
 
+std::vector<std::string> own_origins(const net::ip::tcp::endpoint& local) {
+  auto address = local.address();
+  if (address.is_v6() && address.to_v6().is_v4_mapped())
+    address = net::ip::make_address_v4(net::ip::v4_mapped, address.to_v6());
+  std::vector<std::string> hosts = {"localhost", "127.0.0.1", "[::1]"};
+  const std::string literal =
+      address.is_v6() ? "[" + address.to_string() + "]" : address.to_string();
+  if (std::find(hosts.begin(), hosts.end(), literal) == hosts.end()) hosts.push_back(literal);
+  std::vector<std::string> origins;
+  for (const auto& host : hosts) {
+    const std::pair<std::string, unsigned short> schemes[] = {{"http", 80}, {"https", 443}};
+    for (const auto& [scheme, default_port] : schemes) {
+      origins.push_back(scheme + "://" + host + ":" + std::to_string(local.port()));
+      if (local.port() == default_port) origins.push_back(scheme + "://" + host);
+    }
+  }
+  return origins;
+}
+
 int check_live_handshake(const http::request<http::string_body>& request,
-                         const LiveSessionOptions& options, std::string& reason) {
-  // Origin: absent (not a browser), the server's own, or allow-listed.
+                         const LiveSessionOptions& options, const net::ip::tcp::endpoint& local,
+                         std::string& reason) {
+  // Origin: absent (not a browser), the server's own — the address and port the
+  // connection reached, or a loopback name with that port — or allow-listed.
+  // Never the request's own Host header: a page of http://evil.example:8080
+  // whose name an attacker points at 127.0.0.1 (DNS rebinding) sends
+  // "Host: evil.example:8080" too.
   if (auto origin_field = request.find(http::field::origin); origin_field != request.end()) {
     const std::string origin(origin_field->value());
-    const std::string host(request[http::field::host]);
-    const bool same_origin =
-        !host.empty() && (origin == "http://" + host || origin == "https://" + host);
+    const auto own = own_origins(local);
+    const bool same_origin = std::find(own.begin(), own.end(), origin) != own.end();
     const bool allowed =
         std::any_of(options.allowed_origins.begin(), options.allowed_origins.end(),
                     [&](const std::string& entry) { return entry == "*" || entry == origin; });
     if (!same_origin && !allowed) {
-      reason = "origin " + origin + " is not allowed (start the server with --allow-origin)";
+      reason = "origin " + origin +
+               " is not allowed (this server accepts its own address and port, localhost with "
+               "its port, and the origins given with serve --allow-origin)";
       return 403;
     }
   }
@@ -114,11 +139,16 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
 
   // The hub keys a connection's subscriptions by its address: never leave them
   // behind for another session that might reuse it.
-  ~LiveSession() override { hub_->unsubscribe_all(this); }
+  ~LiveSession() override {
+    hub_->unsubscribe_all(this);
+    if (accepted_ && options_->metrics) options_->metrics->viewer_disconnected();
+  }
 
   void start(http::request<http::string_body> request, beast::flat_buffer already_read) {
     std::string reason;
-    if (const int status = check_live_handshake(request, *options_, reason); status != 0) {
+    beast::error_code local_error;
+    const auto local = beast::get_lowest_layer(ws_).socket().local_endpoint(local_error);
+    if (const int status = check_live_handshake(request, *options_, local, reason); status != 0) {
       reject(status, reason, request);
       return;
     }
@@ -149,10 +179,14 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
   }
 
   void deliver_frame(std::int64_t run_id, SharedMessage message) override {
+    bool replaced = false;
     {
       std::lock_guard lock(mutex_);
-      pending_frames_[run_id] = std::move(message);
+      auto& pending = pending_frames_[run_id];
+      replaced = pending != nullptr;
+      pending = std::move(message);
     }
+    if (replaced && options_->metrics) options_->metrics->frame_dropped();
     schedule_flush();
   }
 
@@ -168,14 +202,18 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
   }
 
   void deliver_message(SharedMessage message) override {
+    std::size_t dropped = 0;
     {
       std::lock_guard lock(mutex_);
       queue_.push_back(std::move(message));
       while (queue_.size() > options_->max_queued_messages) {
         queue_.pop_front();
         ++dropped_messages_;
+        ++dropped;
       }
     }
+    if (options_->metrics)
+      for (; dropped > 0; --dropped) options_->metrics->message_dropped();
     schedule_flush();
   }
 
@@ -211,6 +249,7 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
       return;
     }
     accepted_ = true;
+    if (options_->metrics) options_->metrics->viewer_connected();
     do_read();
   }
 
@@ -275,12 +314,15 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
 
   void on_write(beast::error_code error, std::size_t) {
     writing_ = false;
+    // Every frame written counts, also a run's last one sent in the queue before its final state.
+    const bool was_frame = current_->compare(0, 15, R"({"type":"frame")") == 0;
     current_.reset();
     if (error) {
       closed_ = true;
       hub_->unsubscribe_all(this);
       return;
     }
+    if (was_frame && options_->metrics) options_->metrics->frame_sent();
     flush();
   }
 
@@ -321,7 +363,7 @@ void handle_live_message(std::string_view text, LiveHub& hub,
   // escaping a read handler would end the process).
   const auto type_field = request.find("type");
   if (type_field == request.end() || !type_field->is_string()) {
-    send_error("/type must be a string: subscribe or unsubscribe");
+    send_error("/type must be a string: subscribe, unsubscribe or set_speed");
     return;
   }
   const auto& type = type_field->get_ref<const std::string&>();
@@ -330,8 +372,22 @@ void handle_live_message(std::string_view text, LiveHub& hub,
     subscriber->deliver_message(make_message("unsubscribed", nlohmann::json::object()));
     return;
   }
+  if (type == "set_speed") {
+    const auto run = request.find("run");
+    const auto speed = request.find("speed");
+    if (run == request.end() || !run->is_number_integer()) {
+      send_error("/run must be an integer run id");
+    } else if (speed == request.end() || !speed->is_number()) {
+      send_error("/speed must be a number (simulated s per wall s)");
+    } else if (auto problem = hub.set_speed(run->get<std::int64_t>(), speed->get<double>(),
+                                            subscriber.get())) {
+      send_error(*problem);
+    }
+    return;
+  }
   if (type != "subscribe") {
-    send_error("unknown message type '" + type + "' (expected subscribe or unsubscribe)");
+    send_error("unknown message type '" + type +
+               "' (expected subscribe, unsubscribe or set_speed)");
     return;
   }
   if (request.contains("run")) {

@@ -14,15 +14,17 @@
 #include <vector>
 
 #include "service/http_server.hpp"
+#include "service/metrics.hpp"
 #include "service/ws_hub.hpp"
 
 namespace endoswarm::service {
 
 /// Settings of every WebSocket session.
 struct LiveSessionOptions {
-  /// Origins accepted besides the server's own ("http://host:port" as sent by
-  /// browsers; "*" accepts any). A request with no Origin header is not a browser's
-  /// cross-site request and is accepted.
+  /// Origins accepted besides the server's own (own_origins: "http://host:port"
+  /// as sent by browsers; "*" accepts any), e.g. the name a proxy or Docker's
+  /// port mapping serves the dashboard under. A request with no Origin header is
+  /// not a browser's cross-site request and is accepted.
   std::vector<std::string> allowed_origins;
   /// When non-empty, the handshake needs "Authorization: Bearer <token>" or
   /// "?token=<token>" (401 without, 403 when wrong).
@@ -32,16 +34,26 @@ struct LiveSessionOptions {
   /// World, event and status messages kept for a slow client before the oldest
   /// are dropped (frames are never queued: only the newest is kept).
   std::size_t max_queued_messages = 256;
+  /// Counts viewers and frames sent and dropped (null: not counted).
+  std::shared_ptr<Metrics> metrics;
 };
 
 /// Whether a request asks for the live WebSocket (an upgrade on /ws).
 bool is_live_upgrade(const boost::beast::http::request<boost::beast::http::string_body>& request);
 
+/// The origins a browser shows for pages this server served over the
+/// connection that reached `local` (the address and port it was accepted on):
+/// that address, localhost, 127.0.0.1 and [::1], each with the port (and
+/// without it on 80/443), over http and https.
+std::vector<std::string> own_origins(const boost::asio::ip::tcp::endpoint& local);
+
 /// The status a handshake is refused with (401, 403), or 0 when it may proceed.
-/// `reason` receives a one-line explanation.
+/// An Origin must be one of own_origins(local) or allowed_origins; the request's
+/// Host header is never trusted for it. `reason` receives a one-line explanation.
 int check_live_handshake(
     const boost::beast::http::request<boost::beast::http::string_body>& request,
-    const LiveSessionOptions& options, std::string& reason);
+    const LiveSessionOptions& options, const boost::asio::ip::tcp::endpoint& local,
+    std::string& reason);
 
 /// Answers one client message (docs/live.md): subscribes or unsubscribes
 /// `subscriber` on `hub`, or delivers an "error" message to it. Never throws;

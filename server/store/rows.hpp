@@ -32,6 +32,12 @@ struct ExperimentRow {
   std::optional<double> mean_run_wall_s;
 };
 
+/// What a list page needs first: an experiment's id and status.
+struct ExperimentHead {
+  std::int64_t id = 0;
+  std::string status;
+};
+
 /// One run to create with its experiment.
 struct NewRun {
   int robots = 1;

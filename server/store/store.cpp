@@ -18,8 +18,10 @@ constexpr const char* experiment_columns = R"(
          coalesce(sum(r.status = 'queued'), 0), coalesce(sum(r.status = 'running'), 0),
          coalesce(sum(r.status = 'succeeded'), 0), coalesce(sum(r.status = 'failed'), 0),
          coalesce(sum(r.status = 'cancelled'), 0),
-         avg(CASE WHEN r.status = 'succeeded' THEN r.wall_s END)
-  FROM experiments e LEFT JOIN runs r ON r.experiment_id = e.id )";
+         avg(CASE WHEN r.status = 'succeeded' THEN r.wall_s END) )";
+// Its experiments with their runs, counted by a GROUP BY e.id.
+constexpr const char* experiments_with_runs =
+    "FROM experiments e LEFT JOIN runs r ON r.experiment_id = e.id ";
 
 constexpr const char* run_columns = R"(
   SELECT id, experiment_id, robots, repetition, seed, status, progress, attempts, queued_at,
@@ -104,6 +106,26 @@ Store::Store(const std::string& path, IntegrityCheck check) : path_(path) {
   migrate(path, builtin_migrations(), check);
   writer_ = std::make_unique<Connection>(path, OpenMode::read_write);
   configure(*writer_);
+  // Import sessions (see ImportSession): TEMP, so only this connection sees them.
+  writer_->exec(R"(
+    CREATE TEMP TABLE import_sessions (
+      id INTEGER PRIMARY KEY AUTOINCREMENT,
+      plan_id TEXT NOT NULL UNIQUE,
+      name TEXT NOT NULL,
+      config_json TEXT NOT NULL,
+      runs_total INTEGER NOT NULL,
+      updated_at REAL NOT NULL);
+    CREATE TEMP TABLE import_runs (
+      session_id INTEGER NOT NULL REFERENCES import_sessions (id) ON DELETE CASCADE,
+      run_index INTEGER NOT NULL,
+      payload TEXT NOT NULL,
+      PRIMARY KEY (session_id, run_index)) WITHOUT ROWID;
+    CREATE TEMP TABLE import_traces (
+      session_id INTEGER NOT NULL REFERENCES import_sessions (id) ON DELETE CASCADE,
+      run_index INTEGER NOT NULL,
+      t_s REAL NOT NULL,
+      robots BLOB NOT NULL,
+      PRIMARY KEY (session_id, run_index, t_s)) WITHOUT ROWID;)");
 }
 
 Store::~Store() {
@@ -157,6 +179,15 @@ bool is_storage_failure(int sqlite_code) {
 template <class Body>
 auto Store::write(bool stores_data, Body&& body) {
   std::lock_guard lock(writer_mutex_);
+  // Times the transaction, whatever its outcome, once the writer is held.
+  struct Timer {
+    const std::function<void(double)>& observer;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    ~Timer() {
+      if (observer)
+        observer(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+  } timer{write_observer_};
   const auto succeeded = [&] {
     if (!stores_data) return;
     std::lock_guard failure(write_failure_mutex_);
@@ -185,16 +216,33 @@ std::optional<std::string> Store::write_failure() const {
   return write_failure_;
 }
 
+namespace {
+// Robot-seconds of the queued and running runs: robots x their experiment's
+// duration, one duration read per experiment.
+constexpr const char* held_work_sql = R"(
+  SELECT coalesce(sum(held.robots * json_extract(e.config_json, '$.duration_s')), 0)
+  FROM (SELECT experiment_id, sum(robots) AS robots FROM runs
+        WHERE status IN ('queued', 'running') GROUP BY experiment_id) held
+  JOIN experiments e ON e.id = held.experiment_id)";
+}  // namespace
+
 std::int64_t Store::create_experiment(const std::string& name, const std::string& config_json,
-                                      std::span<const NewRun> runs, double now) {
+                                      std::span<const NewRun> runs, double now, int priority,
+                                      std::optional<WorkBudget> budget) {
   return write(true, [&]() -> std::int64_t {
     WriteTransaction transaction(*writer_);
+    if (budget) {
+      auto held = writer_->prepare(held_work_sql);
+      const double held_robot_seconds = held->step() ? held->real(0) : 0.0;
+      if (held_robot_seconds + budget->new_robot_seconds > budget->max_robot_seconds)
+        throw WorkBudgetExceeded(held_robot_seconds, *budget);
+    }
     {
       auto insert = writer_->prepare(
-          "INSERT INTO experiments (name, config_json, runs_total, created_at) "
-          "VALUES (?, ?, ?, ?)");
+          "INSERT INTO experiments (name, config_json, runs_total, created_at, priority) "
+          "VALUES (?, ?, ?, ?, ?)");
       insert->bind(1, name).bind(2, config_json).bind(3, static_cast<int>(runs.size()));
-      insert->bind(4, now);
+      insert->bind(4, now).bind(5, priority);
       insert->run();
     }
     const std::int64_t id = writer_->last_insert_rowid();
@@ -215,10 +263,17 @@ std::optional<ClaimedRun> Store::claim_next_run(double now) {
     WriteTransaction transaction(*writer_);
     std::optional<ClaimedRun> claimed;
     {
+      // The fair queue (migration 0006): highest priority, then the experiment
+      // served longest ago, then the oldest; its oldest queued run.
       auto claim = writer_->prepare(R"(
         UPDATE runs SET status = 'running', started_at = ?1, attempts = attempts + 1, progress = 0
-        WHERE id = (SELECT r.id FROM runs r WHERE r.status = 'queued'
-                    ORDER BY r.experiment_id, r.id LIMIT 1)
+        WHERE id = (SELECT r.id FROM runs r
+                    WHERE r.status = 'queued' AND r.experiment_id = (
+                      SELECT e.id FROM experiments e
+                      WHERE e.status IN ('queued', 'running') AND EXISTS (
+                        SELECT 1 FROM runs q WHERE q.status = 'queued' AND q.experiment_id = e.id)
+                      ORDER BY e.priority DESC, e.last_claim, e.id LIMIT 1)
+                    ORDER BY r.id LIMIT 1)
         RETURNING id, experiment_id, robots, repetition, seed, status, progress, attempts,
                   queued_at, started_at, finished_at, wall_s, simulated_s, error, metrics_json,
                   result_json, gland_names_json)");
@@ -240,6 +295,11 @@ std::optional<ClaimedRun> Store::claim_next_run(double now) {
           "WHERE id = ?1 AND status = 'queued'");
       start->bind(1, claimed->run.experiment_id).bind(2, now);
       start->run();
+      auto served = writer_->prepare(
+          "UPDATE experiments SET last_claim = (SELECT max(last_claim) FROM experiments) + 1 "
+          "WHERE id = ?");
+      served->bind(1, claimed->run.experiment_id);
+      served->run();
     }
     transaction.commit();
     return claimed;
@@ -365,6 +425,225 @@ std::int64_t Store::import_experiment(const std::string& name, const std::string
   });
 }
 
+std::optional<std::int64_t> Store::experiment_of_plan(const std::string& plan_id) {
+  auto connection = reader();
+  auto select = connection->prepare(
+      "SELECT id FROM experiments WHERE json_extract(config_json, '$.plan_id') = ? "
+      "ORDER BY id LIMIT 1");
+  select->bind(1, plan_id);
+  if (!select->step()) return std::nullopt;
+  return select->int64(0);
+}
+
+namespace {
+std::optional<ImportSession> read_import_session(Connection& connection, std::int64_t id) {
+  auto select = connection.prepare(
+      "SELECT s.id, s.plan_id, s.name, s.config_json, s.runs_total, s.updated_at, "
+      "(SELECT count(*) FROM import_runs r WHERE r.session_id = s.id) "
+      "FROM import_sessions s WHERE s.id = ?");
+  select->bind(1, id);
+  if (!select->step()) return std::nullopt;
+  ImportSession session;
+  session.id = select->int64(0);
+  session.plan_id = select->text(1);
+  session.name = select->text(2);
+  session.config_json = select->text(3);
+  session.runs_total = static_cast<int>(select->int64(4));
+  session.updated_at = select->real(5);
+  session.runs_received = static_cast<int>(select->int64(6));
+  return session;
+}
+
+void touch_import_session(Connection& connection, std::int64_t id, double now) {
+  auto update = connection.prepare("UPDATE import_sessions SET updated_at = ? WHERE id = ?");
+  update->bind(1, now).bind(2, id);
+  update->run();
+  if (connection.changes() == 0) throw StoreError("no import session " + std::to_string(id));
+}
+}  // namespace
+
+ImportOpening Store::open_import(const std::string& plan_id, const std::string& name,
+                                 const std::string& config_json, int runs_total, double now,
+                                 int max_sessions, double idle_s) {
+  return write(false, [&]() -> ImportOpening {
+    WriteTransaction transaction(*writer_);
+    ImportOpening opening;
+    {
+      auto select = writer_->prepare(
+          "SELECT id FROM experiments WHERE json_extract(config_json, '$.plan_id') = ? "
+          "ORDER BY id LIMIT 1");
+      select->bind(1, plan_id);
+      if (select->step()) {
+        opening.experiment_id = select->int64(0);
+        return opening;
+      }
+    }
+    {
+      auto drop = writer_->prepare("DELETE FROM import_sessions WHERE updated_at < ?");
+      drop->bind(1, now - idle_s);
+      drop->run();
+    }
+    std::optional<std::int64_t> id;
+    {
+      // The same plan opened with another experiment (with traces now, say)
+      // starts afresh; with the same one it resumes.
+      auto drop = writer_->prepare(
+          "DELETE FROM import_sessions WHERE plan_id = ? AND config_json <> ?");
+      drop->bind(1, plan_id).bind(2, config_json);
+      drop->run();
+      auto select = writer_->prepare("SELECT id FROM import_sessions WHERE plan_id = ?");
+      select->bind(1, plan_id);
+      if (select->step()) id = select->int64(0);
+    }
+    if (id) {
+      opening.resumed = true;
+    } else {
+      auto count = writer_->prepare("SELECT count(*) FROM import_sessions");
+      count->step();
+      opening.open_sessions = static_cast<int>(count->int64(0));
+      if (opening.open_sessions >= max_sessions) return opening;
+      auto insert = writer_->prepare(
+          "INSERT INTO import_sessions (plan_id, name, config_json, runs_total, updated_at) "
+          "VALUES (?, ?, ?, ?, ?)");
+      insert->bind(1, plan_id).bind(2, name).bind(3, config_json).bind(4, runs_total);
+      insert->bind(5, now);
+      insert->run();
+      id = writer_->last_insert_rowid();
+    }
+    touch_import_session(*writer_, *id, now);
+    opening.session = read_import_session(*writer_, *id);
+    transaction.commit();
+    return opening;
+  });
+}
+
+std::optional<ImportSession> Store::import_session(std::int64_t session_id) {
+  return write(false, [&] { return read_import_session(*writer_, session_id); });
+}
+
+void Store::stage_import_runs(std::int64_t session_id,
+                              std::span<const std::pair<int, std::string>> runs, double now) {
+  write(false, [&]() -> void {
+    WriteTransaction transaction(*writer_);
+    touch_import_session(*writer_, session_id, now);
+    auto insert = writer_->prepare(
+        "INSERT OR REPLACE INTO import_runs (session_id, run_index, payload) VALUES (?, ?, ?)");
+    for (const auto& [index, payload] : runs) {
+      insert->bind(1, session_id).bind(2, index).bind(3, payload);
+      insert->run();
+    }
+    transaction.commit();
+  });
+}
+
+std::optional<std::string> Store::staged_import_run(std::int64_t session_id, int index) {
+  return write(false, [&]() -> std::optional<std::string> {
+    auto select = writer_->prepare(
+        "SELECT payload FROM import_runs WHERE session_id = ? AND run_index = ?");
+    select->bind(1, session_id).bind(2, index);
+    if (!select->step()) return std::nullopt;
+    return select->text(0);
+  });
+}
+
+bool Store::stage_import_trace(std::int64_t session_id, int index,
+                               std::span<const TraceRowData> rows, std::int64_t max_samples,
+                               double now) {
+  return write(false, [&]() -> bool {
+    WriteTransaction transaction(*writer_);
+    touch_import_session(*writer_, session_id, now);
+    auto insert = writer_->prepare(
+        "INSERT OR REPLACE INTO import_traces (session_id, run_index, t_s, robots) "
+        "VALUES (?, ?, ?, ?)");
+    std::string blob;
+    for (std::size_t i = 0; i < rows.size();) {
+      begin_trace_sample(blob);
+      std::size_t j = i;
+      for (; j < rows.size() && rows[j].t_s == rows[i].t_s; ++j) append_trace_robot(blob, rows[j]);
+      insert->bind(1, session_id).bind(2, index).bind(3, rows[i].t_s);
+      insert->bind_blob(4, blob.data(), blob.size());
+      insert->run();
+      i = j;
+    }
+    auto count = writer_->prepare(
+        "SELECT count(*) FROM import_traces WHERE session_id = ? AND run_index = ?");
+    count->bind(1, session_id).bind(2, index);
+    count->step();
+    if (count->int64(0) > max_samples) return false;  // rolled back
+    transaction.commit();
+    return true;
+  });
+}
+
+std::vector<int> Store::missing_import_runs(std::int64_t session_id, int limit) {
+  return write(false, [&] {
+    std::vector<int> missing;
+    const auto session = read_import_session(*writer_, session_id);
+    if (!session) return missing;
+    auto select = writer_->prepare(
+        "SELECT run_index FROM import_runs WHERE session_id = ? ORDER BY run_index");
+    select->bind(1, session_id);
+    int next = 0;
+    const auto add_until = [&](int end) {
+      for (; next < end && int(missing.size()) < limit; ++next) missing.push_back(next);
+      next = end + 1;
+    };
+    while (select->step() && int(missing.size()) < limit) add_until(int(select->int64(0)));
+    add_until(session->runs_total);
+    return missing;
+  });
+}
+
+std::int64_t Store::commit_import(std::int64_t session_id, std::span<const NewRun> expected,
+                                  const std::function<RunOutput(std::string_view)>& decode,
+                                  double now) {
+  return write(true, [&]() -> std::int64_t {
+    WriteTransaction transaction(*writer_);
+    const auto session = read_import_session(*writer_, session_id);
+    if (!session) throw StoreError("no import session " + std::to_string(session_id));
+    if (session->runs_received != session->runs_total ||
+        std::size_t(session->runs_total) != expected.size())
+      throw StoreError("import session " + std::to_string(session_id) + " is not complete");
+    {
+      auto insert = writer_->prepare(
+          "INSERT INTO experiments (name, config_json, runs_total, created_at, started_at) "
+          "VALUES (?, ?, ?, ?, ?)");
+      insert->bind(1, session->name).bind(2, session->config_json);
+      insert->bind(3, session->runs_total).bind(4, now).bind(5, now);
+      insert->run();
+    }
+    const std::int64_t id = writer_->last_insert_rowid();
+    auto select = writer_->prepare(
+        "SELECT run_index, payload FROM import_runs WHERE session_id = ? ORDER BY run_index");
+    select->bind(1, session_id);
+    auto insert_run = writer_->prepare(
+        "INSERT INTO runs (experiment_id, robots, repetition, seed, queued_at, started_at, "
+        "attempts) VALUES (?,?,?,?,?,?,1)");
+    auto copy_trace = writer_->prepare(
+        "INSERT INTO trace_samples (run_id, t_s, robots) SELECT ?, t_s, robots "
+        "FROM import_traces WHERE session_id = ? AND run_index = ? ORDER BY t_s");
+    while (select->step()) {
+      const auto index = static_cast<std::size_t>(select->int64(0));
+      const auto& run = expected[index];
+      insert_run->bind(1, id).bind(2, run.robots).bind(3, run.repetition);
+      insert_run->bind(4, static_cast<std::int64_t>(run.seed)).bind(5, now).bind(6, now);
+      insert_run->run();
+      const auto run_id = writer_->last_insert_rowid();
+      write_run_succeeded(run_id, decode(select->text(1)), now);
+      copy_trace->bind(1, run_id).bind(2, session_id).bind(3, static_cast<std::int64_t>(index));
+      copy_trace->run();
+    }
+    update_experiment_status(id, now);
+    {
+      auto drop = writer_->prepare("DELETE FROM import_sessions WHERE id = ?");
+      drop->bind(1, session_id);
+      drop->run();
+    }
+    transaction.commit();
+    return id;
+  });
+}
+
 void Store::write_run_succeeded(std::int64_t run_id, const RunOutput& output, double now) {
   {
     auto insert = writer_->prepare(
@@ -406,6 +685,20 @@ void Store::write_run_succeeded(std::int64_t run_id, const RunOutput& output, do
     update->bind(7, output.gland_names_json);
     update->run();
   }
+}
+
+void Store::begin_trace(std::int64_t run_id, const std::string& gland_names_json) {
+  return write(false, [&]() -> void {
+    WriteTransaction transaction(*writer_);
+    auto drop = writer_->prepare("DELETE FROM trace_samples WHERE run_id = ?");
+    drop->bind(1, run_id);
+    drop->run();
+    auto update = writer_->prepare(
+        "UPDATE runs SET gland_names_json = ?2 WHERE id = ?1 AND status = 'running'");
+    update->bind(1, run_id).bind(2, gland_names_json);
+    update->run();
+    transaction.commit();
+  });
 }
 
 void Store::finish_run_failed(std::int64_t run_id, const std::string& error, double now) {
@@ -549,22 +842,46 @@ DeleteOutcome Store::delete_experiment(std::int64_t experiment_id) {
   });
 }
 
+namespace {
+// The page's experiments as an index range: `id < ?1` on the rowid (or on
+// experiments_by_status with a status), newest first, at most ?3.
+std::string page_of_experiments(const char* columns, bool with_status) {
+  return std::string("SELECT ") + columns + " FROM experiments WHERE id < ?1" +
+         (with_status ? " AND status = ?2" : " AND ?2 IS NULL") + " ORDER BY id DESC LIMIT ?3";
+}
+constexpr std::int64_t no_cursor = std::numeric_limits<std::int64_t>::max();
+}  // namespace
+
 std::vector<ExperimentRow> Store::list_experiments(int limit, std::optional<std::int64_t> before_id,
                                                    const std::optional<std::string>& status) {
   auto connection = reader();
-  auto select = connection->prepare(std::string(experiment_columns) +
-                                    "WHERE (?1 IS NULL OR e.id < ?1) AND (?2 IS NULL OR "
-                                    "e.status = ?2) GROUP BY e.id ORDER BY e.id DESC LIMIT ?3");
-  select->bind(1, before_id).bind(2, status).bind(3, limit);
+  // The page first, then its runs counted: the join never sees other experiments.
+  auto select = connection->prepare(std::string(experiment_columns) + "FROM (" +
+                                    page_of_experiments("*", status.has_value()) +
+                                    ") e LEFT JOIN runs r ON r.experiment_id = e.id "
+                                    "GROUP BY e.id ORDER BY e.id DESC");
+  select->bind(1, before_id.value_or(no_cursor)).bind(2, status).bind(3, limit);
   std::vector<ExperimentRow> rows;
   while (select->step()) rows.push_back(read_experiment(*select));
   return rows;
 }
 
+std::vector<ExperimentHead> Store::list_experiment_heads(int limit,
+                                                         std::optional<std::int64_t> before_id,
+                                                         const std::optional<std::string>& status) {
+  auto connection = reader();
+  auto select = connection->prepare(page_of_experiments("id, status", status.has_value()));
+  select->bind(1, before_id.value_or(no_cursor)).bind(2, status).bind(3, limit);
+  std::vector<ExperimentHead> heads;
+  while (select->step()) heads.push_back({select->int64(0), select->text(1)});
+  return heads;
+}
+
 std::optional<ExperimentRow> Store::experiment(std::int64_t id) {
   auto connection = reader();
   auto select =
-      connection->prepare(std::string(experiment_columns) + "WHERE e.id = ? GROUP BY e.id");
+      connection->prepare(std::string(experiment_columns) + experiments_with_runs +
+                          "WHERE e.id = ? GROUP BY e.id");
   select->bind(1, id);
   if (!select->step()) return std::nullopt;
   return read_experiment(*select);
@@ -665,6 +982,20 @@ QueueStats Store::queue_stats() {
     stats.running = static_cast<int>(select->int64(1));
   }
   return stats;
+}
+
+double Store::held_robot_seconds() {
+  auto connection = reader();
+  auto select = connection->prepare(held_work_sql);
+  return select->step() ? select->real(0) : 0.0;
+}
+
+std::vector<std::pair<std::string, std::int64_t>> Store::run_counts() {
+  auto connection = reader();
+  auto select = connection->prepare("SELECT status, count(*) FROM runs GROUP BY status");
+  std::vector<std::pair<std::string, std::int64_t>> counts;
+  while (select->step()) counts.emplace_back(select->text(0), select->int64(1));
+  return counts;
 }
 
 std::optional<int> Store::schema_version() noexcept {

@@ -211,7 +211,8 @@ nlohmann::json RunResult::metrics() const {
   return metrics_document ? *metrics_document : nlohmann::json::object();
 }
 
-RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<bool>* cancel) {
+RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<bool>* cancel,
+              TraceSink* trace_sink) {
   if (auto problems = validate(config); !problems.empty())
     throw ValidationError("run", std::move(problems));
   const auto wall_start = Clock::now();
@@ -250,16 +251,30 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
 
   std::vector<const controller::Snapshot*> snapshots;
   for (const auto& c : controllers) snapshots.push_back(&c->snapshot());
+  // Without a sink the rows collect in result.trace; with one they wait in
+  // `pending` for at most one batch (plus the sample that filled it).
+  std::vector<TraceRow> pending_trace;
+  std::vector<TraceRow>& trace_rows = trace_sink ? pending_trace : result.trace;
+  const std::size_t batch_rows = trace_sink ? std::max<std::size_t>(1, trace_sink->batch_rows()) : 0;
   auto record_trace = [&] {
     for (int i = 0; i < config.robots; ++i)
-      result.trace.push_back(trace_row(world, i, controllers[i]->snapshot()));
+      trace_rows.push_back(trace_row(world, i, controllers[i]->snapshot()));
+    if (trace_sink && trace_rows.size() >= batch_rows) {
+      trace_sink->rows(trace_rows);
+      trace_rows.clear();
+    }
   };
+  if (trace_every > 0 && trace_sink) trace_sink->begin(result.gland_names);
   if (trace_every > 0) record_trace();
 
   MetricsRecorder metrics(world, config.duration_s, result.gland_names);
   std::vector<controller::Action> actions(config.robots);
   const double frame_interval_s = observer ? std::max(0.0, observer->frame_interval_s()) : 0.0;
   auto next_frame = wall_start;
+  // The pacing in force, from when and from which tick it counts.
+  double pace_speed = config.speed;
+  auto pace_start = wall_start;
+  long long pace_done = 0;
   std::optional<FrameBuilder> frames;
   const auto frame = [&]() -> const nlohmann::json& {
     if (!frames) frames.emplace(world, result.gland_names);
@@ -298,14 +313,25 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
                                std::chrono::duration<double>(frame_interval_s));
       }
     }
-    // Pacing: simulated seconds per wall second, in short sleeps so cancel stays prompt.
-    if (config.speed > 0) {
-      const auto due =
-          wall_start + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(done * tick_s / config.speed));
+    // Pacing: simulated seconds per wall second, in short sleeps so cancel stays
+    // prompt. A new speed (from the observer) counts from the tick it arrives at.
+    if (const double wanted = observer ? observer->speed(config.speed) : config.speed;
+        wanted != pace_speed) {
+      pace_speed = wanted;
+      pace_start = Clock::now();
+      pace_done = done;
+    }
+    if (pace_speed > 0) {
+      const auto due = pace_start + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(
+                                            static_cast<double>(done - pace_done) * tick_s / pace_speed));
       while (Clock::now() < due && !(cancel && cancel->load(std::memory_order_relaxed)))
         std::this_thread::sleep_until(std::min(due, Clock::now() + std::chrono::milliseconds(50)));
     }
+  }
+  if (trace_sink && !trace_rows.empty()) {
+    trace_sink->rows(trace_rows);
+    trace_rows.clear();
   }
   result.simulated_s = static_cast<double>(tick) * tick_s;
   result.metrics_document =

@@ -57,7 +57,7 @@ TEST(Abuse, OversizedHeadersAndBodiesSentInFullGetTheirAnswer) {
   ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1", "--web-root", ""},
                        dir.file("log"));
   {
-    RawConnection connection(server.port());
+    RawConnection connection(server.server_port());
     connection.send("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Padding: " +
                     std::string(64 * 1024, 'a') + "\r\n\r\n");
     const auto response = connection.read_response();
@@ -69,13 +69,13 @@ TEST(Abuse, OversizedHeadersAndBodiesSentInFullGetTheirAnswer) {
     // Many small header fields add up the same way.
     std::string head = "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n";
     for (int i = 0; i < 2000; ++i) head += "X-" + std::to_string(i) + ": v\r\n";
-    RawConnection connection(server.port());
+    RawConnection connection(server.server_port());
     connection.send(head + "\r\n");
     EXPECT_EQ(connection.read_response().result_int(), 431u);
   }
   {
     const std::string body(2 << 20, ' ');
-    RawConnection connection(server.port());
+    RawConnection connection(server.server_port());
     connection.send(
         "POST /api/experiments HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
         "Content-Length: " +
@@ -94,7 +94,7 @@ TEST(Abuse, SlowlorisConnectionsAreClosedAndOthersAreServed) {
   // Twenty connections that send part of a request line and headers, then stall.
   std::vector<std::unique_ptr<RawConnection>> stalled;
   for (int i = 0; i < 20; ++i) {
-    stalled.push_back(std::make_unique<RawConnection>(server.port()));
+    stalled.push_back(std::make_unique<RawConnection>(server.server_port()));
     stalled.back()->send("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ");
   }
   // Meanwhile everyone else is served, on fresh connections.
@@ -105,7 +105,7 @@ TEST(Abuse, SlowlorisConnectionsAreClosedAndOthersAreServed) {
 
   // A trickle of one header byte every 50 ms keeps no connection open: the
   // timeout covers the whole request, not the gap between bytes.
-  RawConnection trickle(server.port());
+  RawConnection trickle(server.server_port());
   trickle.send("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Trickle: ");
   int sent = 0;
   beast::error_code error;
@@ -148,7 +148,7 @@ TEST(Abuse, RawPathTraversalTargetsNeverLeaveTheWebRoot) {
   };
   for (const auto& target : targets) {
     SCOPED_TRACE(target);
-    RawConnection connection(server.port());
+    RawConnection connection(server.server_port());
     connection.send("GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     beast::flat_buffer buffer;
     http::response<http::string_body> response;

@@ -5,14 +5,18 @@
 // `endoswarm run` for its seed, and `PRAGMA integrity_check` is ok.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <fcntl.h>
 #include <sys/mount.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <random>
 #include <set>
 #include <thread>
+#include <vector>
 
 #include "cli/rerun.hpp"
 #include "cli/run_process.hpp"
@@ -225,9 +229,10 @@ TEST(Chaos, ARunThatKeepsCrashingTheServerIsFailedAfterMaxCrashes) {
 // A tmpfs of its own, unmounted at the end; empty when mounting is not permitted.
 class SmallFileSystem {
  public:
-  explicit SmallFileSystem(const std::string& path) : path_(path) {
+  explicit SmallFileSystem(const std::string& path, const std::string& size = "1m")
+      : path_(path) {
     std::filesystem::create_directories(path_);
-    mounted_ = ::mount("tmpfs", path_.c_str(), "tmpfs", 0, "size=1m") == 0;
+    mounted_ = ::mount("tmpfs", path_.c_str(), "tmpfs", 0, ("size=" + size).c_str()) == 0;
   }
   ~SmallFileSystem() {
     if (mounted_) ::umount2(path_.c_str(), MNT_DETACH);
@@ -242,42 +247,103 @@ class SmallFileSystem {
   bool mounted_ = false;
 };
 
-TEST(Chaos, AFullDiskFailsRunsWithAReasonAndTheServiceRecovers) {
+// Writes zeros to `path` until the file system is full; the bytes written.
+std::size_t fill_until_full(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  if (fd < 0) return 0;
+  const std::vector<char> block(64 * 1024, 0);
+  std::size_t written = 0;
+  // Whole blocks, then single bytes: nothing left for SQLite to grow into.
+  for (std::size_t size : {block.size(), std::size_t{512}, std::size_t{1}}) {
+    while (true) {
+      const auto n = ::write(fd, block.data(), size);
+      if (n <= 0) break;
+      written += std::size_t(n);
+    }
+  }
+  ::close(fd);
+  return written;
+}
+
+// Issue 22 point 1: a disk that fills up in the middle of a sweep of traced
+// runs. While it is full, health answers 503 (with the cause); no run is left
+// in an undefined state once space returns: every run ends succeeded, or
+// failed with a reason that says the disk was full, without a restart — a run
+// whose failure could not be recorded either is retried by the server's
+// recovery loop — and a new experiment runs and health is 200 again.
+TEST(Chaos, ADiskThatFillsMidSweepLeavesEveryRunDefinedAndTheServiceRecovers) {
   TempDir dir;
-  SmallFileSystem disk(dir.file("disk"));
-  if (!disk.mounted()) GTEST_SKIP() << "mounting a tmpfs is not permitted here";
+  SmallFileSystem disk(dir.file("disk"), "4m");
+  if (!disk.mounted())
+    GTEST_SKIP() << "mounting a tmpfs is not permitted here (it needs root and CAP_SYS_ADMIN)";
   const auto db = dir.file("disk/db.sqlite");
-  ServerProcess server({"--db", db, "--workers", "1", "--web-root", ""}, dir.file("log"));
-  // Traces of 5 robots every 0.1 s: about 3000 rows a run, far more than 1 MiB in all.
+  ServerProcess server({"--db", db, "--workers", "2", "--web-root", ""}, dir.file("log"));
+  // Traces of 5 robots every 0.1 s: about 3000 rows a run.
   const json heavy = {{"scenario", "world1"},   {"robot_counts", {5}},   {"runs_per_count", 8},
                       {"duration_s", 60},       {"checkpoints_s", {60}}, {"seed", 1},
                       {"trace_interval_s", 0.1}};
   const auto created = server.post("/api/experiments", heavy);
   ASSERT_EQ(created.status, 201) << created.body;
   const auto id = created.json()["id"].get<std::int64_t>();
-  const auto experiment = wait_for_experiment(server, id);
-  const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"];
-  int failed = 0;
+  const auto path = "/api/experiments/" + std::to_string(id);
+  // Full once the first run has stored its results.
+  ASSERT_TRUE(eventually(
+      [&] { return server.get(path).json()["progress"]["runs_done"].get<int>() >= 1; }, 120s));
+  const auto filled = fill_until_full(dir.file("disk/filler"));
+  EXPECT_GT(filled, 0u);
+  // The workers run into the full disk; health says so while they do.
+  int most_unrecorded = 0;
+  json sick;
+  ASSERT_TRUE(eventually(
+      [&] {
+        const auto health = server.get("/api/health");
+        sick = health.json();
+        most_unrecorded = std::max(most_unrecorded, sick.value("unrecorded_runs", 0));
+        const auto progress = server.get(path).json()["progress"];
+        // Every run has been tried against the full disk (none queued or running
+        // but those no worker holds), or none can be claimed any more.
+        const int undefined = progress["runs_running"].get<int>() - sick["busy_workers"].get<int>();
+        return health.status == 503 && sick["busy_workers"] == 0 &&
+               (progress["runs_queued"] == 0 || sick["database"] != "ok") &&
+               undefined == sick["unrecorded_runs"].get<int>();
+      },
+      120s))
+      << sick.dump();
+  EXPECT_EQ(server.get(path).status, 200);  // reads still answer
+  EXPECT_NE(sick["status"], "ok");
+  EXPECT_NE(sick["database"].get<std::string>() + sick.value("cause", ""), "ok");
+  const auto before = server.get(path).json()["progress"];
+  std::printf(
+      "[ measure  ] disk full after %zu filler bytes: %d runs failed, %d queued, %d running "
+      "(%d unrecorded at most), health %s\n",
+      filled, before["runs_failed"].get<int>(), before["runs_queued"].get<int>(),
+      before["runs_running"].get<int>(), most_unrecorded, sick.dump().c_str());
+
+  // Space returns: the same process brings every run to an end.
+  std::filesystem::remove(dir.file("disk/filler"));
+  ASSERT_TRUE(disk.resize("64m"));
+  const auto experiment = wait_for_experiment(server, id, 180s);
+  const auto runs = server.get(path + "/runs").json()["runs"];
+  ASSERT_EQ(runs.size(), 8u);
+  int failed = 0, succeeded = 0;
   for (const auto& summary : runs) {
     const auto run = server.get("/api/runs/" + summary["id"].dump()).json();
-    if (run["status"] != "failed") continue;
+    SCOPED_TRACE(run.dump());
+    if (run["status"] == "succeeded") {
+      ++succeeded;
+      continue;
+    }
+    ASSERT_EQ(run["status"], "failed");
     ++failed;
-    EXPECT_NE(run["error"].get<std::string>().find("full"), std::string::npos) << run.dump();
+    EXPECT_NE(run["error"].get<std::string>().find("full"), std::string::npos);
   }
-  std::printf("[ measure  ] 1 MiB disk: %d of 8 trace-heavy runs failed (disk full), status %s\n",
-              failed, experiment["status"].get<std::string>().c_str());
+  std::printf("[ measure  ] after space returned: %d succeeded, %d failed (disk full), status %s\n",
+              succeeded, failed, experiment["status"].get<std::string>().c_str());
+  EXPECT_EQ(succeeded + failed, 8);
   EXPECT_GT(failed, 0);
-  EXPECT_NE(server.log().find("full"), std::string::npos);
-  // Still up and answering reads, but health says why results are being lost
-  // (the last run's trace did not fit; recording its failure did not clear that).
-  EXPECT_EQ(server.get("/api/experiments/" + std::to_string(id)).status, 200);
-  const auto sick = server.get("/api/health");
-  EXPECT_EQ(sick.status, 503) << sick.body;
-  EXPECT_EQ(sick.json()["status"], "unhealthy");
-  EXPECT_EQ(sick.json()["database"], "error: database or disk is full") << sick.body;
+  EXPECT_EQ(server.get("/api/health").json()["unrecorded_runs"], 0);
+  EXPECT_NE(server.log().find("event=run_store_failed"), std::string::npos);
 
-  // The fault goes away: the same process stores new runs again.
-  ASSERT_TRUE(disk.resize("64m"));
   const json light = {{"scenario", "world1"}, {"robot_counts", {2}},       {"runs_per_count", 2},
                       {"duration_s", 20},     {"checkpoints_s", {10, 20}}, {"seed", 4},
                       {"trace_interval_s", 2}};
@@ -286,10 +352,10 @@ TEST(Chaos, AFullDiskFailsRunsWithAReasonAndTheServiceRecovers) {
   const auto again_id = again.json()["id"].get<std::int64_t>();
   ASSERT_EQ(wait_for_experiment(server, again_id)["status"], "succeeded");
   expect_each_run_succeeded_once(server, again_id, 2);
-  // Storing succeeded again: healthy again.
   const auto well = server.get("/api/health");
   EXPECT_EQ(well.status, 200) << well.body;
   EXPECT_EQ(well.json()["database"], "ok");
+  EXPECT_EQ(well.json()["unrecorded_runs"], 0);
   server.signal(SIGTERM);
   EXPECT_EQ(server.wait(30s), 0) << server.log();
   EXPECT_EQ(sqlite_integrity(db), "ok\n");

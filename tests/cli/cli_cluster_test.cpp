@@ -122,6 +122,10 @@ TEST(Cluster, ArrayWithKilledAndRetriedTasksCollectsToTheSweep) {
       EXPECT_EQ(entry.path().filename().string().find("run-" + index), std::string::npos)
           << entry.path();
   }
+  // What a killed attempt leaves where files cannot be unnamed (a network file
+  // system): hidden temporaries, which the next attempt at that index removes.
+  for (const char* name : {"/.run-0.trace.csv.4242.tmp", "/.run-0.json.4243.tmp"})
+    std::ofstream(out + name) << "partial";
   // Then every index in its own process, two at a time; index 0 runs twice
   // (a retried task replaces its own file).
   const std::vector<std::pair<std::string, std::string>> pairs = {
@@ -200,6 +204,22 @@ TEST(Cluster, CollectListsMissingDuplicatedForeignAndCorruptedResults) {
         "foreign: other.json (plan 0123456789abcdef)"})
     EXPECT_NE(r.err.find(needle), std::string::npos) << needle << " not in:\n" << r.err;
   EXPECT_EQ(r.err.find(".run-2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("resubmit the missing runs: sbatch --array=0-0 sweep.sbatch"),
+            std::string::npos)
+      << r.err;
+
+  // With --json the report is on stdout too, for scripts (collect.sbatch).
+  const auto j = endoswarm({"collect", "--plan", plan, out, "--json"});
+  EXPECT_EQ(j.status, 2);
+  const auto report = json::parse(j.out);
+  EXPECT_EQ(report["complete"], false);
+  EXPECT_EQ(report["runs"], 3);
+  EXPECT_EQ(report["missing"], json({2}));
+  EXPECT_EQ(report["missing_ranges"], "2");
+  EXPECT_EQ(report["resubmit"], "sbatch --array=0-0 sweep.sbatch " + plan + " " + out + " 2");
+  EXPECT_EQ(report["duplicated"].size(), 1u);
+  EXPECT_EQ(report["corrupted"].size(), 1u);
+  EXPECT_EQ(report["foreign"].size(), 1u);
 
   // A result edited to claim another run's seed no longer matches its plan.
   fs::remove(out + "/run-1-copy.json");
@@ -356,12 +376,160 @@ TEST(Cluster, ImportIntoServiceEqualsCollectedAndLocalExperiment) {
   EXPECT_EQ(local["statistics"], imported["statistics"]);
 
   // A bad import is a problem+json with the field it is about.
-  const auto bad = http_request(server.port(), "POST", "/api/experiments/import",
-                                json{{"experiment", experiment}, {"runs", json::array()}}.dump(),
-                                "application/json", token);
+  const auto bad = http_request(
+      server.port(), "POST", "/api/imports",
+      json{{"plan_id", "00000000000000aa"}, {"experiment", experiment}, {"runs", json::array()}}
+          .dump(),
+      "application/json", token);
   EXPECT_EQ(bad.status, 422);
   EXPECT_EQ(bad.content_type, "application/problem+json");
   EXPECT_NE(bad.body.find("/runs"), std::string::npos) << bad.body;
+}
+
+// The experiments the service lists (one page is enough here).
+std::size_t experiment_count(const ServerProcess& server) {
+  return server.get("/api/experiments?limit=100").json()["experiments"].size();
+}
+
+std::int64_t imported_id(const std::string& err, const std::string& how) {
+  const auto at = err.find(how + " experiment ");
+  if (at == std::string::npos) return -1;
+  return std::stoll(err.substr(at + how.size() + 12));
+}
+
+TEST(Cluster, TenThousandRunPlanImportsAsOneExperimentOnce) {
+  TempDir dir;
+  const auto plan = dir.file("plan.json"), out = dir.file("results");
+  const auto planned = endoswarm({"plan", "--scenario", "world1", "--robots", "1-5", "--runs",
+                                  "2000", "--duration", "1", "--checkpoints", "1", "--seed", "9",
+                                  "--out", plan});
+  ASSERT_EQ(planned.status, 0) << planned.err;
+  ASSERT_EQ(planned.out.rfind("10000 runs", 0), 0u) << planned.out;
+  ProcessResult other_half;
+  std::thread other([&] {
+    other_half = endoswarm({"run", "--plan", plan, "--shard", "1/2", "--out", out});
+  });
+  const auto half = endoswarm({"run", "--plan", plan, "--shard", "0/2", "--out", out});
+  other.join();
+  ASSERT_EQ(half.status, 0) << half.err;
+  ASSERT_EQ(other_half.status, 0) << other_half.err;
+
+  ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
+  const auto url = "http://127.0.0.1:" + std::to_string(server.port());
+  const auto r = endoswarm({"collect", "--plan", plan, out, "--json", "--into", url});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto id = imported_id(r.err, "imported as");
+  ASSERT_GT(id, 0) << r.err;
+  // About 2 KB per run: far more than one 1 MiB request holds.
+  const auto sent = r.err.find("sent 10000 runs in ");
+  ASSERT_NE(sent, std::string::npos) << r.err;
+  EXPECT_GE(std::stoi(r.err.substr(sent + 19)), 10) << r.err;
+
+  const auto imported = server.get("/api/experiments/" + std::to_string(id)).json();
+  EXPECT_EQ(imported["status"], "succeeded");
+  EXPECT_EQ(imported["progress"]["runs_total"], 10000);
+  EXPECT_EQ(imported["progress"]["runs_succeeded"], 10000);
+  EXPECT_EQ(imported["config"]["plan_id"], json::parse(read_bytes(plan))["id"]);
+  const auto collected = json::parse(r.out);
+  ASSERT_EQ(collected["results"].size(), 5u);
+  ASSERT_EQ(imported["statistics"].size(), 5u);  // 5 robot counts x 1 checkpoint
+  for (std::size_t k = 0; k < 5; ++k) {
+    const auto& group = collected["results"][k];
+    EXPECT_EQ(imported["statistics"][k]["robots"], group["robots"]);
+    EXPECT_EQ(imported["statistics"][k]["collected"], group["checkpoints"][0]["collected"]);
+  }
+
+  // The same plan again: answered with the same experiment, nothing duplicated.
+  const auto again = endoswarm({"collect", "--plan", plan, out, "--into", url});
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(imported_id(again.err, "already imported as"), id) << again.err;
+  EXPECT_EQ(experiment_count(server), 1u);
+  const auto reopened = server.post(
+      "/api/imports",
+      json{{"plan_id", imported["config"]["plan_id"]},
+           {"experiment", {{"scenario", "world1"}, {"robot_counts", {1, 2, 3, 4, 5}},
+                           {"runs_per_count", 2000}, {"duration_s", 1}, {"checkpoints_s", {1}},
+                           {"seed", 9}}}});
+  EXPECT_EQ(reopened.status, 200) << reopened.body;
+  EXPECT_EQ(reopened.location, "/api/experiments/" + std::to_string(id));
+  EXPECT_EQ(experiment_count(server), 1u);
+}
+
+TEST(Cluster, ImportCarriesEventsTracesAndACustomScenario) {
+  TempDir dir;
+  // A scenario of our own: world1 under another name (the service does not know it).
+  auto scenario = json::parse(read_bytes(std::string(ENDOSWARM_SOURCE_DIR) +
+                                         "/sim/scenarios/world1.json"));
+  scenario["name"] = "my-arena";
+  std::ofstream(dir.file("my-arena.json")) << scenario.dump();
+  const auto plan = dir.file("plan.json"), out = dir.file("results");
+  ASSERT_EQ(endoswarm({"plan", "--scenario", dir.file("my-arena.json"), "--robots", "2", "--runs",
+                       "2", "--duration", "30", "--checkpoints", "30", "--seed", "4",
+                       "--trace-interval", "0.5", "--out", plan})
+                .status,
+            0);
+  const auto ran =
+      endoswarm({"run", "--plan", plan, "--shard", "0/1", "--trace", "--events", "--out", out});
+  ASSERT_EQ(ran.status, 0) << ran.err;
+
+  ServerProcess server({"--db", dir.file("db.sqlite"), "--workers", "1"}, dir.file("log"));
+  const auto url = "http://127.0.0.1:" + std::to_string(server.port());
+  // Small requests, so that each trace goes in several parts.
+  const auto r =
+      endoswarm({"collect", "--plan", plan, out, "--into", url, "--batch-bytes", "8192"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("with events and traces"), std::string::npos) << r.err;
+  const auto id = imported_id(r.err, "imported as");
+  ASSERT_GT(id, 0) << r.err;
+  const auto experiment = server.get("/api/experiments/" + std::to_string(id)).json();
+  EXPECT_EQ(experiment["config"]["scenario"], "my-arena");
+  EXPECT_EQ(experiment["config"]["scenario_document"]["name"], "my-arena");
+  const auto runs = server.get("/api/experiments/" + std::to_string(id) + "/runs").json()["runs"];
+  ASSERT_EQ(runs.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto run_id = runs[i]["id"].dump();
+    const auto trace = server.get("/api/runs/" + run_id + "/trace?format=csv");
+    ASSERT_EQ(trace.status, 200) << trace.body;
+    const auto file = read_bytes(out + "/run-" + std::to_string(i) + ".trace.csv");
+    EXPECT_GT(std::count(file.begin(), file.end(), '\n'), 100);
+    EXPECT_EQ(trace.body, file) << "run " << i;
+    const auto events = server.get("/api/runs/" + run_id + "/events").json();
+    const auto events_file = read_bytes(out + "/run-" + std::to_string(i) + ".events.csv");
+    const auto lines = std::count(events_file.begin(), events_file.end(), '\n');
+    ASSERT_TRUE(events.contains("events")) << events.dump();
+    EXPECT_EQ(std::ptrdiff_t(events["events"].size()), lines - 1);
+  }
+
+  // What a client may not send: a trace out of order, a batch of an import that
+  // is not open, a commit with runs missing.
+  const auto opened = server.post(
+      "/api/imports",
+      json{{"plan_id", "0123456789abcdef"},
+           {"experiment", {{"scenario", "world1"}, {"robot_counts", {1}}, {"runs_per_count", 2},
+                           {"duration_s", 10}, {"checkpoints_s", {10}}, {"trace_interval_s", 1}}}});
+  ASSERT_EQ(opened.status, 201) << opened.body;
+  const auto session = opened.location;
+  ASSERT_EQ(session.rfind("/api/imports/", 0), 0u) << session;
+  const auto result = json::parse(read_bytes(out + "/run-0.json"));
+  const auto early = server.post(session, json{{"commit", true}});
+  EXPECT_EQ(early.status, 409) << early.body;
+  EXPECT_EQ(early.json()["missing"], json({0, 1}));
+  const auto foreign_run = server.post(
+      session, json{{"runs", {{{"index", 0}, {"robots", 1}, {"repetition", 0}, {"seed", 1},
+                               {"result", result}}}}});
+  EXPECT_EQ(foreign_run.status, 422) << foreign_run.body;
+  EXPECT_EQ(foreign_run.content_type, "application/problem+json");
+  EXPECT_NE(foreign_run.body.find("/runs/0"), std::string::npos) << foreign_run.body;
+  const auto orphan_trace =
+      server.post(session, json{{"traces", {{{"index", 1}, {"csv", "t_s,robot\n"}}}}});
+  EXPECT_EQ(orphan_trace.status, 422) << orphan_trace.body;
+  EXPECT_NE(orphan_trace.body.find("before or with its trace"), std::string::npos)
+      << orphan_trace.body;
+  const auto gone = server.post("/api/imports/999", json{{"commit", true}});
+  EXPECT_EQ(gone.status, 404) << gone.body;
+  const auto unknown = server.post(session, json{{"rows", 1}});
+  EXPECT_EQ(unknown.status, 422) << unknown.body;
+  EXPECT_EQ(experiment_count(server), 1u);
 }
 
 }  // namespace

@@ -95,7 +95,8 @@ TEST(Load, AThousandConcurrentSubmissionsAreStoredOnceAndDrainInOrder) {
     EXPECT_EQ(e["status"], "succeeded") << e.dump();
   }
   EXPECT_EQ(names.size(), std::size_t(total));  // each submission stored once
-  // Oldest first: the workers claim runs in experiment order. A run's start time
+  // Oldest first: each experiment has one run, and the fair queue claims
+  // experiments never served before oldest first. A run's start time
   // is read just before its worker waits for the store's writer lock, so
   // neighbours may be out of order by that wait (milliseconds); anything else
   // than oldest-first (newest first, random) would be off by seconds.

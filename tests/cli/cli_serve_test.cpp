@@ -220,7 +220,7 @@ TEST(Serve, OversizedBodiesGet413OverTheWire) {
   boost::asio::io_context io;
   beast::tcp_stream stream(io);
   stream.expires_after(std::chrono::seconds(30));
-  stream.connect({boost::asio::ip::make_address("127.0.0.1"), server.port()});
+  stream.connect({boost::asio::ip::make_address("127.0.0.1"), server.server_port()});
   const std::string head =
       "POST /api/experiments HTTP/1.1\r\nHost: 127.0.0.1\r\n"
       "Content-Type: application/json\r\nContent-Length: " +

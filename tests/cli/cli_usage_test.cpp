@@ -31,4 +31,13 @@ TEST(CliUsage, UnknownFlagExitsTwo) {
   EXPECT_NE(r.err.find("--no-such-flag"), std::string::npos) << r.err;
 }
 
+TEST(CliUsage, ACorsOriginThatIsNoOriginExitsTwo) {
+  for (const char* origin : {"*", "lab.example", "http://lab.example/app", "http://", "ftp://x"}) {
+    const auto r = endoswarm::test::run_process(
+        {ENDOSWARM_EXE, "serve", "--db", "/nonexistent/db.sqlite", "--cors-origin", origin});
+    EXPECT_EQ(r.status, 2) << origin;
+    EXPECT_NE(r.err.find("--cors-origin"), std::string::npos) << origin << ": " << r.err;
+  }
+}
+
 }  // namespace

@@ -1,10 +1,17 @@
 // A long-running `endoswarm serve` child for integration tests: started on an
 // ephemeral loopback port (read from its start-up log line), spoken to with a
 // small blocking HTTP client, stopped by a signal of the test's choosing.
+//
+// With ENDOSWARM_CONTRACT_PROXY naming Stoplight Prism's executable (CTest's
+// contract.* tests set it), a `prism proxy --errors` child stands between the
+// test and the server, validating every request and response against the
+// OpenAPI document the server serves: port() is then Prism's, and any
+// violation Prism reports fails the test (docs/api.md, "The contract in CI").
 #pragma once
 
 #include <chrono>
 #include <ctime>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -37,7 +44,13 @@ class ServerProcess {
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
 
-  unsigned short port() const { return port_; }
+  /// Where to send HTTP requests: Prism's port when proxied (Prism starts at
+  /// the first call: a test of raw bytes only never waits for it), else the
+  /// server's.
+  unsigned short port() const;
+  /// The server's own port, for raw bytes no proxy should rewrite (malformed,
+  /// oversized or trickled requests).
+  unsigned short server_port() const { return port_; }
   int pid() const { return pid_; }
   /// Sends `signal_number` to the child.
   void signal(int signal_number);
@@ -47,15 +60,24 @@ class ServerProcess {
   /// Everything the child logged so far.
   std::string log() const;
 
-  HttpReply get(const std::string& target) const { return http_request(port_, "GET", target); }
+  HttpReply get(const std::string& target) const { return http_request(port(), "GET", target); }
   HttpReply post(const std::string& target, const nlohmann::json& body) const {
-    return http_request(port_, "POST", target, body.dump());
+    return http_request(port(), "POST", target, body.dump());
   }
 
  private:
   int pid_ = -1;
+  void start_proxy() const;
+  /// Fails the test for each violation or refusal in Prism's log.
+  void check_proxy_log() const;
+
   std::string log_path_;
   unsigned short port_ = 0;
+  // Prism's executable (ENDOSWARM_CONTRACT_PROXY), empty without the proxy.
+  std::string prism_;
+  mutable std::once_flag proxy_started_;  // tests call port() from many threads
+  mutable int proxy_pid_ = -1;
+  mutable unsigned short proxy_port_ = 0;
 };
 
 /// True for the statuses an experiment or a run ends in.

@@ -4,7 +4,11 @@
 // server calls — over a real SQLite store and a static-file root. Invariants:
 // handle() never throws, every answer has a valid status and is not a 500
 // (an unexpected exception), and no successful answer carries the file that sits
-// next to (outside) the web root.
+// next to (outside) the web root; a request the parser refuses gets the
+// server's 4xx/5xx problem (refused_request_response), one with a transfer
+// coding other than chunked a 501. The malformed-<status>-*.txt seeds are the
+// raw requests of issue 22 point 8 (tests/server/http_server_test.cpp sends each
+// to a real server).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -20,6 +24,7 @@
 #include <string_view>
 
 #include "service/api.hpp"
+#include "service/http_server.hpp"
 #include "service/worker_pool.hpp"
 #include "store/store.hpp"
 
@@ -100,7 +105,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       // The connection ended mid-request: what the parser makes of the end.
       parser.put_eof(ec);
     }
-    if (ec || !parser.is_done()) return 0;
+    if (ec) {
+      // What the server answers a request its parser refused: a 4xx/5xx problem.
+      const std::string_view received(static_cast<const char*>(rest.data()), rest.size());
+      if (const auto refused = endoswarm::service::refused_request_response(ec, received)) {
+        const int status = refused->result_int();
+        if (status < 400 || status > 505 || refused->keep_alive()) std::abort();
+      }
+      return 0;
+    }
+    if (!parser.is_done()) return 0;
+    if (const auto unsupported = endoswarm::service::unsupported_request_response(parser.get())) {
+      if (unsupported->result_int() != 501) std::abort();
+      return 0;  // the server closes the connection after it
+    }
     answer(fixture, parser.get());
     if (used == 0) return 0;
   }

@@ -20,7 +20,11 @@ class Abuse : public ApiFixture {};
 
 class AbuseWithToken : public ApiFixture {
  protected:
-  AbuseWithToken() : ApiFixture(ApiOptions{"s3cret-token", "", {}}) {}
+  AbuseWithToken() : ApiFixture([] {
+    ApiOptions options;
+    options.token = "s3cret-token";
+    return options;
+  }()) {}
 };
 
 // The mutating operations come from the OpenAPI document, which another test

@@ -98,7 +98,7 @@ TEST_F(Experiments, RejectsABodyThatGoesOnAfterANulByte) {
 }
 
 TEST_F(Experiments, ANumberBeyondADoubleIsA422NamingItsField) {
-  for (const char* target : {"/api/experiments", "/api/experiments/import"}) {
+  for (const char* target : {"/api/experiments", "/api/imports"}) {
     auto body = valid_request().dump();
     body.replace(body.find("\"duration_s\":60"), 16, "\"duration_s\":1e309");
     const auto response = call(http::verb::post, target, body);
@@ -106,6 +106,92 @@ TEST_F(Experiments, ANumberBeyondADoubleIsA422NamingItsField) {
     EXPECT_EQ(error_paths(json_of(response)), std::vector<std::string>{"/duration_s"}) << target;
   }
   EXPECT_EQ(experiments_stored(), 0);
+}
+
+TEST_F(Experiments, ASeedBeyond2To53IsRefusedNotRounded) {
+  // 2^53 + 1 has no double; read as one it would be stored as 2^53.
+  auto body = valid_request().dump();
+  body.replace(body.find("\"seed\":7"), 8, "\"seed\":9007199254740993");
+  const auto refused = call(http::verb::post, "/api/experiments", body);
+  EXPECT_EQ(refused.result_int(), 422) << refused.body();
+  EXPECT_EQ(error_paths(json_of(refused)), std::vector<std::string>{"/seed"});
+  for (const char* beyond : {"18446744073709551615", "9007199254740993.0", "1e16"}) {
+    auto other = valid_request().dump();
+    other.replace(other.find("\"seed\":7"), 8, std::string("\"seed\":") + beyond);
+    EXPECT_EQ(call(http::verb::post, "/api/experiments", other).result_int(), 422) << beyond;
+  }
+  EXPECT_EQ(experiments_stored(), 0);
+  body.replace(body.find("9007199254740993"), 16, "9007199254740992");
+  const auto created = call(http::verb::post, "/api/experiments", body);
+  ASSERT_EQ(created.result_int(), 201) << created.body();
+  EXPECT_EQ(json_of(created)["config"]["seed"].get<std::uint64_t>(), 9007199254740992ULL);
+}
+
+TEST_F(Experiments, ParamsAppearOnlyAsAnObject) {
+  // Without overrides there is no "params" (never null) in any rendering.
+  const auto created = post("/api/experiments", valid_request());
+  ASSERT_EQ(created.result_int(), 201);
+  auto with_params = valid_request();
+  with_params["params"] = {{"wander", {{"forward_fraction", 0.6}}}};
+  const auto overridden = post("/api/experiments", with_params);
+  ASSERT_EQ(overridden.result_int(), 201) << overridden.body();
+  EXPECT_EQ(json_of(overridden)["config"]["params"], with_params["params"]);
+  const auto cancelled = call(http::verb::post, "/api/experiments/1/cancel");
+  ASSERT_EQ(cancelled.result_int(), 202);
+  const auto list = json_of(get("/api/experiments"));
+  ASSERT_EQ(list["experiments"].size(), 2u);
+  for (const auto& config :
+       {json_of(created)["config"], json_of(cancelled)["config"],
+        json_of(get("/api/experiments/1"))["config"], list["experiments"][1]["config"]}) {
+    EXPECT_FALSE(config.contains("params")) << config.dump();
+    EXPECT_EQ(config["seed"], 7);
+  }
+  EXPECT_TRUE(list["experiments"][0]["config"]["params"].is_object());
+}
+
+TEST_F(Experiments, AConfigStoredWithNullParamsReadsWithoutThem) {
+  // Experiments stored before "params" was left out have "params": null in
+  // their stored configuration.
+  ASSERT_EQ(post("/api/experiments", valid_request()).result_int(), 201);
+  sqlite3* connection = nullptr;
+  ASSERT_EQ(sqlite3_open(dir_.file("endoswarm.sqlite").c_str(), &connection), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(connection,
+                         "UPDATE experiments SET config_json = json_set(config_json, "
+                         "'$.params', json('null'))",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(connection);
+  ASSERT_NE(store_.experiment(1)->config_json.find("\"params\":null"), std::string::npos);
+  const auto one = json_of(get("/api/experiments/1"))["config"];
+  const auto listed = json_of(get("/api/experiments"))["experiments"][0]["config"];
+  for (const auto& config : {one, listed}) {
+    EXPECT_FALSE(config.contains("params")) << config.dump();
+    EXPECT_EQ(config["robot_counts"], json({1, 2}));
+  }
+}
+
+TEST_F(Experiments, ListEntriesFollowRunningExperimentsAndForgetDeletedOnes) {
+  const auto id = submit_and_finish();
+  const auto finished = json_of(get("/api/experiments"))["experiments"][0];
+  EXPECT_EQ(finished["status"], "succeeded");
+  EXPECT_EQ(finished["progress"]["runs_done"], 4);
+  // Served from memory now, and the same as rendered from the row.
+  EXPECT_EQ(json_of(get("/api/experiments"))["experiments"][0], finished);
+  ASSERT_EQ(call(http::verb::delete_, "/api/experiments/" + std::to_string(id)).result_int(), 204);
+  EXPECT_EQ(json_of(get("/api/experiments"))["experiments"].size(), 0u);
+  // An unfinished experiment is rendered from its row each time (a worker may
+  // already have claimed its first run: queued or running).
+  const auto queued = json_of(post("/api/experiments", valid_request()))["id"];
+  const auto first = json_of(get("/api/experiments"))["experiments"][0]["status"];
+  EXPECT_TRUE(first == "queued" || first == "running") << first;
+  // Not kept from when it was unfinished: the entry follows it to the end.
+  json later;
+  EXPECT_TRUE(wait_until([&] {
+    later = json_of(get("/api/experiments"))["experiments"][0];
+    return later["status"] == "succeeded";
+  })) << later.dump();
+  EXPECT_EQ(later["id"], queued);
+  EXPECT_EQ(later["progress"]["runs_done"], 4) << later.dump();
 }
 
 TEST_F(Experiments, ListsEveryInvalidFieldAtOnceWith422) {
@@ -331,7 +417,11 @@ TEST_F(Experiments, ListsNewestFirstWithCursorAndStatus) {
 
 class Authenticated : public ApiFixture {
  protected:
-  Authenticated() : ApiFixture(ApiOptions{"s3cret-token", "", {}}) {}
+  Authenticated() : ApiFixture([] {
+    ApiOptions options;
+    options.token = "s3cret-token";
+    return options;
+  }()) {}
 };
 
 TEST_F(Authenticated, MutatingRequestsNeedTheBearerToken) {
@@ -354,14 +444,140 @@ TEST_F(Experiments, NoCorsHeadersUnlessAsked) {
   EXPECT_EQ(call(http::verb::options, "/api/experiments").result_int(), 405);
 }
 
-class Cors : public ApiFixture {
+// Budgets (issue 22 point 5): the two jobs that held a queue for days are
+// refused by the default per-experiment budget, each 422 naming it and its value.
+TEST_F(Experiments, TheDefaultPerExperimentBudgetRefusesAWeeksQueueInOneRequest) {
+  const json world1 = {{"scenario", "world1"},  {"robot_counts", {8}},
+                       {"runs_per_count", 1000}, {"duration_s", 86400},
+                       {"checkpoints_s", {86400}}};
+  const json large1000 = {{"scenario", "large1000"}, {"robot_counts", {1000}},
+                          {"runs_per_count", 11},     {"duration_s", 86400},
+                          {"checkpoints_s", {86400}}};
+  const std::pair<json, std::string> jobs[] = {{world1, "691200000.0"},
+                                               {large1000, "950400000.0"}};
+  for (const auto& [body, robot_seconds] : jobs) {
+    const auto response = post("/api/experiments", body);
+    EXPECT_EQ(response.result_int(), 422) << response.body();
+    const auto problem = json_of(response);
+    EXPECT_THAT(error_paths(problem), ::testing::ElementsAre("/duration_s"));
+    EXPECT_EQ(problem["errors"][0]["message"],
+              "the experiment would simulate " + robot_seconds +
+                  " robot-seconds (robots x runs x duration_s); the per-experiment budget is "
+                  "100000000.0");
+  }
+  EXPECT_EQ(experiments_stored(), 0);
+}
+
+class SmallServerBudget : public ApiFixture {
  protected:
-  Cors() : ApiFixture(ApiOptions{"", "http://lab.example", {}}) {}
+  // valid_request() is (1 + 2 robots) x 2 runs x 60 s = 360 robot-seconds.
+  SmallServerBudget() : ApiFixture([] {
+    ApiOptions options;
+    options.max_server_robot_seconds = 500;
+    return options;
+  }()) {}
 };
 
-TEST_F(Cors, AddsTheConfiguredOrigin) {
-  EXPECT_EQ(get("/api/health")[http::field::access_control_allow_origin], "http://lab.example");
-  EXPECT_EQ(call(http::verb::options, "/api/experiments").result_int(), 204);
+TEST_F(SmallServerBudget, RefusesAnExperimentThatWouldExceedTheQueuedAndRunningWork) {
+  ASSERT_EQ(post("/api/experiments", valid_request()).result_int(), 201);
+  const auto refused = post("/api/experiments", valid_request());
+  EXPECT_EQ(refused.result_int(), 422) << refused.body();
+  EXPECT_EQ(refused[http::field::content_type], "application/problem+json");
+  const auto problem = json_of(refused);
+  EXPECT_EQ(problem["budget"], "server");
+  EXPECT_EQ(problem["budget_robot_seconds"], 500.0);
+  EXPECT_EQ(problem["held_robot_seconds"], 360.0);
+  EXPECT_EQ(problem["experiment_robot_seconds"], 360.0);
+  EXPECT_THAT(problem["detail"].get<std::string>(),
+              HasSubstr("the server's budget of 500.0 robot-seconds"));
+  EXPECT_EQ(experiments_stored(), 1);
+  // A smaller one fits (360 + 120 <= 500); finished work no longer counts.
+  auto small = valid_request();
+  small["robot_counts"] = {1};
+  EXPECT_EQ(post("/api/experiments", small).result_int(), 201);
+  EXPECT_EQ(store_.held_robot_seconds(), 480.0);
+  workers_.start();
+  ASSERT_TRUE(wait_until([&] {
+    const auto stats = store_.queue_stats();
+    return stats.queued + stats.running == 0;
+  }));
+  EXPECT_EQ(store_.held_robot_seconds(), 0.0);
+  EXPECT_EQ(post("/api/experiments", valid_request()).result_int(), 201);
+}
+
+TEST_F(Experiments, PriorityIsAnOptionalWholeNumberEchoedInTheConfig) {
+  auto body = valid_request();
+  EXPECT_EQ(json_of(post("/api/experiments", body))["config"]["priority"], 0);
+  body["priority"] = 7;
+  EXPECT_EQ(json_of(post("/api/experiments", body))["config"]["priority"], 7);
+  for (const json& bad : {json(1.5), json("high"), json(1001), json(-1001)}) {
+    body["priority"] = bad;
+    const auto problem = json_of(post("/api/experiments", body));
+    EXPECT_EQ(problem["status"], 422) << bad;
+    EXPECT_THAT(error_paths(problem), ::testing::ElementsAre("/priority")) << bad;
+  }
+}
+
+class Cors : public ApiFixture {
+ protected:
+  Cors() : ApiFixture([] {
+    ApiOptions options;
+    options.cors_origin = "http://lab.example";
+    return options;
+  }()) {}
+};
+
+TEST_F(Cors, OnlyTheConfiguredOriginIsAllowedToRead) {
+  const auto from = [&](const std::string& origin) {
+    Request request(http::verb::get, "/api/health", 11);
+    if (!origin.empty()) request.set(http::field::origin, origin);
+    return api_.handle(request);
+  };
+  const auto allowed = from("http://lab.example");
+  EXPECT_EQ(allowed[http::field::access_control_allow_origin], "http://lab.example");
+  EXPECT_THAT(std::string(allowed[http::field::access_control_expose_headers]),
+              HasSubstr("Location"));
+  EXPECT_EQ(allowed[http::field::vary], "Origin");
+  for (const std::string other : {"http://evil.example", "http://lab.example.evil", ""}) {
+    const auto refused = from(other);
+    EXPECT_EQ(refused.result_int(), 200) << other;
+    EXPECT_EQ(refused.count(http::field::access_control_allow_origin), 0u) << other;
+    EXPECT_EQ(refused.count(http::field::access_control_expose_headers), 0u) << other;
+    EXPECT_EQ(refused[http::field::vary], "Origin") << other;
+  }
+}
+
+TEST_F(Cors, APageMayReadTheLocationOfWhatItCreated) {
+  Request request(http::verb::post, "/api/experiments", 11);
+  request.set(http::field::origin, "http://lab.example");
+  request.set(http::field::content_type, "application/json");
+  request.body() = valid_request().dump();
+  request.prepare_payload();
+  const auto created = api_.handle(request);
+  ASSERT_EQ(created.result_int(), 201) << created.body();
+  EXPECT_EQ(created[http::field::location], "/api/experiments/1");
+  EXPECT_THAT(std::string(created[http::field::access_control_expose_headers]),
+              HasSubstr("Location"));
+}
+
+TEST_F(Cors, PreflightsAreAnsweredOnTheApisEndpointsOnly) {
+  const auto preflight = [&](const std::string& target) {
+    Request request(http::verb::options, target, 11);
+    request.set(http::field::origin, "http://lab.example");
+    request.set(http::field::access_control_request_method, "POST");
+    return api_.handle(request);
+  };
+  const auto experiments = preflight("/api/experiments");
+  EXPECT_EQ(experiments.result_int(), 204);
+  EXPECT_EQ(experiments[http::field::access_control_allow_methods], "GET, HEAD, POST");
+  EXPECT_EQ(experiments[http::field::access_control_allow_origin], "http://lab.example");
+  EXPECT_EQ(preflight("/api/experiments/7/cancel")[http::field::access_control_allow_methods],
+            "POST");
+  for (const char* unknown : {"/api/nothing", "/api/experiments/7/nothing", "/index.html", "/"}) {
+    const auto answer = preflight(unknown);
+    EXPECT_EQ(answer.result_int(), 404) << unknown;
+    EXPECT_EQ(answer[http::field::content_type], "application/problem+json") << unknown;
+  }
 }
 
 }  // namespace

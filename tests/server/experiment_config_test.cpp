@@ -99,7 +99,8 @@ TEST(ExperimentConfig, HoldsEachExperimentToItsLimits) {
   EXPECT_EQ(problems_of(body, limits),
             (std::vector<Problem>{
                 {"/duration_s",
-                 "the experiment would simulate 30.0 robot-seconds; at most 20.0 are allowed"},
+                 "the experiment would simulate 30.0 robot-seconds (robots x runs x "
+                 "duration_s); the per-experiment budget is 20.0"},
                 {"/trace_interval_s",
                  "the experiment would store 60.0 trace rows; at most 50.0 are allowed (use a "
                  "longer interval)"}}));

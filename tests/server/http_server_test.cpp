@@ -7,7 +7,11 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <future>
+#include <iterator>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -121,6 +125,54 @@ TEST_F(HttpServerTest, HeadersOverTheLimitAreAnswered431) {
   EXPECT_THAT(response->body(), HasSubstr("16384 bytes"));
   EXPECT_TRUE(connection.closed_by_server());
   EXPECT_EQ(echo.requests(), 0);
+}
+
+// The malformed requests of the http fuzz target's corpus
+// (tests/fuzz/corpus/http/malformed-<status>-<case>.txt), each sent over its own
+// connection as raw bytes: each is answered with its status as problem+json
+// (RFC 9112: 400 for a malformed message, 505 for another HTTP version, 501 for
+// a transfer coding other than chunked), then the server closes the connection;
+// none reaches the handler.
+TEST_F(HttpServerTest, EveryMalformedRequestOfTheCorpusIsAnsweredWithItsStatusThenClosed) {
+  auto& server = serve();
+  const std::filesystem::path corpus =
+      std::filesystem::path(ENDOSWARM_SOURCE_DIR) / "tests/fuzz/corpus/http";
+  std::map<int, int> answered;
+  int cases = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
+    const auto name = entry.path().filename().string();
+    if (name.rfind("malformed-", 0) != 0) continue;
+    ++cases;
+    const int expected = std::stoi(name.substr(10, 3));
+    std::ifstream file(entry.path(), std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(file), {}};
+    SCOPED_TRACE(name);
+    LoopbackConnection connection(server.port());
+    connection.write(bytes);
+    connection.finish_sending();
+    const auto response = connection.read_response();
+    ASSERT_TRUE(response) << "closed without an answer";
+    EXPECT_EQ(response->result_int(), expected) << response->body();
+    EXPECT_EQ((*response)[http::field::content_type], "application/problem+json");
+    const auto problem = nlohmann::json::parse(response->body());
+    EXPECT_EQ(problem["status"], expected);
+    EXPECT_FALSE(problem["detail"].get<std::string>().empty());
+    EXPECT_FALSE(response->keep_alive());
+    EXPECT_TRUE(connection.closed_by_server());
+    if (int(response->result_int()) == expected) ++answered[expected];
+  }
+  // Every case of issue 22 point 8 is in the corpus (a file lost is a failure).
+  EXPECT_EQ(cases, 22);
+  EXPECT_EQ(answered[400], 18);
+  EXPECT_EQ(answered[505], 2);
+  EXPECT_EQ(answered[501], 2);
+  EXPECT_EQ(echo.requests(), 0);
+  // The server still serves.
+  LoopbackConnection after(server.port());
+  after.write("GET /after HTTP/1.1\r\nHost: x\r\n\r\n");
+  const auto fine = after.read_response();
+  ASSERT_TRUE(fine);
+  EXPECT_EQ(fine->result_int(), 200);
 }
 
 TEST_F(HttpServerTest, AnUnfinishedRequestIsDroppedAfterTheReadTimeout) {

@@ -54,6 +54,9 @@ class LoopbackConnection {
   /// Sends `bytes` in one write.
   void write(std::string_view bytes) { boost::asio::write(stream_, boost::asio::buffer(bytes)); }
 
+  /// Tells the server that nothing more will be sent (a half close).
+  void finish_sending() { stream_.socket().shutdown(boost::asio::ip::tcp::socket::shutdown_send); }
+
   /// The next HTTP response, or nullopt on timeout or a closed connection.
   std::optional<http::response<http::string_body>> read_response(Timeout timeout = Timeout(10000)) {
     http::response<http::string_body> response;

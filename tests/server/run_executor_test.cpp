@@ -10,6 +10,7 @@
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "service/experiment_config.hpp"
+#include "store/temp_dir.hpp"
 
 namespace endoswarm::service {
 namespace {
@@ -151,6 +152,40 @@ TEST(RunExecutor, SimulatesTheRunAndRecordsItsWorldAndProgress) {
   EXPECT_EQ(repeated.output.metrics_json, executed.output.metrics_json);
   EXPECT_EQ(repeated.traces, executed.traces);
   EXPECT_EQ(again.progress.load(), 1.0);
+}
+
+// With a store to stream into (as every worker gives it), the trace goes to the
+// store while the run runs, row for row what the run returns without one, and
+// the run's gland names are there before it ends; nothing is held back.
+TEST(RunExecutor, ATracedRunStreamsItsTraceIntoTheStore) {
+  endoswarm::test::TempDir dir;
+  store::Store store(dir.file("streamed.sqlite"));
+  auto claimed = claimed_world1_run();
+  const store::NewRun new_run{.robots = 3, .repetition = 0, .seed = 12345};
+  const auto experiment = store.create_experiment("streamed", claimed.experiment_config_json,
+                                                  std::span(&new_run, 1), 1.0);
+  const auto stored = store.claim_next_run(2.0);
+  ASSERT_TRUE(stored);
+  ASSERT_EQ(stored->run.experiment_id, experiment);
+  claimed.run.id = stored->run.id;
+
+  RunControl held;
+  const auto expected = simulation_executor()(claimed, held);
+  ASSERT_FALSE(expected.traces.empty());
+
+  RunControl control;
+  control.trace_store = &store;
+  const auto executed = simulation_executor()(claimed, control);
+  ASSERT_EQ(executed.status, ExecutedRun::Status::succeeded) << executed.error;
+  EXPECT_TRUE(executed.traces.empty());
+  std::vector<store::TraceRowData> written;
+  store.for_each_trace(claimed.run.id, {}, [&](const store::TraceRowData& row) {
+    written.push_back(row);
+  });
+  EXPECT_EQ(written, expected.traces);
+  const auto run = store.run(claimed.run.id);
+  ASSERT_TRUE(run && run->gland_names_json);
+  EXPECT_EQ(*run->gland_names_json, expected.output.gland_names_json);
 }
 
 TEST(RunExecutor, ACancelledRunEndsCancelled) {

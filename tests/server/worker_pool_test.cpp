@@ -4,6 +4,7 @@
 // waking an idle worker, and after_recorded called once the outcome is stored.
 #include "service/worker_pool.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -11,6 +12,8 @@
 #include <stdexcept>
 
 #include "api_test_support.hpp"
+#include "service/api.hpp"
+#include "store/sqlite.hpp"
 
 namespace endoswarm::service::testing {
 namespace {
@@ -174,6 +177,62 @@ TEST_F(WorkerPoolTest, AfterRecordedIsCalledOnceTheOutcomeIsStored) {
   pool.start();
   ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 1; }));
   EXPECT_EQ(status_when_told, "succeeded");
+}
+
+// Issue 22 point 1: an outcome the store refuses, and then refuses as a
+// failure too, leaves the run's row `running` with no worker on it. The pool
+// keeps retrying with back-off, health says degraded meanwhile, and once the
+// store takes writes again the run ends failed with the reason. The fault is
+// real: another connection holds the database's write lock (SQLite answers
+// "database is locked" after the store's 5 s busy timeout, twice).
+TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWithTheReason) {
+  const auto ids = queue_runs(1);
+  std::atomic<bool> locked{false};
+  WorkerPool pool(
+      store, 1,
+      [&](const store::ClaimedRun& claimed, RunControl& control) {
+        ++started;
+        wait_until([&] { return locked.load(); }, 10s);
+        return fake_run(claimed, control);
+      },
+      RecoveryBackoff{10ms, 40ms});
+  Api api(store, pool, {});
+  const auto health = [&] {
+    Request request(http::verb::get, "/api/health", 11);
+    const auto response = api.handle(request);
+    return std::pair{response.result_int(), nlohmann::json::parse(response.body())};
+  };
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return started.load() == 1; }));
+  auto blocker = std::make_unique<store::Connection>(dir.file("endoswarm.sqlite"),
+                                                     store::OpenMode::read_write);
+  blocker->exec("BEGIN IMMEDIATE");
+  locked = true;
+  ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 1; }, 30s));
+  EXPECT_EQ(status_of(ids[0]), "running");
+  EXPECT_EQ(pool.busy(), 0);
+  EXPECT_EQ(pool.unrecorded().cause, "database is locked");
+  EXPECT_GE(pool.store_failures(), 2u);
+  const auto [stuck_status, stuck] = health();
+  EXPECT_EQ(stuck_status, 503);
+  // Unhealthy: the lock is also a write failure (degraded when that is all).
+  EXPECT_EQ(stuck["status"], "unhealthy");
+  EXPECT_EQ(stuck["unrecorded_runs"], 1);
+  EXPECT_THAT(stuck["cause"].get<std::string>(), ::testing::HasSubstr("database is locked"));
+
+  blocker.reset();  // the lock is released: the next retry records the failure
+  ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 0; }, 30s));
+  const auto run = store.run(ids[0]);
+  EXPECT_EQ(run->status, "failed");
+  EXPECT_EQ(run->error, "storing results failed: database is locked");
+  EXPECT_EQ(store.experiment(experiment_id)->status, "failed");
+  // Storing data again (a new experiment) clears the write failure: healthy.
+  queue_runs(1);
+  pool.notify();
+  ASSERT_TRUE(wait_until([&] { return pool.finished_count() == 2; }));
+  const auto [well_status, well] = health();
+  EXPECT_EQ(well_status, 200) << well.dump();
+  EXPECT_EQ(well["unrecorded_runs"], 0);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // reads does not hold up the producer, Origin and bearer-token checks, a client
 // message over read_message_max, a finished run answered with its final state, and
 // a first frame sent in one write with the upgrade request.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "endoswarm/sim/run.hpp"
+#include "endoswarm/sim/scenario.hpp"
 #include "ws_test_support.hpp"
 #include "ws_viewer.hpp"
 
@@ -237,6 +240,49 @@ TEST(LiveWebSocket, ForeignOriginIsRefusedWith403) {
   EXPECT_EQ(no_origin.connect(server.port(), "/ws"), 101);
 }
 
+// DNS rebinding: a page of http://evil.example:PORT whose name resolves to
+// 127.0.0.1 sends an Origin that matches its own Host header. The origin is
+// checked against the address the connection reached (and localhost), never
+// against Host.
+TEST(LiveWebSocket, AnOriginMatchingItsOwnHostHeaderIsStillRefused) {
+  auto hub = std::make_shared<LiveHub>(fast_hub_options());
+  LiveTestServer server(hub, LiveSessionOptions{});
+  const auto port = std::to_string(server.port());
+  LiveTestClient rebound, rebound_https, localhost, loopback_v6_name, own;
+  EXPECT_EQ(rebound.connect(server.port(), "/ws", "http://evil.example:" + port, "",
+                            "evil.example:" + port),
+            403);
+  EXPECT_EQ(rebound_https.connect(server.port(), "/ws", "https://evil.example:" + port, "",
+                                  "evil.example:" + port),
+            403);
+  // What a browser on this machine shows for the dashboard served here.
+  EXPECT_EQ(localhost.connect(server.port(), "/ws", "http://localhost:" + port, "",
+                              "localhost:" + port),
+            101);
+  EXPECT_EQ(own.connect(server.port(), "/ws", "http://127.0.0.1:" + port, "",
+                        "evil.example:" + port),
+            101);
+  // The right name with another port is another origin.
+  EXPECT_EQ(loopback_v6_name.connect(server.port(), "/ws", "http://localhost:1", "",
+                                     "localhost:1"),
+            403);
+}
+
+TEST(LiveOrigins, AreTheAddressReachedAndTheLoopbackNamesWithItsPort) {
+  namespace ip = boost::asio::ip;
+  const auto bound = own_origins(ip::tcp::endpoint(ip::make_address("192.0.2.7"), 8080));
+  EXPECT_THAT(bound, ::testing::IsSupersetOf({"http://192.0.2.7:8080", "https://192.0.2.7:8080",
+                                              "http://localhost:8080", "http://127.0.0.1:8080",
+                                              "http://[::1]:8080"}));
+  EXPECT_THAT(bound, ::testing::Not(::testing::Contains("http://localhost")));
+  EXPECT_EQ(bound.size(), 8u);
+  const auto v6 = own_origins(ip::tcp::endpoint(ip::make_address("::ffff:10.0.0.2"), 80));
+  EXPECT_THAT(v6, ::testing::IsSupersetOf({"http://10.0.0.2:80", "http://10.0.0.2",
+                                           "https://10.0.0.2:80", "http://localhost"}));
+  const auto v6_only = own_origins(ip::tcp::endpoint(ip::make_address("fd00::5"), 9000));
+  EXPECT_THAT(v6_only, ::testing::Contains("http://[fd00::5]:9000"));
+}
+
 TEST(LiveWebSocket, TokenIsEnforcedWhenSet) {
   auto hub = std::make_shared<LiveHub>(fast_hub_options());
   LiveSessionOptions options;
@@ -360,6 +406,98 @@ TEST(LiveWebSocket, LifecycleAndExperimentSubscribersSeeChanges) {
   EXPECT_EQ((*progress)["experiment"], 3);
   EXPECT_EQ((*progress)["finished"], true);
   EXPECT_EQ((*progress)["progress"]["runs_done"], 1);
+}
+
+// set_speed over a real socket: a paced world1 run (submitted at 2x) simulated by
+// sim::run with the hub's observer. Its viewer's set_speed is acknowledged to the
+// run's viewers, then the run simulates at the new speed: 60 s of it take 30 s at
+// 2x and about 2 s at 32x. Out-of-range speeds, a run not subscribed to and an
+// unpaced run are refused with an error naming why, and change nothing.
+TEST(LiveWebSocket, SetSpeedChangesAPacedRunsPacing) {
+  auto hub = std::make_shared<LiveHub>();
+  LiveTestServer server(hub, {});
+  LiveTestClient client;
+  ASSERT_EQ(client.connect(server.port()), 101);
+  client.send({{"type", "subscribe"}, {"run", 51}});
+  ASSERT_TRUE(client.read_until("subscribed"));
+
+  sim::RunConfig config;
+  config.scenario = sim::find_builtin_scenario("world1");
+  config.robots = 3;
+  config.duration_s = 60.0;
+  config.seed = 3;
+  config.checkpoints_s = {60.0};
+  config.speed = 2.0;
+  std::atomic<bool> cancel{false};
+  const auto start = Clock::now();
+  std::atomic<double> run_wall_s{0.0};
+  std::thread worker([&] {
+    auto observer = hub->run_started(51, 9);
+    sim::run(config, observer.get(), &cancel);
+    run_wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+    hub->run_finished(51, 9, {{"status", "succeeded"}});
+  });
+  ASSERT_TRUE(client.read_until("frame"));
+
+  // Refused: out of range, not a number, a run this connection does not watch.
+  for (const nlohmann::json& speed : {nlohmann::json(0.01), nlohmann::json(65.0), nlohmann::json("fast")}) {
+    client.send({{"type", "set_speed"}, {"run", 51}, {"speed", speed}});
+    const auto error = client.read_until("error");
+    ASSERT_TRUE(error) << speed;
+    EXPECT_NE((*error)["message"].get<std::string>().find("/speed"), std::string::npos) << *error;
+  }
+  client.send({{"type", "set_speed"}, {"run", 52}, {"speed", 4.0}});
+  const auto not_watched = client.read_until("error");
+  ASSERT_TRUE(not_watched);
+  EXPECT_NE((*not_watched)["message"].get<std::string>().find("subscribe to run 52"), std::string::npos);
+
+  // Accepted: acknowledged to the viewers, then honoured.
+  client.send({{"type", "set_speed"}, {"run", 51}, {"speed", 32.0}});
+  const auto acknowledged = client.read_until("speed");
+  ASSERT_TRUE(acknowledged);
+  EXPECT_EQ((*acknowledged)["run"], 51);
+  EXPECT_DOUBLE_EQ((*acknowledged)["speed"], 32.0);
+  // The simulated time of frames over about one wall second after the change.
+  double first_t = -1.0, last_t = -1.0;
+  Clock::time_point first_wall{}, last_wall{};
+  bool finished = false;
+  while (auto message = client.read()) {
+    const auto type = (*message)["type"].get<std::string>();
+    if (type == "frame") {
+      const double t_s = (*message)["t_s"];
+      if (first_t < 0) first_t = t_s, first_wall = Clock::now();
+      last_t = t_s, last_wall = Clock::now();
+    } else if (type == "status" && (*message)["finished"] == true) {
+      finished = true;
+      break;
+    }
+  }
+  worker.join();
+  ASSERT_TRUE(finished);
+  const double wall_s = std::chrono::duration<double>(last_wall - first_wall).count();
+  ASSERT_GT(wall_s, 0.2);
+  const double rate = (last_t - first_t) / wall_s;
+  std::printf("set_speed 32: %.1f simulated s per wall s; the whole run took %.2f s\n", rate,
+              run_wall_s.load());
+  // Never faster than asked; far faster than the 2x it was submitted with (the
+  // simulation itself needs a few ms per simulated second of three robots).
+  EXPECT_LE(rate, 32.0 * 1.15);
+  EXPECT_GE(rate, 8.0);
+  EXPECT_LT(run_wall_s.load(), 15.0) << "at 2x the run would take 30 s";
+
+  // An unpaced run's speed cannot be set (a viewer must not slow a sweep down).
+  LiveTestClient second;
+  ASSERT_EQ(second.connect(server.port()), 101);
+  second.send({{"type", "subscribe"}, {"run", 53}});
+  ASSERT_TRUE(second.read_until("subscribed"));
+  auto observer = hub->run_started(53, 9);
+  EXPECT_DOUBLE_EQ(observer->speed(0.0), 0.0);  // the first tick's question
+  second.send({{"type", "set_speed"}, {"run", 53}, {"speed", 4.0}});
+  const auto unpaced = second.read_until("error");
+  ASSERT_TRUE(unpaced);
+  EXPECT_NE((*unpaced)["message"].get<std::string>().find("as fast as possible"), std::string::npos);
+  EXPECT_DOUBLE_EQ(observer->speed(0.0), 0.0);
+  hub->run_finished(53, 9, {{"status", "succeeded"}});
 }
 
 }  // namespace

@@ -52,9 +52,11 @@ class LiveTestServer {
 class LiveTestClient {
  public:
   /// Connects and performs the handshake; `origin` and `authorization` are sent
-  /// when non-empty. Returns the handshake's HTTP status (101 on success).
+  /// when non-empty, `host` as the Host header (default 127.0.0.1:port).
+  /// Returns the handshake's HTTP status (101 on success).
   int connect(unsigned short port, const std::string& target = "/ws",
-              const std::string& origin = "", const std::string& authorization = "") {
+              const std::string& origin = "", const std::string& authorization = "",
+              const std::string& host = "") {
     tcp::resolver resolver(io_);
     auto endpoints = resolver.resolve("127.0.0.1", std::to_string(port));
     beast::get_lowest_layer(ws_).connect(endpoints);
@@ -64,7 +66,8 @@ class LiveTestClient {
     }));
     websocket::response_type response;
     beast::error_code error;
-    ws_.handshake(response, "127.0.0.1:" + std::to_string(port), target, error);
+    ws_.handshake(response, host.empty() ? "127.0.0.1:" + std::to_string(port) : host, target,
+                  error);
     return static_cast<int>(response.result_int());
   }
 

@@ -10,7 +10,10 @@
 #include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <span>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/world.hpp"
@@ -89,6 +92,67 @@ TEST(Run, RecordsCheckpointsTraceAndMetrics) {
   for (const char* key : {"scenario", "robots", "seed", "duration_s", "checkpoints", "metrics",
                           "wall_s", "real_time_factor"})
     EXPECT_TRUE(j.contains(key)) << key;
+}
+
+// A sink with a small batch: records what it was handed and how.
+class RecordingSink final : public TraceSink {
+ public:
+  explicit RecordingSink(std::size_t batch) : batch_(batch) {}
+  std::size_t batch_rows() const override { return batch_; }
+  void begin(std::span<const std::string> glands) override {
+    ++begins;
+    gland_names.assign(glands.begin(), glands.end());
+  }
+  void rows(std::span<const TraceRow> batch) override {
+    EXPECT_EQ(begins, 1);
+    batches.push_back(batch.size());
+    all.insert(all.end(), batch.begin(), batch.end());
+  }
+  int begins = 0;
+  std::vector<std::string> gland_names;
+  std::vector<std::size_t> batches;
+  std::vector<TraceRow> all;
+
+ private:
+  std::size_t batch_;
+};
+
+bool same_row(const TraceRow& a, const TraceRow& b) {
+  return a.t_s == b.t_s && a.robot == b.robot && a.x_m == b.x_m && a.y_m == b.y_m &&
+         a.theta_rad == b.theta_rad && a.speed_mps == b.speed_mps && a.battery == b.battery &&
+         a.carrying == b.carrying && a.beacon == b.beacon && a.crashed == b.crashed &&
+         a.behaviour == b.behaviour && a.activation == b.activation &&
+         a.concentration == b.concentration;
+}
+
+// The streamed trace is the collected one, handed over in whole samples of
+// bounded batches while the run runs; the result then holds no trace.
+TEST(Run, ATraceSinkGetsTheSameRowsInBoundedBatchesOfWholeSamples) {
+  auto c = world1_config(3, 30, 11);
+  c.trace_interval_s = 0.5;
+  const auto collected = run(c);
+  RecordingSink sink(7);  // 7 rows: three samples of three robots fill a batch
+  const auto streamed = run(c, nullptr, nullptr, &sink);
+  EXPECT_TRUE(streamed.trace.empty());
+  EXPECT_EQ(sink.begins, 1);
+  EXPECT_EQ(sink.gland_names, collected.gland_names);
+  ASSERT_EQ(sink.all.size(), collected.trace.size());
+  ASSERT_EQ(collected.trace.size(), 3u * 61u);
+  for (std::size_t i = 0; i < sink.all.size(); ++i)
+    ASSERT_TRUE(same_row(sink.all[i], collected.trace[i])) << "row " << i;
+  // 61 samples of 3 rows: batches of 9 (the third sample reaches 7), then the rest.
+  ASSERT_EQ(sink.batches.size(), 21u);
+  for (std::size_t i = 0; i + 1 < sink.batches.size(); ++i) EXPECT_EQ(sink.batches[i], 9u);
+  EXPECT_EQ(sink.batches.back(), 3u);
+  EXPECT_EQ(stable_json(streamed), stable_json(collected));
+}
+
+// An untraced run never calls its sink.
+TEST(Run, AnUntracedRunLeavesItsSinkUntouched) {
+  RecordingSink sink(7);
+  run(world1_config(2, 5, 3), nullptr, nullptr, &sink);
+  EXPECT_EQ(sink.begins, 0);
+  EXPECT_TRUE(sink.batches.empty());
 }
 
 // bin_entrance_carrying_s: the robot-seconds a trace sampled every tick shows

@@ -58,7 +58,8 @@ TEST_F(StoreTest, CreatesAnExperimentWithAllItsRunsQueued) {
   EXPECT_FALSE(store.experiment(id + 1));
 }
 
-TEST_F(StoreTest, ClaimsOldestExperimentFirstAndEachRunOnce) {
+// Experiments take turns (the fair queue; see the claim-order tests below).
+TEST_F(StoreTest, ClaimsEachRunOnceTakingTurnsAcrossExperiments) {
   const auto first = store.create_experiment("a", "{}", runs_for({2}, 2), 1.0);
   const auto second = store.create_experiment("b", "{}", runs_for({1}, 1), 2.0);
   const auto r1 = store.claim_next_run(3.0);
@@ -66,8 +67,9 @@ TEST_F(StoreTest, ClaimsOldestExperimentFirstAndEachRunOnce) {
   const auto r3 = store.claim_next_run(3.0);
   ASSERT_TRUE(r1 && r2 && r3);
   EXPECT_EQ(r1->run.experiment_id, first);
-  EXPECT_EQ(r2->run.experiment_id, first);
-  EXPECT_EQ(r3->run.experiment_id, second);
+  EXPECT_EQ(r2->run.experiment_id, second);
+  EXPECT_EQ(r3->run.experiment_id, first);
+  EXPECT_NE(r1->run.id, r3->run.id);
   EXPECT_EQ(r1->experiment_config_json, "{}");
   EXPECT_EQ(r1->run.status, "running");
   EXPECT_EQ(r1->run.attempts, 1);
@@ -316,6 +318,70 @@ TEST(StoreFile, ReopensWithEverythingKept) {
   }
   Store store(path);
   EXPECT_EQ(store.experiment(id)->name, "kept");
+}
+
+// The fair queue (issue 22 point 5, migration 0006): claim order, not time.
+TEST_F(StoreTest, AOneRunExperimentSubmittedAfterA200RunOneIsClaimedNext) {
+  const auto large =
+      store.create_experiment("large", R"({"duration_s":10})", runs_for({1}, 200), 1000.0);
+  const auto first = store.claim_next_run(1001.0);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->run.experiment_id, large);
+  store.finish_run_succeeded(first->run.id, output_with(1), 1002.0);
+  const auto small =
+      store.create_experiment("small", R"({"duration_s":10})", runs_for({1}, 1), 1003.0);
+  const auto next = store.claim_next_run(1004.0);
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->run.experiment_id, small);
+  EXPECT_EQ(store.experiment(large)->runs_queued, 199);
+  EXPECT_EQ(store.claim_next_run(1005.0)->run.experiment_id, large);
+}
+
+TEST_F(StoreTest, ExperimentsTakeTurnsOneRunEachInTheirOwnOrder) {
+  const auto a = store.create_experiment("a", "{}", runs_for({1, 2, 3}, 1), 1000.0);
+  const auto b = store.create_experiment("b", "{}", runs_for({4, 5, 6}, 1), 1000.0);
+  const auto c = store.create_experiment("c", "{}", runs_for({7, 8}, 1), 1000.0);
+  std::vector<std::pair<std::int64_t, int>> claimed;
+  while (const auto run = store.claim_next_run(1001.0))
+    claimed.emplace_back(run->run.experiment_id, run->run.robots);
+  const std::vector<std::pair<std::int64_t, int>> expected = {
+      {a, 1}, {b, 4}, {c, 7}, {a, 2}, {b, 5}, {c, 8}, {a, 3}, {b, 6}};
+  EXPECT_EQ(claimed, expected);
+}
+
+TEST_F(StoreTest, HigherPriorityExperimentsAreClaimedFirst) {
+  const auto normal = store.create_experiment("normal", "{}", runs_for({1, 2}, 1), 1000.0);
+  const auto urgent = store.create_experiment("urgent", "{}", runs_for({3, 4}, 1), 1001.0, 5);
+  const auto later = store.create_experiment("later", "{}", runs_for({5}, 1), 1002.0, -1);
+  std::vector<std::int64_t> order;
+  while (const auto run = store.claim_next_run(1003.0)) order.push_back(run->run.experiment_id);
+  EXPECT_EQ(order, (std::vector<std::int64_t>{urgent, urgent, normal, normal, later}));
+}
+
+TEST_F(StoreTest, AServerBudgetCountsQueuedAndRunningWorkAndRefusesBeyondIt) {
+  // 2 runs of 3 robots for 100 s: 600 robot-seconds held.
+  const auto held =
+      store.create_experiment("held", R"({"duration_s":100})", runs_for({3}, 2), 1000.0);
+  EXPECT_DOUBLE_EQ(store.held_robot_seconds(), 600.0);
+  try {
+    store.create_experiment("refused", R"({"duration_s":100})", runs_for({5}, 1), 1001.0, 0,
+                            WorkBudget{1000.0, 500.0});
+    ADD_FAILURE() << "no WorkBudgetExceeded";
+  } catch (const WorkBudgetExceeded& e) {
+    EXPECT_DOUBLE_EQ(e.held_robot_seconds, 600.0);
+    EXPECT_DOUBLE_EQ(e.budget.max_robot_seconds, 1000.0);
+  }
+  EXPECT_EQ(store.list_experiments(10, {}, {}).size(), 1u);
+  store.create_experiment("fits", R"({"duration_s":100})", runs_for({4}, 1), 1002.0, 0,
+                          WorkBudget{1000.0, 400.0});
+  EXPECT_DOUBLE_EQ(store.held_robot_seconds(), 1000.0);
+  // Running work still counts; finished work does not.
+  const auto run = store.claim_next_run(1003.0);
+  ASSERT_TRUE(run);
+  EXPECT_EQ(run->run.experiment_id, held);
+  EXPECT_DOUBLE_EQ(store.held_robot_seconds(), 1000.0);
+  store.finish_run_succeeded(run->run.id, output_with(1), 1004.0);
+  EXPECT_DOUBLE_EQ(store.held_robot_seconds(), 700.0);
 }
 
 }  // namespace

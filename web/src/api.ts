@@ -160,6 +160,9 @@ export const api = {
   run: (id: number) => request<RunDetail>("GET", `api/runs/${id}`),
   world: (id: number) => request<WorldMessage>("GET", `api/runs/${id}/world`),
   trace: (id: number) => request<Trace>("GET", `api/runs/${id}/trace`),
+  events: (id: number) =>
+    request<{ run_id: number; events: { t_s: number; robot: number; kind: string; success: boolean }[] }>("GET", `api/runs/${id}/events`),
+  paramsDefault: () => request<Record<string, unknown>>("GET", "api/params/default"),
   resultsCsvUrl: (id: number) => `api/experiments/${id}/results.csv`,
 };
 

@@ -14,7 +14,26 @@ export interface View {
   followRobot: number | null;
   /** Robot highlighted (the one whose hormones are charted). */
   selectedRobot: number | null;
+  /** Magnification over the whole-arena fit (1). */
   zoom: number;
+  /** Arena point at the canvas centre (m), or null for the arena's centre. */
+  centre: Point | null;
+}
+
+/** What each glyph means, as CSS for a swatch and words (the run view's legend). */
+export function legendEntries(): [string, string][] {
+  return [
+    [`background:${colours.robot};border-radius:50%`, "robot (white line: heading)"],
+    [`background:${colours.robotCarrying};border-radius:50%`, "robot carrying rubbish (dot at the gripper)"],
+    [`background:${colours.beacon};border-radius:50%;box-shadow:0 0 0 3px ${colours.beacon}`, "beacon on (yellow glow)"],
+    [`background:linear-gradient(45deg,transparent 40%,${colours.crashed} 40%,${colours.crashed} 60%,transparent 60%)`, "stopped: crashed or battery empty (red cross)"],
+    [`border:2px solid ${colours.selected};border-radius:50%`, "selected robot (pink ring)"],
+    [`background:linear-gradient(90deg,${colours.batteryOk} 70%,#0003 70%)`, "battery (under a robot drawn large; red below 25 %)"],
+    [`background:${colours.rubbish};border-radius:50%`, "rubbish on the floor"],
+    [`background:${colours.binFill};border:2px solid ${colours.bin}`, "bin: drop zone and walls"],
+    [`background:rgba(224,161,0,0.2);border:2px solid ${colours.charger};border-radius:50%`, "charger"],
+    [`background:${colours.obstacle}`, "obstacle"],
+  ];
 }
 
 const colours = {
@@ -37,10 +56,21 @@ const colours = {
 
 export class ArenaRenderer {
   private readonly context: CanvasRenderingContext2D;
-  private scale = 1;
+  /** Pixels per metre of the last draw. */
+  scale = 1;
   private offsetX = 0;
   private offsetY = 0;
-  private background: { canvas: HTMLCanvasElement; key: string; world: WorldMessage; rubbish: Point[] } | null = null;
+  private background: {
+    canvas: HTMLCanvasElement;
+    key: string;
+    world: WorldMessage;
+    rubbish: Point[];
+    scale: number;
+    offsetX: number;
+    offsetY: number;
+  } | null = null;
+  /** Until when (performance.now()) the view is being zoomed or panned. */
+  interactingUntil = 0;
   private sprites: Sprites | null = null;
 
   constructor(private readonly canvas: HTMLCanvasElement) {
@@ -70,24 +100,40 @@ export class ArenaRenderer {
     return best ? best.id : null;
   }
 
+  /** The arena point at the canvas centre and the pixels per metre for `view`. */
+  private layout(world: WorldMessage, frame: FrameMessage | null, view: View): { centre: Point; scale: number } {
+    const fit = Math.min(this.canvas.width / world.arena.width_m, this.canvas.height / world.arena.height_m) * 0.96;
+    const followed = view.followRobot !== null ? frame?.robots.find((r) => r.id === view.followRobot) : undefined;
+    const centre: Point = followed ? [followed.x, followed.y] : (view.centre ?? [world.arena.width_m / 2, world.arena.height_m / 2]);
+    return { centre, scale: fit * view.zoom };
+  }
+
+  /** Sets `view` to `zoom`, keeping the arena point under canvas pixel (x, y) there. */
+  zoomAbout(world: WorldMessage, frame: FrameMessage | null, view: View, pixelX: number, pixelY: number, zoom: number): void {
+    const before = this.layout(world, frame, view);
+    const following = view.followRobot !== null && before.centre !== view.centre;
+    const dx = (pixelX - this.canvas.width / 2) / before.scale, dy = (pixelY - this.canvas.height / 2) / before.scale;
+    const target: Point = [before.centre[0] + dx, before.centre[1] - dy];
+    view.zoom = zoom;
+    if (following) return; // the followed robot stays in the centre
+    const after = this.layout(world, frame, view);
+    view.centre = [target[0] - dx * (before.scale / after.scale), target[1] + dy * (before.scale / after.scale)];
+  }
+
+  /** Moves the view by (dx, dy) canvas pixels (a drag). */
+  panBy(world: WorldMessage, frame: FrameMessage | null, view: View, dx: number, dy: number): void {
+    const { centre, scale } = this.layout(world, frame, view);
+    view.centre = [centre[0] - dx / scale, centre[1] + dy / scale];
+  }
+
   draw(world: WorldMessage, frame: FrameMessage | null, view: View): void {
     const { canvas, context: g } = this;
     const width = canvas.width;
     const height = canvas.height;
-    const arenaW = world.arena.width_m;
-    const arenaH = world.arena.height_m;
-    const fit = Math.min(width / arenaW, height / arenaH) * 0.96;
-    const followed =
-      view.followRobot !== null ? frame?.robots.find((r) => r.id === view.followRobot) : undefined;
-    if (followed) {
-      this.scale = fit * view.zoom;
-      this.offsetX = width / 2 - followed.x * this.scale;
-      this.offsetY = height / 2 + followed.y * this.scale;
-    } else {
-      this.scale = fit;
-      this.offsetX = (width - arenaW * fit) / 2;
-      this.offsetY = height - (height - arenaH * fit) / 2;
-    }
+    const { centre, scale } = this.layout(world, frame, view);
+    this.scale = scale;
+    this.offsetX = width / 2 - centre[0] * scale;
+    this.offsetY = height / 2 + centre[1] * scale;
     const s = this.scale;
     const px = (x: number) => this.offsetX + x * s;
     const py = (y: number) => this.offsetY - y * s;
@@ -96,14 +142,28 @@ export class ArenaRenderer {
     const rubbish = frame?.rubbish ?? world.rubbish;
     const key = `${width}x${height} ${s} ${this.offsetX} ${this.offsetY}`;
     const cached = this.background;
-    if (!cached || cached.key !== key || cached.world !== world || !samePoints(cached.rubbish, rubbish)) {
+    const stale = !cached || cached.key !== key || cached.world !== world || !samePoints(cached.rubbish, rubbish);
+    if (stale && cached && cached.world === world && performance.now() < this.interactingUntil && samePoints(cached.rubbish, rubbish)) {
+      // While the view is being zoomed or panned: the last background, scaled and
+      // moved (a blit instead of redrawing every piece of rubbish); drawn sharp
+      // again once the interaction pauses (live.ts asks for that draw).
+      const k = s / cached.scale;
+      g.fillStyle = "#ddd";
+      g.fillRect(0, 0, width, height);
+      g.setTransform(k, 0, 0, k, this.offsetX - cached.offsetX * k, this.offsetY - cached.offsetY * k);
+      g.drawImage(cached.canvas, 0, 0);
+      g.setTransform(1, 0, 0, 1, 0, 0);
+      if (frame) this.drawRobots(world, frame, view, px, py);
+      return;
+    }
+    if (stale) {
       const canvas = cached?.canvas ?? document.createElement("canvas");
       canvas.width = width;
       canvas.height = height;
       const background = canvas.getContext("2d", { alpha: false });
       if (!background) throw new Error("no 2D canvas");
       drawBackground(background, world, rubbish, width, height, s, px, py);
-      this.background = { canvas, key, world, rubbish };
+      this.background = { canvas, key, world, rubbish, scale: s, offsetX: this.offsetX, offsetY: this.offsetY };
     }
     g.drawImage(this.background!.canvas, 0, 0);
 

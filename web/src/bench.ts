@@ -70,7 +70,7 @@ export function benchmarkArena(robots = 1000, duration_ms = 3000, keep = false):
       parsing_ms += performance.now() - parseStart;
       parsed.robots.length = 0; // the moving swarm below is what gets drawn
       const before = performance.now();
-      renderer.draw(world, frame, { followRobot: null, selectedRobot: 0, zoom: 3 });
+      renderer.draw(world, frame, { followRobot: null, selectedRobot: 0, zoom: 1, centre: null });
       drawing_ms += performance.now() - before;
       ++frames;
       if (now - start < duration_ms) {

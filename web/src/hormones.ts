@@ -9,7 +9,7 @@ const maxPoints = 3000;
 
 class StreamChart {
   private readonly plot: uPlot;
-  private readonly columns: number[][];
+  private readonly columns: (number | null)[][];
 
   constructor(
     readonly container: HTMLElement,
@@ -36,15 +36,42 @@ class StreamChart {
     container.dataset.points = "0";
   }
 
-  push(t_s: number, values: number[]): void {
-    const x = this.columns[0];
-    // Going back in time (replay seek): start over.
-    if (x.length > 0 && t_s < x[x.length - 1]) this.clear();
+  /** A point at `t_s`; `gap` breaks the line before it (a replay that jumped). */
+  push(t_s: number, values: number[], gap = false): void {
+    const x = this.columns[0] as number[];
+    // Going back in time (replay seek or step): drop what lies from there on.
+    if (x.length > 0 && t_s <= x[x.length - 1]) {
+      let keep = x.length;
+      while (keep > 0 && x[keep - 1] >= t_s) --keep;
+      for (const column of this.columns) column.length = keep;
+    } else if (gap && x.length > 0) {
+      // uPlot leaves a gap at a null (spanGaps is off).
+      x.push((x[x.length - 1] + t_s) / 2);
+      for (let i = 1; i < this.columns.length; ++i) (this.columns[i] as (number | null)[]).push(null);
+      this.container.dataset.gaps = String(Number(this.container.dataset.gaps ?? 0) + 1);
+    }
     x.push(t_s);
     values.forEach((value, i) => this.columns[i + 1].push(value));
     if (x.length > maxPoints) for (const column of this.columns) column.splice(0, x.length - maxPoints);
     this.plot.setData(this.columns as uPlot.AlignedData);
+    this.updateLegend();
     this.container.dataset.points = String(x.length);
+  }
+
+  // The legend shows the newest values unless the pointer is over the chart; at
+  // most 4 times a second (a live stream pushes up to 20 points a second), the
+  // last push always shown.
+  private legendAt = 0;
+  private legendTimer = 0;
+  private updateLegend(): void {
+    const now = performance.now();
+    if (now - this.legendAt < 250) {
+      if (!this.legendTimer) this.legendTimer = window.setTimeout(() => ((this.legendTimer = 0), this.updateLegend()), 250);
+      return;
+    }
+    this.legendAt = now;
+    const last = this.columns[0].length - 1;
+    if (last >= 0 && (this.plot.cursor.left ?? -1) < 0) this.plot.setLegend({ idx: last });
   }
 
   clear(): void {
@@ -54,6 +81,7 @@ class StreamChart {
   }
 
   destroy(): void {
+    window.clearTimeout(this.legendTimer);
     this.plot.destroy();
   }
 }
@@ -86,7 +114,7 @@ export class HormoneCharts {
     this.robotChart = new StreamChart(this.robotContainer, this.robotTitle(), this.glands);
   }
 
-  push(frame: FrameMessage): void {
+  push(frame: FrameMessage, gap = false): void {
     if (!this.meanChart || frame.robots.length === 0) return;
     const sums = this.glands.map(() => 0);
     for (const robot of frame.robots) {
@@ -95,9 +123,10 @@ export class HormoneCharts {
     this.meanChart.push(
       frame.t_s,
       sums.map((sum) => sum / frame.robots.length),
+      gap,
     );
     const robot = frame.robots.find((r) => r.id === this.robot);
-    if (robot) this.robotChart?.push(frame.t_s, this.glands.map((gland) => robot.hormones[gland] ?? 0));
+    if (robot) this.robotChart?.push(frame.t_s, this.glands.map((gland) => robot.hormones[gland] ?? 0), gap);
   }
 
   private robotTitle(): string {

@@ -3,7 +3,7 @@
 import "./style.css";
 import { setToken, token } from "./api";
 import { benchmarkArena } from "./bench";
-import { element } from "./dom";
+import { benchmarkCompare, showCompare } from "./compare";
 import { showExperiments } from "./experiments";
 import { liveStats, showRun } from "./live";
 import { showResults } from "./results";
@@ -31,8 +31,11 @@ function route(): void {
     case "run":
       current = showRun(app, Number(id));
       break;
+    case "compare":
+      current = showCompare(app, id);
+      break;
     case "results":
-      showResults(app, Number(id)).catch((error) => app.replaceChildren(element("p", { class: "error" }, String(error))));
+      current = showResults(app, Number(id));
       break;
     default:
       current = showExperiments(app);
@@ -46,4 +49,4 @@ window.addEventListener("hashchange", route);
 route();
 
 // For the browser tests: the 1000-robot drawing benchmark and the run view's costs.
-(window as unknown as { endoswarm: object }).endoswarm = { benchmarkArena, liveStats };
+(window as unknown as { endoswarm: object }).endoswarm = { benchmarkArena, benchmarkCompare, liveStats };

@@ -49,6 +49,13 @@ export class MotionSmoother {
     this.place(glides ? 0 : 1);
   }
 
+  /** Forgets what was drawn: the next frame is placed at once (after a pause or a step). */
+  reset(): void {
+    this.target = null;
+    this.shown = null;
+    this.lastArrival = -1;
+  }
+
   /** The frame to draw at `now` and whether the robots are still gliding. */
   at(now: number): { frame: FrameMessage | null; moving: boolean } {
     if (!this.shown) return { frame: null, moving: false };

@@ -3,6 +3,7 @@
 // which submits a one-run paced experiment and opens it live.
 import { api, ProblemError, type ExperimentConfig, type FieldProblem } from "./api";
 import { element } from "./dom";
+import { buildParamsForm } from "./params_form";
 
 interface FieldSpec {
   name: keyof ExperimentConfig;
@@ -22,7 +23,7 @@ const fields: FieldSpec[] = [
   { name: "seed", label: "Seed", hint: "optional; each run's seed derives from it", value: "1", kind: "number" },
   { name: "trace_interval_s", label: "Trace interval (s)", hint: "0 = no trace; ≥ 0.1; bounds how smooth a replay is", value: "1", kind: "number" },
   { name: "speed", label: "Speed", hint: "0 = as fast as possible; otherwise simulated s per wall s (1 = real time)", value: "0", kind: "number" },
-  { name: "params", label: "Parameter overrides", hint: 'optional JSON object over the default parameters, e.g. {"glands": {...}}', value: "", kind: "json" },
+  { name: "params", label: "Parameter overrides", hint: 'optional JSON merge patch over the default parameters (GET /api/params/default), e.g. {"faps": {"pickup": {"success_probability": 0.8}}}; an array such as "glands" is replaced whole', value: "", kind: "json" },
 ];
 
 /** Renders the form into `root`. `onSubmitted` gets the new experiment's id. */
@@ -47,19 +48,31 @@ export async function showSubmit(
     } else {
       input = element("input", { id, name: spec.name, type: "text", value: spec.value });
     }
+    input.setAttribute("aria-describedby", `hint-${spec.name} error-${spec.name}`);
     form.append(
       element(
         "div",
         { class: "field", "data-field": spec.name },
         element("label", { for: id }, spec.label),
         input,
-        element("small", { class: "hint" }, spec.hint),
+        element("small", { class: "hint", id: `hint-${spec.name}` }, spec.hint),
         element("div", { id: `error-${spec.name}`, class: "error field-error", role: "alert" }),
       ),
     );
   }
+  // The parameters as a form, built from the server's defaults when first opened.
+  const paramsBox = element("div", { id: "params-form" });
+  const paramsDetails = element("details", { id: "params-details", class: "params" }, element("summary", {}, "Parameters as a form (glands, fixed action patterns, wander)"), paramsBox);
+  form.querySelector('[data-field="params"]')!.after(paramsDetails);
+  paramsDetails.addEventListener("toggle", () => {
+    if (!(paramsDetails as HTMLDetailsElement).open || paramsBox.dataset.inputs) return;
+    paramsBox.textContent = "loading the default parameters…";
+    buildParamsForm(paramsBox, form.querySelector<HTMLTextAreaElement>("#field-params")!).catch(
+      (error) => (paramsBox.textContent = `Could not load the default parameters: ${error instanceof Error ? error.message : error}`),
+    );
+  });
   const submitButton = element("button", { id: "submit", type: "submit" }, "Submit");
-  const watchSpeed = element("input", { id: "watch-speed", type: "text", value: "4", size: "4", title: "speed of the watched run" }) as HTMLInputElement;
+  const watchSpeed = element("input", { id: "watch-speed", type: "text", value: "4", size: "4", title: "speed of the watched run", "aria-label": "speed of the watched run (× real time)" }) as HTMLInputElement;
   const watchButton = element("button", { id: "watch", type: "button", title: "Submit one paced run of the first robot count and watch it live" }, "Watch live");
   form.append(
     general,
@@ -88,6 +101,7 @@ export async function showSubmit(
   const clearErrors = () => {
     for (const node of form.querySelectorAll(".error")) node.textContent = "";
     for (const node of form.querySelectorAll(".field.invalid")) node.classList.remove("invalid");
+    for (const node of form.querySelectorAll("[aria-invalid]")) node.removeAttribute("aria-invalid");
   };
 
   const showProblems = (error: unknown) => {
@@ -144,10 +158,12 @@ export async function showSubmit(
     const { config, problems } = read();
     if (problems.length) return problems.forEach((p) => showProblem(form, general, p));
     const speed = Number(watchSpeed.value);
+    const robots = Array.isArray(config.robot_counts) ? config.robot_counts.slice(0, 1) : config.robot_counts;
     const watched: ExperimentConfig = {
       ...config,
-      name: config.name ?? "watch",
-      robot_counts: Array.isArray(config.robot_counts) ? config.robot_counts.slice(0, 1) : config.robot_counts,
+      // Named after what is watched, e.g. "world1, 6 robots (live)".
+      name: config.name ?? `${config.scenario}, ${Array.isArray(robots) ? robots[0] : robots} robots (live)`,
+      robot_counts: robots,
       runs_per_count: 1,
       speed: Number.isFinite(speed) && speed > 0 ? speed : 4,
     };
@@ -169,6 +185,7 @@ function showProblem(form: HTMLFormElement, general: HTMLElement, problem: Field
   if (target) {
     target.textContent = target.textContent ? `${target.textContent}; ${text}` : text;
     target.closest(".field")?.classList.add("invalid");
+    target.closest(".field")?.querySelector("input, select, textarea")?.setAttribute("aria-invalid", "true");
   } else {
     general.textContent = `${general.textContent ? general.textContent + "; " : ""}${problem.path || "request"}: ${problem.message}`;
   }

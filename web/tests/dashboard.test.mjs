@@ -135,7 +135,7 @@ describe("dashboard", () => {
       for (let i = 0; i < 2; ++i) {
         const plot = plots.nth(i);
         // Observable Plot's box mark draws the interquartile bar as one rect per box.
-        assert.equal(await plot.locator('g[aria-label="bar"] rect').count(), 2, `${figure}: one box per robot count`);
+        assert.equal(await plot.locator('g[data-mark="bar"] rect').count(), 2, `${figure}: one box per robot count`);
         assert.equal(await plot.locator("table.stats tr[data-robots]").count(), 2);
       }
     }
@@ -150,6 +150,11 @@ describe("dashboard", () => {
     await page.waitForURL(/#\/run\/\d+$/);
     await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 0);
     assert.equal(await page.locator("main").getAttribute("data-mode"), "live");
+    // A watched experiment is named after what it shows.
+    const watchedRun = Number(/#\/run\/(\d+)$/.exec(page.url())[1]);
+    const watchedExperiment = (await api("GET", `api/runs/${watchedRun}`)).body.experiment_id;
+    assert.equal((await api("GET", `api/experiments/${watchedExperiment}`)).body.name, "world1, 6 robots (live)");
+    assert.equal(await page.locator("#speed").inputValue(), "6", "the live speed selector shows the run's speed");
     const firstTime = Number(await page.locator("#frame-time").getAttribute("data-t"));
     const firstPixels = await canvasSignature();
     const firstPoints = Number(await page.locator("#hormones-mean").getAttribute("data-points"));
@@ -371,6 +376,48 @@ describe("dashboard", () => {
         `layout ${(100 * result.main_thread.layout_s_per_s).toFixed(0)} %, style ${(100 * result.main_thread.style_s_per_s).toFixed(0)} %)`,
     );
     await page.screenshot({ path: screenshotPath("09-large1000-live"), fullPage: true });
+
+    // Zoom and pan on the live large1000 view with real input (wheel, then a
+    // drag), 2 s each: animation frames and canvas draws per second in the page
+    // (measured and reported, not asserted: the target is 50 frames/s).
+    const box = await page.locator("#arena").boundingBox();
+    const interaction = async (act) => {
+      await page.evaluate(() => {
+        const meter = (window.__meter = { frames: 0, longest: 0, draws0: window.endoswarm.liveStats.draws, ms0: window.endoswarm.liveStats.draw_ms, start: performance.now(), running: true });
+        let last = meter.start;
+        const step = (now) => {
+          ++meter.frames;
+          meter.longest = Math.max(meter.longest, now - last);
+          last = now;
+          if (meter.running) requestAnimationFrame(step);
+        };
+        requestAnimationFrame(step);
+      });
+      const start = Date.now();
+      for (let i = 0; Date.now() - start < 2000; ++i) await act(i);
+      return page.evaluate(() => {
+        const meter = window.__meter, stats = window.endoswarm.liveStats;
+        meter.running = false;
+        const seconds = (performance.now() - meter.start) / 1000;
+        const draws = stats.draws - meter.draws0;
+        return { seconds, animation_frames_per_s: meter.frames / seconds, draws_per_s: draws / seconds, mean_draw_ms: (stats.draw_ms - meter.ms0) / Math.max(1, draws), longest_frame_ms: meter.longest };
+      });
+    };
+    await page.mouse.move(box.x + box.width * 0.45, box.y + box.height * 0.5);
+    const zoom = await interaction((i) => page.mouse.wheel(0, i % 40 < 20 ? -60 : 60));
+    await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);
+    await page.mouse.down();
+    const pan = await interaction((i) => page.mouse.move(box.x + box.width * (0.5 + 0.2 * Math.sin(i / 10)), box.y + box.height * (0.5 + 0.2 * Math.cos(i / 10))));
+    await page.mouse.up();
+    result.zoom = zoom;
+    result.pan = pan;
+    writeFileSync(path.join(screenshotDir, "fps-large1000-live.json"), JSON.stringify(result, null, 2));
+    console.log(
+      `large1000 live zoom: ${zoom.animation_frames_per_s.toFixed(1)} animation frames/s, ${zoom.draws_per_s.toFixed(1)} draws/s (${zoom.mean_draw_ms.toFixed(2)} ms each, longest frame ${zoom.longest_frame_ms.toFixed(0)} ms); ` +
+        `pan: ${pan.animation_frames_per_s.toFixed(1)} animation frames/s, ${pan.draws_per_s.toFixed(1)} draws/s (${pan.mean_draw_ms.toFixed(2)} ms each, longest ${pan.longest_frame_ms.toFixed(0)} ms)`,
+    );
+    await page.screenshot({ path: screenshotPath("09b-large1000-zoomed"), fullPage: true });
+    await page.keyboard.press("0");
     // Paced at 1x, the run simulates one second per wall second: never more (the
     // pacing; a run that was late catches up, so a little more over this window).
     // It may do less: a 1000-robot tick needs a quarter of a core, which the shared
@@ -405,6 +452,7 @@ describe("dashboard", () => {
 
     const before = await page.locator("tr[data-experiment]").count();
     await row.locator("button.action-delete").click();
+    await page.click("#confirm-ok");
     await row.waitFor({ state: "detached" });
     assert.equal(await page.locator("tr[data-experiment]").count(), before - 1);
     assert.equal((await api("GET", `api/experiments/${largeExperimentId}`)).status, 404);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -106,6 +107,8 @@ struct RunResult {
   std::vector<std::string> gland_names;
   std::vector<Checkpoint> checkpoints;
   std::vector<Event> events;
+  /// The trace, when run() was given no TraceSink (empty otherwise: the sink
+  /// had every row).
   std::vector<TraceRow> trace;
   /// Named metrics (collected, per_robot, crashes, recharges, distance_m, time in
   /// each behaviour, flocking and dispersion measures), as `endoswarm run` prints.
@@ -135,12 +138,37 @@ class RunObserver {
   virtual void on_event(const Event& event) = 0;
   /// Fraction of the duration simulated, [0, 1].
   virtual void on_progress(double fraction) = 0;
+  /// The pacing now, simulated seconds per wall second (0 = as fast as possible),
+  /// asked after every tick; `configured` is RunConfig::speed. A live viewer may
+  /// change a paced run's speed (docs/live.md, set_speed); the results never
+  /// depend on it.
+  virtual double speed(double configured) const { return configured; }
+};
+
+/// Receives a run's trace while it runs, so that a traced run's memory does not
+/// grow with its duration (the CLI's CSV writer and the service's store are
+/// sinks). Called on the run's own thread, in time order.
+class TraceSink {
+ public:
+  virtual ~TraceSink() = default;
+  /// Rows are handed over once at least this many are pending (whole samples
+  /// only: a batch never splits the robots of one t_s), and at the end.
+  virtual std::size_t batch_rows() const { return 4096; }
+  /// Once, before the first rows: the glands whose activation and
+  /// concentration the rows carry (empty for the FSM baseline).
+  virtual void begin(std::span<const std::string> gland_names) = 0;
+  /// The next rows, (t_s, robot) ascending; valid only during the call.
+  virtual void rows(std::span<const TraceRow> rows) = 0;
 };
 
 /// Runs one experiment run to completion or until `cancel` becomes true
 /// (checked between ticks). Throws ValidationError for an invalid config.
+/// With a `trace` sink, trace rows go to it in batches and RunResult::trace
+/// stays empty; without one they are collected in RunResult::trace. The rows
+/// are the same either way. An exception thrown by the sink ends the run and
+/// propagates.
 RunResult run(const RunConfig& config, RunObserver* observer = nullptr,
-              const std::atomic<bool>* cancel = nullptr);
+              const std::atomic<bool>* cancel = nullptr, TraceSink* trace = nullptr);
 
 /// The JSON object `endoswarm run` prints (scenario, robots, seed, duration_s,
 /// checkpoints, metrics, wall_s, real_time_factor).
