@@ -2,8 +2,11 @@
 // SIGINT/SIGTERM stop it gracefully (see Service::shutdown); exit status 0.
 #include <pthread.h>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -34,6 +37,7 @@ struct ServeFlags {
   int max_crashes = 3;
   bool check_db = false;
   double read_timeout_s = 30;
+  int max_connections = int(service::HttpServerOptions{}.max_connections);
   // Budgets in robot-seconds (robots x duration_s, summed over runs).
   double experiment_budget_robot_s = service::ApiOptions{}.limits.max_robot_seconds;
   double server_budget_robot_s = service::ApiOptions{}.max_server_robot_seconds;
@@ -41,6 +45,23 @@ struct ServeFlags {
   bool metrics_auth = false;
   LoggingFlags logging;
 };
+
+// Room for --max-connections file descriptors besides the database's and the
+// logs': the soft limit is raised towards the hard one when it is lower.
+void make_room_for_connections(std::size_t connections) {
+  constexpr rlim_t others = 64;
+  const rlim_t needed = rlim_t(connections) + others;
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur >= needed) return;
+  rlimit raised = limit;
+  raised.rlim_cur = limit.rlim_max == RLIM_INFINITY ? needed : std::min(needed, limit.rlim_max);
+  if (setrlimit(RLIMIT_NOFILE, &raised) == 0) limit = raised;
+  if (limit.rlim_cur < needed)
+    spdlog::warn(
+        "event=fd_limit_low limit={} max_connections={} note=\"connections past about {} will "
+        "fail to be accepted; raise ulimit -n or lower --max-connections\"",
+        limit.rlim_cur, connections, limit.rlim_cur > others ? limit.rlim_cur - others : 0);
+}
 
 int serve(const ServeFlags& flags) {
   configure_serve_logging(flags.logging);
@@ -53,6 +74,8 @@ int serve(const ServeFlags& flags) {
   options.http.threads = flags.http_threads;
   options.http.read_timeout =
       std::chrono::milliseconds(static_cast<long long>(flags.read_timeout_s * 1000));
+  options.http.max_connections = std::size_t(flags.max_connections);
+  make_room_for_connections(options.http.max_connections);
   options.api.cors_origin = flags.cors_origin;
   // WebSocket origins besides the server's own (the CORS origin is one too).
   options.live.allowed_origins = flags.allow_origins;
@@ -160,6 +183,12 @@ void add_serve_command(CLI::App& app, Context& context) {
                    "Seconds a client may take to send a whole request (slow or stalled "
                    "connections are closed)")
       ->check(CLI::Range(0.05, 3600.0))
+      ->capture_default_str();
+  command
+      ->add_option("--max-connections", flags->max_connections,
+                   "Open connections (HTTP and WebSocket) at most; one more is answered 503 "
+                   "with Retry-After and closed")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   // Budgets and fairness (docs/api.md, "Budgets and the fair queue").
   command

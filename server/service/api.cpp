@@ -121,6 +121,14 @@ Response json_response(const Request& request, const json& body,
   return json_response(request, status, body.dump());
 }
 
+// The head of a 200 whose body a BodySource streams (no length: it is not known).
+Response streamed_head(const Request& request, std::string_view content_type) {
+  Response response(http::status::ok, request.version());
+  response.set(http::field::content_type, content_type);
+  response.keep_alive(request.keep_alive());
+  return response;
+}
+
 bool equal_constant_time(std::string_view a, std::string_view b) {
   unsigned char difference = a.size() == b.size() ? 0 : 1;
   const std::size_t n = std::max(a.size(), b.size());
@@ -178,9 +186,9 @@ class Routes {
   Routes(Api& api, const Request& request, const Target& target, std::string_view& endpoint)
       : api_(api), request_(request), target_(target), endpoint_(endpoint) {}
 
-  Response dispatch();
+  Reply dispatch();
 
-  using Handler = Response (Routes::*)();
+  using Handler = Reply (Routes::*)();
   struct Route {
     /// Path template as openapi.json names it; a {param} matches one segment.
     std::string_view path;
@@ -202,25 +210,25 @@ class Routes {
   /// finished); false when it no longer exists.
   bool append_list_entry(std::string& out, const store::ExperimentHead& head);
 
-  Response list_experiments();
-  Response create_experiment();
-  Response import_experiment();
-  Response import_batch();
-  Response get_experiment();
-  Response delete_experiment();
-  Response cancel_experiment();
-  Response experiment_runs();
-  Response results_csv();
-  Response get_run();
-  Response run_events();
-  Response run_trace();
-  Response run_world();
-  Response list_scenarios();
-  Response get_scenario();
-  Response default_params();
-  Response health();
-  Response openapi();
-  Response metrics();
+  Reply list_experiments();
+  Reply create_experiment();
+  Reply import_experiment();
+  Reply import_batch();
+  Reply get_experiment();
+  Reply delete_experiment();
+  Reply cancel_experiment();
+  Reply experiment_runs();
+  Reply results_csv();
+  Reply get_run();
+  Reply run_events();
+  Reply run_trace();
+  Reply run_world();
+  Reply list_scenarios();
+  Reply get_scenario();
+  Reply default_params();
+  Reply health();
+  Reply openapi();
+  Reply metrics();
 
   Api& api_;
   const Request& request_;
@@ -350,7 +358,7 @@ std::int64_t Routes::id_at(std::size_t segment, const std::string& what) {
   return *id;
 }
 
-Response Routes::dispatch() {
+Reply Routes::dispatch() {
   const auto& s = target_.segments;
   const bool is_metrics = s.size() == 1 && s[0] == "metrics";
   if ((s.empty() || s[0] != "api") && !is_metrics) {
@@ -471,7 +479,7 @@ bool Routes::append_list_entry(std::string& out, const store::ExperimentHead& he
   return true;
 }
 
-Response Routes::list_experiments() {
+Reply Routes::list_experiments() {
   int limit = 50;
   std::optional<std::int64_t> cursor;
   std::optional<std::string> status;
@@ -514,7 +522,7 @@ Response Routes::list_experiments() {
   return json_response(request_, http::status::ok, std::move(out));
 }
 
-Response Routes::create_experiment() {
+Reply Routes::create_experiment() {
   const json body = request_json();
   ExperimentConfig config;
   try {
@@ -580,7 +588,7 @@ HttpError invalid_import(std::vector<Problem> problems) {
 
 // Opens an import (or answers with the experiment that already holds the plan);
 // with "runs", the whole import in one request.
-Response Routes::import_experiment() {
+Reply Routes::import_experiment() {
   const json body = request_json();
   const auto header = parse_import_header(body, {"runs"});
   const auto expected = expand_runs(header.config);
@@ -630,7 +638,7 @@ Response Routes::import_experiment() {
 }
 
 // A batch of an open import: {"runs": [...], "traces": [...], "commit": bool}.
-Response Routes::import_batch() {
+Reply Routes::import_batch() {
   const auto id = id_at(2, "import");
   const json body = request_json();
   auto session = api_.store_.import_session(id);
@@ -740,7 +748,7 @@ Response Routes::import_batch() {
   return json_response(request_, import_json(*session));
 }
 
-Response Routes::get_experiment() {
+Reply Routes::get_experiment() {
   const auto id = id_at(2, "experiment");
   {
     std::shared_lock lock(api_.cache_mutex_);
@@ -759,7 +767,7 @@ Response Routes::get_experiment() {
   return json_response(request_, http::status::ok, std::move(body));
 }
 
-Response Routes::delete_experiment() {
+Reply Routes::delete_experiment() {
   const auto id = id_at(2, "experiment");
   switch (api_.store_.delete_experiment(id)) {
     case store::DeleteOutcome::not_found:
@@ -783,7 +791,7 @@ Response Routes::delete_experiment() {
   return response;
 }
 
-Response Routes::cancel_experiment() {
+Reply Routes::cancel_experiment() {
   const auto id = id_at(2, "experiment");
   const auto result = api_.store_.cancel_experiment(id, store::unix_now());
   if (result.outcome == store::CancelOutcome::not_found)
@@ -801,7 +809,7 @@ Response Routes::cancel_experiment() {
   return json_response(request_, http::status::accepted, experiment_text(*row, false));
 }
 
-Response Routes::experiment_runs() {
+Reply Routes::experiment_runs() {
   const auto id = id_at(2, "experiment");
   if (!api_.store_.experiment(id)) not_found("experiment " + std::to_string(id));
   json runs = json::array();
@@ -809,44 +817,100 @@ Response Routes::experiment_runs() {
   return json_response(request_, json{{"experiment_id", id}, {"runs", runs}});
 }
 
-Response Routes::results_csv() {
-  const auto id = id_at(2, "experiment");
-  if (!api_.store_.experiment(id)) not_found("experiment " + std::to_string(id));
-  std::string csv =
-      "experiment_id,run_id,robots,repetition,seed,t_s,collected,collected_per_robot,per_robot\n";
-  for (const auto& row : api_.store_.experiment_checkpoints(id)) {
-    append_number(csv, static_cast<long long>(id));
-    csv.push_back(',');
-    append_number(csv, static_cast<long long>(row.run_id));
-    csv.push_back(',');
-    append_number(csv, static_cast<long long>(row.robots));
-    csv.push_back(',');
-    append_number(csv, static_cast<long long>(row.repetition));
-    csv.push_back(',');
-    csv += std::to_string(row.seed);
-    csv.push_back(',');
-    append_number(csv, row.checkpoint.t_s);
-    csv.push_back(',');
-    append_number(csv, static_cast<long long>(row.checkpoint.collected));
-    csv.push_back(',');
-    append_number(csv, double(row.checkpoint.collected) / row.robots);
-    csv.push_back(',');
-    bool first = true;
-    for (const auto& v : json::parse(row.checkpoint.per_robot_json)) {
-      if (!first) csv.push_back(';');
-      first = false;
-      append_number(csv, v.get<long long>());
-    }
-    csv.push_back('\n');
+namespace {
+
+// Rows and samples one piece of a streamed download reads from the store: a
+// few hundred kilobytes of text at most (one checkpoint row of 1000 robots is
+// about 4 KB; a trace row about 150 B).
+constexpr std::size_t download_page_rows = 2048;
+
+void append_results_csv_row(std::string& csv, std::int64_t experiment_id,
+                            const store::ExperimentCheckpointRow& row) {
+  append_number(csv, static_cast<long long>(experiment_id));
+  csv.push_back(',');
+  append_number(csv, static_cast<long long>(row.run_id));
+  csv.push_back(',');
+  append_number(csv, static_cast<long long>(row.robots));
+  csv.push_back(',');
+  append_number(csv, static_cast<long long>(row.repetition));
+  csv.push_back(',');
+  csv += std::to_string(row.seed);
+  csv.push_back(',');
+  append_number(csv, row.checkpoint.t_s);
+  csv.push_back(',');
+  append_number(csv, static_cast<long long>(row.checkpoint.collected));
+  csv.push_back(',');
+  append_number(csv, double(row.checkpoint.collected) / row.robots);
+  csv.push_back(',');
+  bool first = true;
+  for (const auto& v : json::parse(row.checkpoint.per_robot_json)) {
+    if (!first) csv.push_back(';');
+    first = false;
+    append_number(csv, v.get<long long>());
   }
-  auto response =
-      json_response(request_, http::status::ok, std::move(csv), "text/csv; charset=utf-8");
-  response.set(http::field::content_disposition,
-               "attachment; filename=\"experiment-" + std::to_string(id) + "-results.csv\"");
-  return response;
+  csv.push_back('\n');
 }
 
-Response Routes::get_run() {
+// A trace row as a JSON array aligned with `chosen`: the CSV row is valid JSON
+// except the behaviour, which needs quotes, and the flags, which are booleans.
+void append_trace_json_row(std::string& out, std::string& line, const store::TraceRowData& row,
+                           const std::vector<std::size_t>& chosen, std::size_t glands) {
+  line.clear();
+  append_trace_csv_row(line, row, chosen, glands);
+  line.pop_back();
+  out.push_back('[');
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < chosen.size(); ++i) {
+    const auto end = std::min(line.find(',', start), line.size());
+    if (i) out.push_back(',');
+    const auto value = std::string_view(line).substr(start, end - start);
+    if (chosen[i] == trace_column_behaviour)
+      out += json(value).dump();
+    else if (is_trace_flag_column(chosen[i]))
+      out += value == "1" ? "true" : "false";
+    else
+      out += value.empty() ? "null" : value;
+    start = end + 1;
+  }
+  out.push_back(']');
+}
+
+}  // namespace
+
+Reply Routes::results_csv() {
+  const auto id = id_at(2, "experiment");
+  if (!api_.store_.experiment(id)) not_found("experiment " + std::to_string(id));
+  auto head = streamed_head(request_, "text/csv; charset=utf-8");
+  head.set(http::field::content_disposition,
+           "attachment; filename=\"experiment-" + std::to_string(id) + "-results.csv\"");
+  // Page by page after the last row sent, so memory stays one page whatever
+  // the experiment's size.
+  struct Download {
+    bool header_sent = false;
+    std::optional<store::ExperimentCheckpointCursor> after;
+  };
+  auto state = std::make_shared<Download>();
+  auto& store = api_.store_;
+  return Reply(std::move(head), [&store, id, state](std::string& out) {
+    if (!state->header_sent) {
+      state->header_sent = true;
+      out += "experiment_id,run_id,robots,repetition,seed,t_s,collected,collected_per_robot,"
+             "per_robot\n";
+    }
+    const auto rows = store.experiment_checkpoints(id, state->after, download_page_rows);
+    for (const auto& row : rows) append_results_csv_row(out, id, row);
+    if (!rows.empty())
+      state->after = {rows.back().robots, rows.back().repetition, rows.back().checkpoint.t_s};
+    if (rows.size() == download_page_rows) return true;
+    // A short page is the end, unless the experiment went away meanwhile.
+    if (!store.experiment(id))
+      throw std::runtime_error("experiment " + std::to_string(id) +
+                               " was deleted during the download");
+    return false;
+  });
+}
+
+Reply Routes::get_run() {
   const auto id = id_at(2, "run");
   const auto run = api_.store_.run(id);
   if (!run) not_found("run " + std::to_string(id));
@@ -861,7 +925,7 @@ Response Routes::get_run() {
   return json_response(request_, body);
 }
 
-Response Routes::run_events() {
+Reply Routes::run_events() {
   const auto id = id_at(2, "run");
   if (!api_.store_.run(id)) not_found("run " + std::to_string(id));
   json events = json::array();
@@ -871,7 +935,7 @@ Response Routes::run_events() {
   return json_response(request_, json{{"run_id", id}, {"events", events}});
 }
 
-Response Routes::run_trace() {
+Reply Routes::run_trace() {
   const auto id = id_at(2, "run");
   const auto run = api_.store_.run(id);
   if (!run) not_found("run " + std::to_string(id));
@@ -927,54 +991,61 @@ Response Routes::run_trace() {
   if (!problems.empty())
     throw HttpError(http::status::bad_request, "invalid trace query parameters", problems);
 
-  const std::size_t glands = gland_names.size();
-  std::string out;
+  // The end is fixed now: a trace still being written (a running run) is sent
+  // up to its last sample at this moment.
+  const auto last = api_.store_.last_trace_time(id, query);
+  std::string prefix;
   if (csv) {
     for (std::size_t i = 0; i < chosen.size(); ++i) {
-      if (i) out.push_back(',');
-      out += columns[chosen[i]];
+      if (i) prefix.push_back(',');
+      prefix += columns[chosen[i]];
     }
-    out.push_back('\n');
-    api_.store_.for_each_trace(id, query, [&](const store::TraceRowData& row) {
-      append_trace_csv_row(out, row, chosen, glands);
-    });
-    return json_response(request_, http::status::ok, std::move(out), "text/csv; charset=utf-8");
+    prefix.push_back('\n');
+  } else {
+    json header = {{"run_id", id}, {"gland_names", gland_names}, {"columns", json::array()}};
+    for (const auto index : chosen) header["columns"].push_back(columns[index]);
+    // Rows are arrays aligned with "columns", written directly for speed.
+    prefix = header.dump();
+    prefix.pop_back();
+    prefix += ",\"rows\":[";
   }
-  json header = {{"run_id", id}, {"gland_names", gland_names}, {"columns", json::array()}};
-  for (const auto index : chosen) header["columns"].push_back(columns[index]);
-  // Rows are arrays aligned with "columns", written directly for speed.
-  out = header.dump();
-  out.pop_back();
-  out += ",\"rows\":[";
-  bool first = true;
-  std::string line;
-  api_.store_.for_each_trace(id, query, [&](const store::TraceRowData& row) {
-    line.clear();
-    append_trace_csv_row(line, row, chosen, glands);
-    line.pop_back();
-    out += first ? "[" : ",[";
-    first = false;
-    // The CSV row is valid JSON except the behaviour, which needs quotes.
-    std::size_t start = 0;
-    for (std::size_t i = 0; i < chosen.size(); ++i) {
-      const auto end = std::min(line.find(',', start), line.size());
-      if (i) out.push_back(',');
-      const auto value = std::string_view(line).substr(start, end - start);
-      if (chosen[i] == trace_column_behaviour)
-        out += json(value).dump();
-      else if (is_trace_flag_column(chosen[i]))
-        out += value == "1" ? "true" : "false";
-      else
-        out += value.empty() ? "null" : value;
-      start = end + 1;
+  auto head = streamed_head(request_, csv ? "text/csv; charset=utf-8" : "application/json");
+  struct Download {
+    std::string prefix;
+    std::optional<double> after;
+    bool first_row = true;
+    std::string line;
+  };
+  auto state = std::make_shared<Download>();
+  state->prefix = std::move(prefix);
+  if (last) query.to_s = *last;
+  // Samples per piece: about download_page_rows rows.
+  const std::size_t rows_per_sample = query.robot ? 1 : std::size_t(std::max(1, run->robots));
+  const std::size_t samples = std::max<std::size_t>(1, download_page_rows / rows_per_sample);
+  auto& store = api_.store_;
+  return Reply(std::move(head), [&store, id, query, last, csv, chosen, samples, state,
+                                 glands = gland_names.size()](std::string& out) {
+    if (!state->prefix.empty()) out = std::exchange(state->prefix, {});
+    if (last && (!state->after || *state->after < *last)) {
+      const auto read = store.for_each_trace_page(
+          id, query, state->after, samples, [&](const store::TraceRowData& row) {
+            if (csv) return append_trace_csv_row(out, row, chosen, glands);
+            if (!state->first_row) out.push_back(',');
+            state->first_row = false;
+            append_trace_json_row(out, state->line, row, chosen, glands);
+          });
+      // No sample before the end fixed at the start: the run went away.
+      if (!read)
+        throw std::runtime_error("run " + std::to_string(id) + " was deleted during the download");
+      state->after = read;
+      if (*read < *last) return true;
     }
-    out.push_back(']');
+    if (!csv) out += "]}";
+    return false;
   });
-  out += "]}";
-  return json_response(request_, http::status::ok, std::move(out));
 }
 
-Response Routes::run_world() {
+Reply Routes::run_world() {
   const auto id = id_at(2, "run");
   if (!api_.store_.run(id)) not_found("run " + std::to_string(id));
   const auto world = api_.store_.run_world(id);
@@ -982,7 +1053,7 @@ Response Routes::run_world() {
   return json_response(request_, http::status::ok, *world);
 }
 
-Response Routes::list_scenarios() {
+Reply Routes::list_scenarios() {
   json list = json::array();
   for (const auto& name : sim::builtin_scenario_names()) {
     json entry = {{"name", name}, {"link", "/api/scenarios/" + name}};
@@ -995,7 +1066,7 @@ Response Routes::list_scenarios() {
   return json_response(request_, json{{"scenarios", list}});
 }
 
-Response Routes::get_scenario() {
+Reply Routes::get_scenario() {
   const auto& name = target_.segments[2];
   const auto scenario = sim::find_builtin_scenario(name);
   if (!scenario) not_found("scenario '" + name + "'");
@@ -1004,11 +1075,11 @@ Response Routes::get_scenario() {
   return json_response(request_, body);
 }
 
-Response Routes::default_params() {
+Reply Routes::default_params() {
   return json_response(request_, controller::default_params_json());
 }
 
-Response Routes::health() {
+Reply Routes::health() {
   // Unhealthy when the database cannot be read, when the last write that was
   // to store data failed for want of storage (a full disk) and none has
   // succeeded since (reads still answer then, but results are being lost), or
@@ -1058,13 +1129,13 @@ Response Routes::health() {
       body["status"] == "ok" ? http::status::ok : http::status::service_unavailable);
 }
 
-Response Routes::openapi() {
+Reply Routes::openapi() {
   const auto document = find_embedded(data::embedded_files(), "openapi.json");
   if (!document) not_found("the OpenAPI document");
   return json_response(request_, http::status::ok, std::string(*document));
 }
 
-Response Routes::metrics() {
+Reply Routes::metrics() {
   if (api_.metrics_.need_token) require_token();
   return json_response(request_, http::status::ok, api_.metrics_.metrics->scrape(api_.store_),
                        metrics_content_type);
@@ -1085,7 +1156,7 @@ Api::Api(store::Store& store, WorkerPool& workers, ApiOptions options, MetricsEn
   if (!metrics_.metrics) metrics_.metrics = std::make_shared<Metrics>();
 }
 
-Response Api::route(const Request& request, std::string_view& endpoint) {
+Reply Api::route(const Request& request, std::string_view& endpoint) {
   try {
     if (!options_.cors_origin.empty() && request.method() == http::verb::options) {
       // A preflight: answered for the API's endpoints only, with their methods.
@@ -1127,10 +1198,11 @@ std::vector<std::pair<std::string, std::string>> Api::routes() {
   return routes;
 }
 
-Response Api::handle(const Request& request) {
+Reply Api::reply(const Request& request) {
   const auto start = std::chrono::steady_clock::now();
   std::string_view endpoint;
-  Response response = route(request, endpoint);
+  Reply reply = route(request, endpoint);
+  Response& response = reply.response;
   if (!options_.cors_origin.empty()) {
     // Only the configured origin is told it may read the answer.
     response.set(http::field::vary, "Origin");
@@ -1139,11 +1211,18 @@ Response Api::handle(const Request& request) {
       response.set(http::field::access_control_expose_headers, cors_exposed_headers);
     }
   }
-  if (request.method() == http::verb::head && !response.body().empty()) {
-    const auto size = response.body().size();
-    response.body().clear();
-    response.content_length(size);
+  if (request.method() == http::verb::head) {
+    if (reply.body_source) {
+      // The length of a streamed body is not known before it is read.
+      reply.body_source = nullptr;
+      response.chunked(true);
+    } else if (!response.body().empty()) {
+      const auto size = response.body().size();
+      response.body().clear();
+      response.content_length(size);
+    }
   }
+  // For a streamed body this times the head (the first page is read as it is sent).
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto target = request.target();
@@ -1156,7 +1235,23 @@ Response Api::handle(const Request& request) {
   request_log_->debug("event=request method={} path={} status={} ms={:.3f}",
                       std::string_view(request.method_string()), path, response.result_int(),
                       seconds * 1000);
-  return response;
+  return reply;
+}
+
+Response Api::handle(const Request& request) {
+  Reply answer = reply(request);
+  if (!answer.body_source) return std::move(answer.response);
+  // The whole body at once, as the HTTP server would send it piece by piece.
+  std::string& body = answer.response.body();
+  std::string piece;
+  for (bool more = true; more;) {
+    piece.clear();
+    more = answer.body_source(piece);
+    body += piece;
+  }
+  answer.response.chunked(false);
+  answer.response.prepare_payload();
+  return std::move(answer.response);
 }
 
 }  // namespace endoswarm::service

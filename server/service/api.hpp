@@ -63,7 +63,13 @@ class Api {
  public:
   Api(store::Store& store, WorkerPool& workers, ApiOptions options, MetricsEndpoint metrics = {});
 
-  /// Answers one request. Never throws.
+  /// Answers one request; a trace or CSV download comes with a body source
+  /// that reads the store page by page (the HTTP server sends it chunked).
+  /// Never throws; the body source throws only when the download cannot go on
+  /// (its run or experiment deleted meanwhile, or a database error).
+  Reply reply(const Request& request);
+  /// The same, with any streamed body read whole into the response (tests, and
+  /// the WebSocket hub's reads of small documents). Throws what the body source throws.
   Response handle(const Request& request);
 
   /// Every API route as (method, path template as openapi.json names it), in
@@ -75,7 +81,7 @@ class Api {
 
  private:
   /// `endpoint` receives the route template that matched (empty: none did).
-  Response route(const Request& request, std::string_view& endpoint);
+  Reply route(const Request& request, std::string_view& endpoint);
 
   store::Store& store_;
   WorkerPool& workers_;

@@ -205,6 +205,19 @@ struct Metrics::Impl {
           .Register(registry)
           .Add({});
 
+  pm::Gauge& connections = pm::BuildGauge()
+                               .Name("endoswarm_http_connections")
+                               .Help("Open connections, HTTP and WebSocket (at most serve "
+                                     "--max-connections).")
+                               .Register(registry)
+                               .Add({});
+  pm::Counter& connections_refused =
+      pm::BuildCounter()
+          .Name("endoswarm_http_connections_refused_total")
+          .Help("Connections answered 503 and closed because --max-connections were open.")
+          .Register(registry)
+          .Add({});
+
   pm::Gauge& viewers = pm::BuildGauge()
                            .Name("endoswarm_ws_viewers")
                            .Help("Open live WebSocket connections (/ws).")
@@ -307,6 +320,15 @@ void Metrics::run_finished(RunOutcome outcome, int robots, double wall_s, double
   }
 }
 
+void Metrics::connection_opened() {
+  impl_->connections.Increment();
+}
+void Metrics::connection_closed() {
+  impl_->connections.Decrement();
+}
+void Metrics::connection_refused() {
+  impl_->connections_refused.Increment();
+}
 void Metrics::viewer_connected() {
   impl_->viewers.Increment();
 }

@@ -34,6 +34,13 @@ class Metrics {
   /// `route` the path template that matched (openapi.json's), or "static" / "unmatched".
   void observe_request(std::string_view method, std::string_view route, int status, double seconds);
 
+  // ---- connections (HttpServer, through its ConnectionObserver) ----
+
+  void connection_opened();
+  void connection_closed();
+  /// Answered 503 and closed: --max-connections were open.
+  void connection_refused();
+
   // ---- runs (WorkerPool) ----
 
   enum class RunOutcome { succeeded, failed, cancelled };

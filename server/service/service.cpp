@@ -22,6 +22,18 @@ void write_port_file(const std::string& path, unsigned short port) {
   std::filesystem::rename(temporary, path);
 }
 
+// The HTTP server's connections, counted in GET /metrics.
+class ConnectionMetrics final : public ConnectionObserver {
+ public:
+  explicit ConnectionMetrics(std::shared_ptr<Metrics> metrics) : metrics_(std::move(metrics)) {}
+  void connection_opened() override { metrics_->connection_opened(); }
+  void connection_closed() override { metrics_->connection_closed(); }
+  void connection_refused() override { metrics_->connection_refused(); }
+
+ private:
+  std::shared_ptr<Metrics> metrics_;
+};
+
 }  // namespace
 
 Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::move(options)) {
@@ -45,8 +57,10 @@ Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::m
   auto live = std::make_shared<LiveSessionOptions>(options_.live);
   if (live->token.empty()) live->token = options_.api.token;
   if (!live->metrics) live->metrics = metrics_;
+  auto http_options = options_.http;
+  if (!http_options.observer) http_options.observer = std::make_shared<ConnectionMetrics>(metrics_);
   http_ = std::make_unique<HttpServer>(
-      options_.http, [api = api_.get()](const Request& r) { return api->handle(r); },
+      std::move(http_options), [api = api_.get()](const Request& r) { return api->reply(r); },
       live_upgrade_handler(hub_, live));
 }
 

@@ -134,8 +134,11 @@ namespace {
 class LiveSession final : public LiveSubscriber, public std::enable_shared_from_this<LiveSession> {
  public:
   LiveSession(beast::tcp_stream&& stream, std::shared_ptr<LiveHub> hub,
-              std::shared_ptr<const LiveSessionOptions> options)
-      : ws_(std::move(stream)), hub_(std::move(hub)), options_(std::move(options)) {}
+              std::shared_ptr<const LiveSessionOptions> options, ConnectionSlot slot)
+      : ws_(std::move(stream)),
+        hub_(std::move(hub)),
+        options_(std::move(options)),
+        slot_(std::move(slot)) {}
 
   // The hub keys a connection's subscriptions by its address: never leave them
   // behind for another session that might reuse it.
@@ -329,6 +332,8 @@ class LiveSession final : public LiveSubscriber, public std::enable_shared_from_
   websocket::stream<beast::tcp_stream, false> ws_;
   std::shared_ptr<LiveHub> hub_;
   std::shared_ptr<const LiveSessionOptions> options_;
+  // The connection's place under --max-connections, given back with the session.
+  ConnectionSlot slot_;
   http::request<http::string_body> request_;
   beast::flat_buffer read_buffer_;
   // Strand-only state.
@@ -420,17 +425,19 @@ void handle_live_message(std::string_view text, LiveHub& hub,
 
 void start_live_session(beast::tcp_stream stream, http::request<http::string_body> request,
                         beast::flat_buffer already_read, std::shared_ptr<LiveHub> hub,
-                        std::shared_ptr<const LiveSessionOptions> options) {
-  std::make_shared<LiveSession>(std::move(stream), std::move(hub), std::move(options))
+                        std::shared_ptr<const LiveSessionOptions> options, ConnectionSlot slot) {
+  std::make_shared<LiveSession>(std::move(stream), std::move(hub), std::move(options),
+                                std::move(slot))
       ->start(std::move(request), std::move(already_read));
 }
 
 UpgradeHandler live_upgrade_handler(std::shared_ptr<LiveHub> hub,
                                     std::shared_ptr<const LiveSessionOptions> options) {
   return [hub = std::move(hub), options = std::move(options)](
-             beast::tcp_stream stream, Request request, beast::flat_buffer already_read) {
+             beast::tcp_stream stream, Request request, beast::flat_buffer already_read,
+             ConnectionSlot slot) {
     start_live_session(std::move(stream), std::move(request), std::move(already_read), hub,
-                       options);
+                       options, std::move(slot));
   };
 }
 

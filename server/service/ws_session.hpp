@@ -65,11 +65,12 @@ void handle_live_message(std::string_view text, LiveHub& hub,
 /// answers 401/403 and closes, or completes the handshake and serves the client,
 /// reading `already_read` (bytes the HTTP session read past the request) as the
 /// start of the client's frames. The stream's executor should be the connection's
-/// strand.
+/// strand. The session holds `slot` (its connection's place) until it ends.
 void start_live_session(boost::beast::tcp_stream stream,
                         boost::beast::http::request<boost::beast::http::string_body> request,
                         boost::beast::flat_buffer already_read, std::shared_ptr<LiveHub> hub,
-                        std::shared_ptr<const LiveSessionOptions> options);
+                        std::shared_ptr<const LiveSessionOptions> options,
+                        ConnectionSlot slot = nullptr);
 
 /// The HttpServer's upgrade handler for /ws: start_live_session on `hub`.
 UpgradeHandler live_upgrade_handler(std::shared_ptr<LiveHub> hub,

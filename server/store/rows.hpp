@@ -106,6 +106,14 @@ struct TraceQuery {
   std::optional<double> from_s, to_s;
 };
 
+/// Where a page of an experiment's checkpoints starts: after this run key and
+/// time (GET /api/experiments/{id}/results.csv reads them page by page).
+struct ExperimentCheckpointCursor {
+  int robots = 0;
+  int repetition = 0;
+  double t_s = 0;
+};
+
 /// Everything a succeeded run produced, committed with its status.
 struct RunOutput {
   std::vector<CheckpointRow> checkpoints;

@@ -916,14 +916,30 @@ std::vector<CheckpointRow> Store::checkpoints(std::int64_t run_id) {
   return rows;
 }
 
-std::vector<ExperimentCheckpointRow> Store::experiment_checkpoints(std::int64_t experiment_id) {
+namespace {
+// SQLite's LIMIT for "at most n" (a negative LIMIT has none).
+std::int64_t sql_limit(std::size_t n) {
+  return n > std::size_t(std::numeric_limits<std::int64_t>::max()) ? -1 : std::int64_t(n);
+}
+}  // namespace
+
+std::vector<ExperimentCheckpointRow> Store::experiment_checkpoints(
+    std::int64_t experiment_id, std::optional<ExperimentCheckpointCursor> after,
+    std::size_t max_rows) {
   auto connection = reader();
+  // Row values compare in order: the page starts strictly after the cursor.
   auto select = connection->prepare(R"(
     SELECT r.id, r.robots, r.repetition, r.seed, c.t_s, c.collected, c.per_robot_json
     FROM runs r JOIN checkpoints c ON c.run_id = r.id
-    WHERE r.experiment_id = ? AND r.status = 'succeeded'
-    ORDER BY r.robots, r.repetition, c.t_s)");
-  select->bind(1, experiment_id);
+    WHERE r.experiment_id = ?1 AND r.status = 'succeeded'
+      AND (r.robots, r.repetition, c.t_s) > (?2, ?3, ?4)
+    ORDER BY r.robots, r.repetition, c.t_s
+    LIMIT ?5)");
+  // Without a cursor, one before every run.
+  const auto from = after.value_or(
+      ExperimentCheckpointCursor{-1, -1, -std::numeric_limits<double>::infinity()});
+  select->bind(1, experiment_id).bind(2, from.robots).bind(3, from.repetition).bind(4, from.t_s);
+  select->bind(5, sql_limit(max_rows));
   std::vector<ExperimentCheckpointRow> rows;
   while (select->step()) {
     ExperimentCheckpointRow row;
@@ -951,16 +967,42 @@ std::vector<EventRow> Store::events(std::int64_t run_id) {
 
 void Store::for_each_trace(std::int64_t run_id, const TraceQuery& query,
                            const std::function<void(const TraceRowData&)>& row) {
+  for_each_trace_page(run_id, query, std::nullopt, std::numeric_limits<std::size_t>::max(), row);
+}
+
+std::optional<double> Store::for_each_trace_page(
+    std::int64_t run_id, const TraceQuery& query, std::optional<double> after_s,
+    std::size_t max_samples, const std::function<void(const TraceRowData&)>& row) {
+  auto connection = reader();
+  // One lower bound, so that the index range starts there: a later page begins
+  // after the last sample read (which is past from_s already).
+  auto select = connection->prepare(
+      after_s ? "SELECT t_s, robots FROM trace_samples WHERE run_id = ?1 AND t_s > ?2 "
+                "AND t_s <= ?3 ORDER BY t_s LIMIT ?4"
+              : "SELECT t_s, robots FROM trace_samples WHERE run_id = ?1 AND t_s >= ?2 "
+                "AND t_s <= ?3 ORDER BY t_s LIMIT ?4");
+  constexpr double unbounded = std::numeric_limits<double>::infinity();
+  select->bind(1, run_id).bind(2, after_s ? *after_s : query.from_s.value_or(-unbounded));
+  select->bind(3, query.to_s.value_or(unbounded));
+  select->bind(4, sql_limit(max_samples));
+  TraceRowData data;
+  std::optional<double> last;
+  while (select->step()) {
+    last = select->real(0);
+    for_each_trace_robot(*last, select->blob(1), query.robot, data, row);
+  }
+  return last;
+}
+
+std::optional<double> Store::last_trace_time(std::int64_t run_id, const TraceQuery& query) {
   auto connection = reader();
   auto select = connection->prepare(
-      "SELECT t_s, robots FROM trace_samples WHERE run_id = ?1 AND t_s >= ?2 AND t_s <= ?3 "
-      "ORDER BY t_s");
+      "SELECT max(t_s) FROM trace_samples WHERE run_id = ?1 AND t_s >= ?2 AND t_s <= ?3");
   constexpr double unbounded = std::numeric_limits<double>::infinity();
   select->bind(1, run_id).bind(2, query.from_s.value_or(-unbounded));
   select->bind(3, query.to_s.value_or(unbounded));
-  TraceRowData data;
-  while (select->step())
-    for_each_trace_robot(select->real(0), select->blob(1), query.robot, data, row);
+  if (!select->step() || select->is_null(0)) return std::nullopt;
+  return select->real(0);
 }
 
 std::optional<std::string> Store::run_world(std::int64_t run_id) {

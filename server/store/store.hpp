@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -182,11 +183,26 @@ class Store {
   std::vector<RunRow> runs_of(std::int64_t experiment_id);
   std::optional<RunRow> run(std::int64_t id);
   std::vector<CheckpointRow> checkpoints(std::int64_t run_id);
-  std::vector<ExperimentCheckpointRow> experiment_checkpoints(std::int64_t experiment_id);
+  /// The checkpoints of the experiment's succeeded runs, in (robots,
+  /// repetition, t_s) order: all of them, or the page of at most `max_rows`
+  /// after `after` (a download reads one page at a time and holds no more).
+  std::vector<ExperimentCheckpointRow> experiment_checkpoints(
+      std::int64_t experiment_id, std::optional<ExperimentCheckpointCursor> after = std::nullopt,
+      std::size_t max_rows = std::numeric_limits<std::size_t>::max());
   std::vector<EventRow> events(std::int64_t run_id);
   /// Calls `row` for each matching trace row, in (t_s, robot) order.
   void for_each_trace(std::int64_t run_id, const TraceQuery& query,
                       const std::function<void(const TraceRowData&)>& row);
+  /// One page of the same read: the rows of at most `max_samples` samples whose
+  /// time is after `after_s` (unset: from the query's from_s on). Returns the
+  /// time of the page's last sample; nullopt when no sample was left.
+  std::optional<double> for_each_trace_page(std::int64_t run_id, const TraceQuery& query,
+                                            std::optional<double> after_s,
+                                            std::size_t max_samples,
+                                            const std::function<void(const TraceRowData&)>& row);
+  /// The time of the last trace sample inside the query's time bounds (a
+  /// download's end, fixed when it starts); nullopt when there is none.
+  std::optional<double> last_trace_time(std::int64_t run_id, const TraceQuery& query);
   std::optional<std::string> run_world(std::int64_t run_id);
   QueueStats queue_stats();
   /// Robot-seconds of the queued and running runs (the work a budget counts).

@@ -12,8 +12,10 @@
 #include <future>
 #include <iterator>
 #include <map>
+#include <mutex>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "loopback_test_support.hpp"
@@ -191,7 +193,8 @@ TEST_F(HttpServerTest, AnUnfinishedRequestIsDroppedAfterTheReadTimeout) {
 TEST_F(HttpServerTest, AWebSocketUpgradeOnWsIsHandedOverWithTheBytesReadPastIt) {
   std::promise<HandedOver> handed_over;
   auto& server = serve(loopback_server_options(), [&](boost::beast::tcp_stream, Request request,
-                                                      boost::beast::flat_buffer already_read) {
+                                                      boost::beast::flat_buffer already_read,
+                                                      ConnectionSlot) {
     handed_over.set_value(
         {std::string(request.target()), boost::beast::buffers_to_string(already_read.data())});
   });
@@ -209,7 +212,9 @@ TEST_F(HttpServerTest, AnUpgradeElsewhereOrWithoutAnUpgradeHandlerGoesToTheReque
   std::atomic<int> upgrades{0};
   auto& with_upgrades =
       serve(loopback_server_options(),
-            [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer) { ++upgrades; });
+            [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer, ConnectionSlot) {
+              ++upgrades;
+            });
   auto& without_upgrades = serve();
   LoopbackConnection elsewhere(with_upgrades.port()), unhandled(without_upgrades.port());
   elsewhere.write(websocket_upgrade_request(with_upgrades.port(), "/other"));
@@ -245,6 +250,237 @@ TEST_F(HttpServerTest, StopAcceptingRefusesNewConnectionsButServesOpenOnes) {
   const auto response = open.read_response();
   ASSERT_TRUE(response);
   EXPECT_EQ(response->body(), "GET /after ");
+}
+
+// Bytes the kernel may hold between the server and a client whose receive
+// buffer is 64 KiB: the server's send buffer at its largest (tcp_wmem), the
+// client's window, and slack for the frames in flight.
+std::size_t kernel_buffer_bytes() {
+  std::ifstream wmem("/proc/sys/net/ipv4/tcp_wmem");
+  std::size_t low = 0, initial = 0, most = 4 * 1024 * 1024;
+  wmem >> low >> initial >> most;
+  return most + 256 * 1024;
+}
+
+// True once `raw` holds a whole chunked response (its last chunk and the end).
+bool whole_chunked_response(const std::string& raw) {
+  return raw.size() >= 5 && raw.compare(raw.size() - 5, 5, "0\r\n\r\n") == 0;
+}
+
+// Feeds all of `raw` to `parser`: whether it made one whole message of it.
+bool parse_whole(http::response_parser<http::string_body>& parser, const std::string& raw) {
+  boost::beast::error_code error;
+  std::size_t used = 0;
+  while (used < raw.size() && !parser.is_done()) {
+    const auto n = parser.put(boost::asio::buffer(raw.data() + used, raw.size() - used), error);
+    if (error == http::error::need_more) break;
+    if (error) return false;
+    used += n;
+  }
+  return parser.is_done() && used == raw.size();
+}
+
+// A body of 48 pieces of 1 MiB: the server asks its source for piece i only
+// once the client has taken all but what kernel buffers and a piece or two
+// hold. A server that read the body whole first would ask for all 48 before
+// the client had a byte.
+TEST(HttpServerStreaming, AStreamedBodyIsReadFromItsSourceOnlyAsTheClientTakesIt) {
+  constexpr std::size_t piece_bytes = 1024 * 1024;
+  constexpr int pieces = 48;
+  std::atomic<std::size_t> client_received{0};
+  std::mutex mutex;
+  std::vector<std::size_t> received_at_call;
+  HttpServer server(loopback_server_options(), [&](const Request& request) {
+    Response head(http::status::ok, request.version());
+    head.keep_alive(request.keep_alive());
+    auto calls = std::make_shared<int>(0);
+    return Reply(std::move(head), [&, calls](std::string& out) {
+      {
+        std::lock_guard lock(mutex);
+        received_at_call.push_back(client_received.load());
+      }
+      out.assign(piece_bytes, char('a' + *calls % 26));
+      return ++*calls < pieces;
+    });
+  });
+  server.start();
+  LoopbackConnection connection(server.port(), 64 * 1024);
+  connection.write("GET /big HTTP/1.1\r\nHost: x\r\n\r\n");
+  std::string raw;
+  while (!whole_chunked_response(raw)) {
+    const auto n = connection.read_raw(raw);
+    ASSERT_GT(n, 0u) << "closed or stalled after " << raw.size() << " bytes";
+    client_received += n;
+  }
+
+  // The framing is chunked and the body is every piece in order.
+  http::response_parser<http::string_body> parser;
+  parser.body_limit(2 * pieces * piece_bytes);
+  ASSERT_TRUE(parse_whole(parser, raw));
+  EXPECT_TRUE(parser.get().chunked());
+  const auto& body = parser.get().body();
+  ASSERT_EQ(body.size(), pieces * piece_bytes);
+  EXPECT_EQ(body[0], 'a');
+  EXPECT_EQ(body[47 * piece_bytes], char('a' + 47 % 26));
+
+  std::lock_guard lock(mutex);
+  ASSERT_EQ(received_at_call.size(), std::size_t(pieces));
+  const std::size_t slack = kernel_buffer_bytes() + 2 * piece_bytes;
+  for (std::size_t i = 0; i < received_at_call.size(); ++i)
+    EXPECT_GE(received_at_call[i] + slack, i * piece_bytes)
+        << "piece " << i << " was read with only " << received_at_call[i]
+        << " bytes taken by the client";
+}
+
+// An HTTP/1.0 client gets the streamed body as it is, ended by the close.
+TEST(HttpServerStreaming, AnHttp10ClientGetsTheStreamedBodyEndedByTheClose) {
+  HttpServer server(loopback_server_options(), [](const Request& request) {
+    Response head(http::status::ok, request.version());
+    auto calls = std::make_shared<int>(0);
+    return Reply(std::move(head), [calls](std::string& out) {
+      out += "piece " + std::to_string((*calls)++) + ";";
+      return *calls < 3;
+    });
+  });
+  server.start();
+  LoopbackConnection connection(server.port());
+  connection.write("GET /small HTTP/1.0\r\n\r\n");
+  std::string raw;
+  while (connection.read_raw(raw) > 0) {
+  }
+  EXPECT_THAT(raw, ::testing::StartsWith("HTTP/1.0 200"));
+  EXPECT_THAT(raw, ::testing::EndsWith("\r\n\r\npiece 0;piece 1;piece 2;"));
+  EXPECT_THAT(raw, ::testing::Not(::testing::HasSubstr("chunked")));
+}
+
+// A source that throws ends the connection before the last chunk.
+TEST(HttpServerStreaming, ASourceThatFailsMidwayLeavesTheClientATruncatedResponse) {
+  HttpServer server(loopback_server_options(), [](const Request& request) {
+    Response head(http::status::ok, request.version());
+    auto calls = std::make_shared<int>(0);
+    return Reply(std::move(head), [calls](std::string& out) -> bool {
+      if ((*calls)++ == 2) throw std::runtime_error("the run was deleted");
+      out += "rows\n";
+      return true;
+    });
+  });
+  server.start();
+  LoopbackConnection connection(server.port());
+  connection.write("GET /t HTTP/1.1\r\nHost: x\r\n\r\n");
+  std::string raw;
+  while (connection.read_raw(raw) > 0) {
+  }
+  EXPECT_THAT(raw, ::testing::HasSubstr("rows\n"));
+  EXPECT_FALSE(whole_chunked_response(raw)) << raw;
+  http::response_parser<http::string_body> parser;
+  EXPECT_FALSE(parse_whole(parser, raw));
+}
+
+// 16 pipelined requests for 2 MiB each, with max_queued_bytes 1 MiB: the next
+// request is read only once the client has taken the replies before it. A
+// server bounded by max_pipelined (8) alone would answer 8 before a byte left.
+TEST(HttpServerStreaming, PipelinedRepliesWaitingToBeSentStayWithinMaxQueuedBytes) {
+  constexpr std::size_t reply_bytes = 2 * 1024 * 1024;
+  constexpr int requests = 16;
+  std::atomic<std::size_t> client_received{0};
+  std::mutex mutex;
+  std::vector<std::size_t> received_at_call;
+  auto options = loopback_server_options();
+  options.max_queued_bytes = 1024 * 1024;
+  HttpServer server(options, [&](const Request& request) {
+    {
+      std::lock_guard lock(mutex);
+      received_at_call.push_back(client_received.load());
+    }
+    Response response(http::status::ok, request.version());
+    response.body().assign(reply_bytes, 'x');
+    response.keep_alive(true);
+    response.prepare_payload();
+    return response;
+  });
+  server.start();
+  LoopbackConnection connection(server.port(), 64 * 1024);
+  std::string pipelined;
+  for (int i = 0; i < requests; ++i) pipelined += "GET /r HTTP/1.1\r\nHost: x\r\n\r\n";
+  connection.write(pipelined);
+  std::string raw;
+  const std::size_t total_body = requests * reply_bytes;
+  while (client_received.load() < total_body) {
+    const auto n = connection.read_raw(raw);
+    ASSERT_GT(n, 0u);
+    client_received += n;
+    raw.clear();
+  }
+  std::lock_guard lock(mutex);
+  ASSERT_EQ(received_at_call.size(), std::size_t(requests));
+  const std::size_t slack = kernel_buffer_bytes() + reply_bytes;
+  for (std::size_t i = 0; i < received_at_call.size(); ++i)
+    EXPECT_GE(received_at_call[i] + slack, i * reply_bytes)
+        << "request " << i << " was answered with only " << received_at_call[i]
+        << " bytes taken by the client";
+}
+
+// Waits (bounded) until `server` counts `n` open connections.
+bool open_connections_reach(const HttpServer& server, std::size_t n) {
+  for (const auto give_up = Clock::now() + std::chrono::seconds(10); Clock::now() < give_up;) {
+    if (server.open_connections() == n) return true;
+    std::this_thread::yield();
+  }
+  return false;
+}
+
+// max_connections 2: a third connection is answered 503 (problem+json, with
+// Retry-After) and closed; a WebSocket keeps its connection's place until it
+// ends; a place given back is taken by the next connection.
+TEST(HttpServerConnections, PastMaxConnectionsAConnectionIsAnswered503UntilOneCloses) {
+  EchoHandler echo;
+  std::vector<ConnectionSlot> held_by_websockets;
+  std::mutex mutex;
+  auto options = loopback_server_options();
+  options.max_connections = 2;
+  HttpServer server(options, echo.handler(),
+                    [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer,
+                        ConnectionSlot slot) {
+                      std::lock_guard lock(mutex);
+                      held_by_websockets.push_back(std::move(slot));
+                    });
+  server.start();
+  auto first = std::make_unique<LoopbackConnection>(server.port());
+  first->write("GET /one HTTP/1.1\r\nHost: x\r\n\r\n");
+  ASSERT_TRUE(first->read_response());
+  {
+    // An upgrade: its stream is dropped by the handler, but the slot is kept.
+    LoopbackConnection upgraded(server.port());
+    upgraded.write(websocket_upgrade_request(server.port(), "/ws"));
+    ASSERT_TRUE(open_connections_reach(server, 2));
+  }
+
+  LoopbackConnection third(server.port());
+  third.write("GET /three HTTP/1.1\r\nHost: x\r\n\r\n");
+  const auto refused = third.read_response();
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->result(), http::status::service_unavailable);
+  EXPECT_EQ((*refused)[http::field::retry_after], "1");
+  EXPECT_EQ((*refused)[http::field::content_type], "application/problem+json");
+  EXPECT_THAT(refused->body(), ::testing::HasSubstr("--max-connections"));
+  EXPECT_TRUE(third.closed_by_server());
+  EXPECT_EQ(echo.requests(), 1);
+
+  // The WebSocket's place comes back when its session lets go of the slot.
+  {
+    std::lock_guard lock(mutex);
+    held_by_websockets.clear();
+  }
+  ASSERT_TRUE(open_connections_reach(server, 1));
+  LoopbackConnection fourth(server.port());
+  fourth.write("GET /four HTTP/1.1\r\nHost: x\r\n\r\n");
+  const auto served = fourth.read_response();
+  ASSERT_TRUE(served);
+  EXPECT_EQ(served->body(), "GET /four ");
+
+  // And a closed HTTP connection's.
+  first.reset();
+  ASSERT_TRUE(open_connections_reach(server, 1));
 }
 
 }  // namespace

@@ -46,9 +46,27 @@ class LoopbackConnection {
  public:
   using Timeout = std::chrono::milliseconds;
 
-  explicit LoopbackConnection(unsigned short port) {
-    stream_.connect(
-        boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), port));
+  /// `receive_buffer_bytes` > 0 sets SO_RCVBUF before connecting (a small
+  /// window, so that what the server has sent is not hidden in kernel buffers).
+  explicit LoopbackConnection(unsigned short port, int receive_buffer_bytes = 0) {
+    const boost::asio::ip::tcp::endpoint server(boost::asio::ip::make_address("127.0.0.1"), port);
+    if (receive_buffer_bytes > 0) {
+      stream_.socket().open(server.protocol());
+      stream_.socket().set_option(
+          boost::asio::socket_base::receive_buffer_size(receive_buffer_bytes));
+    }
+    stream_.connect(server);
+  }
+
+  /// Appends what arrives next to `out`: the byte count, 0 once the connection
+  /// is closed or on timeout.
+  std::size_t read_raw(std::string& out, Timeout timeout = Timeout(10000)) {
+    stream_.expires_after(timeout);
+    if (buffer_.size() == 0 && !read_some()) return 0;
+    const std::size_t n = buffer_.size();
+    out += boost::beast::buffers_to_string(buffer_.data());
+    buffer_.consume(n);
+    return n;
   }
 
   /// Sends `bytes` in one write.
