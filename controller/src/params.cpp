@@ -167,10 +167,171 @@ class Reader {
   }
 };
 
+// One number field of a parameter object: its key, where it is stored, the
+// range load_params enforces and the words GET /api/params/schema shows. The
+// tables below are the one source of truth for both.
+template <class Owner>
+struct NumberField {
+  const char* key;
+  double Owner::*member;
+  double minimum;
+  double maximum;
+  bool required;
+  const char* title;
+  const char* description;
+};
+
+constexpr double tiny = 1e-6;  // "positive": the smallest value a length or time may take
+
+constexpr NumberField<WanderParams> wander_fields[] = {
+    {"forward_fraction", &WanderParams::forward_fraction, 0.0, 1.0, true, "Forward speed",
+     "Forward speed of an unstimulated robot, fraction of max wheel speed."},
+    {"turn_jitter_fraction", &WanderParams::turn_jitter_fraction, 0.0, 1.0, true, "Turn jitter",
+     "Largest change of the turn command per tick, fraction of max wheel speed."},
+    {"turn_max_fraction", &WanderParams::turn_max_fraction, 0.0, 1.0, true, "Largest turn",
+     "Largest turn command, fraction of max wheel speed."},
+    {"hormone_damping", &WanderParams::hormone_damping, 0.0, infinity, true, "Hormone damping k",
+     "Wander is scaled by 1 / (1 + k * sum of hormone concentrations)."},
+    {"restless_s", &WanderParams::restless_s, 0.0, infinity, true, "Restless after (s)",
+     "Seconds of standing still after which wander turns in place."},
+    {"restless_turn_fraction", &WanderParams::restless_turn_fraction, 0.0, 1.0, true,
+     "Restless turn", "Turn command of the restless spin, fraction of max wheel speed."},
+    {"restless_turn_s", &WanderParams::restless_turn_s, 0.0, 60.0, false, "Restless turn (s)",
+     "Mean duration of a restless turn, seconds (default 2)."},
+    {"look_around_s", &WanderParams::look_around_s, 0.0, 60.0, false, "Look around (s)",
+     "Seconds of turning in place after a pickup, until the bin or a lit beacon is in view; 0 = "
+     "none."},
+    {"still_fraction", &WanderParams::still_fraction, 0.0, 1.0, false, "Still under",
+     "Forward speed under which the robot counts as standing still, fraction of max wheel "
+     "speed."},
+    {"look_around_every_s", &WanderParams::look_around_every_s, 0.0, 3600.0, false,
+     "Look around every (s)",
+     "Carrying with neither the bin nor a lit beacon in view this long, the robot looks around "
+     "again; 0 = only after a pickup."},
+};
+
+constexpr NumberField<ApproachParams> approach_fields[] = {
+    {"speed_fraction", &ApproachParams::speed_fraction, 0.0, 1.0, true, "Approach speed",
+     "Forward speed far from the target, fraction of max wheel speed."},
+    {"turn_gain", &ApproachParams::turn_gain, 0.0, infinity, true, "Turn gain",
+     "Turn command per radian of bearing, fraction of max wheel speed."},
+    {"slow_m", &ApproachParams::slow_m, tiny, infinity, true, "Slow down within (m)",
+     "Distance under which forward speed falls linearly to a crawl, metres."},
+    {"stop_sonar_m", &ApproachParams::stop_sonar_m, 0.0, infinity, true, "Stop at sonar (m)",
+     "Sonar range at which forward motion stops, metres."},
+    {"yield_m", &ApproachParams::yield_m, 0.0, 100.0, false, "Yield within (m)",
+     "A robot nearer the target within this range makes this one wait, metres; 0 disables."},
+};
+
+constexpr NumberField<FapParams> fap_fields[] = {
+    {"trigger_m", &FapParams::trigger_m, tiny, infinity, true, "Trigger within (m)",
+     "Distance to the target under which the pattern is stimulated, metres (at least act_m)."},
+    {"act_m", &FapParams::act_m, tiny, infinity, true, "Act within (m)",
+     "Distance at which the grip, drop or dock is attempted, metres (at most trigger_m)."},
+    {"act_bearing_rad", &FapParams::act_bearing_rad, 0.0, 3.15, true, "Act bearing (rad)",
+     "Largest |bearing| at which the attempt is made, radians."},
+    {"success_probability", &FapParams::success_probability, 0.0, 1.0, true,
+     "Success probability", "Probability that an attempt in reach succeeds."},
+    {"timeout_s", &FapParams::timeout_s, tiny, infinity, true, "Timeout (s)",
+     "Longest the pattern runs before it ends as failed, seconds."},
+    {"refractory_s", &FapParams::refractory_s, 0.0, 3600.0, false, "Refractory (s)",
+     "After a failure, seconds before the pattern may be stimulated again (default 0)."},
+};
+// Only the drop pattern has it.
+constexpr NumberField<FapParams> turn_after_field = {
+    "turn_after_s", &FapParams::turn_after_s, 0.0, 60.0, false, "Turn after (s)",
+    "After a successful drop, seconds of turning in place (default 0)."};
+
+constexpr NumberField<RechargeParams> recharge_fields[] = {
+    {"below_fraction", &RechargeParams::below_fraction, 0.0, 1.0, true, "Recharge below",
+     "Battery fraction under which a visible charger stimulates the pattern."},
+    {"full_fraction", &RechargeParams::full_fraction, 0.0, 1.0, true, "Full at",
+     "Battery fraction at which a docked robot undocks (above below_fraction)."},
+};
+
+constexpr NumberField<GlandParams> gland_fields[] = {
+    {"alpha", &GlandParams::alpha, 0.0, infinity, true, "α (stimulation rate)",
+     "Stimulation rate alpha_g: hormone released per unit of activation."},
+    {"beta", &GlandParams::beta, 0.0, 1.0, true, "β (decay rate)",
+     "Decay rate beta_g: fraction of the concentration kept each tick."},
+};
+// The words load_params puts before a gland field's range.
+const char* gland_field_words(const char* key) {
+  return std::string_view(key) == "alpha" ? " stimulation rate alpha" : " decay rate beta";
+}
+
+constexpr NumberField<ActivationSettings> activation_fields[] = {
+    {"range_m", &ActivationSettings::range_m, tiny, infinity, true, "Range (m)",
+     "Distance at and beyond which the activation is 0, metres."},
+    {"baseline", &ActivationSettings::baseline, 0.0, 1.0, true, "Baseline",
+     "Sociability: activation while a robot is in sight. Hunger: activation right after a "
+     "pickup."},
+    {"beacon", &ActivationSettings::beacon, 0.0, 1.0, true, "Beacon",
+     "Sociability: added when carrying and a lit beacon is in sight. Delivery: activation when "
+     "only a lit beacon is in sight."},
+    {"ramp_s", &ActivationSettings::ramp_s, tiny, infinity, true, "Ramp (s)",
+     "Hunger: seconds after the last pickup at which the activation reaches 1."},
+    {"below_fraction", &ActivationSettings::below_fraction, tiny, 1.0, true, "Below",
+     "Energy: battery fraction below which the robot feels a need to recharge."},
+};
+const NumberField<ActivationSettings>& activation_field(std::string_view key) {
+  for (const auto& field : activation_fields)
+    if (key == field.key) return field;
+  throw std::logic_error("no activation field " + std::string(key));
+}
+// The settings each activation function reads, besides "function".
+std::vector<const char*> activation_keys(ActivationFunction function) {
+  switch (function) {
+    case ActivationFunction::sonar_proximity:
+    case ActivationFunction::robot_proximity:
+      return {"range_m"};
+    case ActivationFunction::sociability:
+      return {"baseline", "beacon"};
+    case ActivationFunction::hunger:
+      return {"baseline", "ramp_s"};
+    case ActivationFunction::energy:
+      return {"below_fraction"};
+    case ActivationFunction::delivery:
+      return {"beacon"};
+  }
+  return {};
+}
+constexpr ActivationFunction activation_functions[] = {
+    ActivationFunction::sonar_proximity, ActivationFunction::robot_proximity,
+    ActivationFunction::sociability,     ActivationFunction::hunger,
+    ActivationFunction::energy,          ActivationFunction::delivery};
+
+// Reads `fields` of `object` at `path` into `out`: required ones always,
+// optional ones when present; with `only`, any other key is a problem.
+template <class Owner, std::size_t N>
+void read_fields(Reader& r, const json& object, const std::string& path,
+                 const NumberField<Owner> (&fields)[N], Owner& out, bool only = false) {
+  if (only)
+    for (auto it = object.begin(); it != object.end(); ++it) {
+      bool known = false;
+      for (const auto& field : fields) known = known || it.key() == field.key;
+      if (!known) r.problem(path + "/" + it.key(), "is not a known field");
+    }
+  for (const auto& field : fields)
+    if (field.required || object.contains(field.key))
+      out.*field.member = r.number(object, path, field.key, field.minimum, field.maximum);
+}
+
+// Taxes and training are read inline; their limits are named here for the schema.
+constexpr double echo_hold_max = 0.99;
+constexpr std::size_t max_glands = 8;
+constexpr std::size_t max_network_inputs = 16;
+constexpr std::size_t max_network_hidden = 64;
+constexpr std::size_t max_network_outputs = 16;
+constexpr std::size_t max_training_seed = std::size_t{1} << 31;
+constexpr std::size_t max_training_epochs = 1000000;
+constexpr std::size_t max_training_samples = 100000;
+constexpr double min_learning_rate = 1e-9;
+constexpr double max_learning_rate = 10.0;
+constexpr double max_constant_concentration = 1e6;
+
 bool parse_activation_function(const std::string& text, ActivationFunction& out) {
-  for (auto f : {ActivationFunction::sonar_proximity, ActivationFunction::robot_proximity,
-                 ActivationFunction::sociability, ActivationFunction::hunger,
-                 ActivationFunction::energy, ActivationFunction::delivery}) {
+  for (auto f : activation_functions) {
     if (text == activation_function_name(f)) {
       out = f;
       return true;
@@ -202,30 +363,17 @@ void read_activation(Reader& r, const json& gland, const std::string& path,
   }
   if (function.empty()) return;
   const std::string who = "gland '" + gland_name + "'";
-  switch (out.function) {
-    case ActivationFunction::sonar_proximity:
-    case ActivationFunction::robot_proximity:
-      r.only_keys(*a, apath, {"function", "range_m"});
-      out.range_m = r.number(*a, apath, "range_m", 1e-6, infinity, 1.0, who);
-      break;
-    case ActivationFunction::sociability:
-      r.only_keys(*a, apath, {"function", "baseline", "beacon"});
-      out.baseline = r.number(*a, apath, "baseline", 0.0, 1.0, 0.0, who);
-      out.beacon = r.number(*a, apath, "beacon", 0.0, 1.0, 0.0, who);
-      break;
-    case ActivationFunction::hunger:
-      r.only_keys(*a, apath, {"function", "baseline", "ramp_s"});
-      out.baseline = r.number(*a, apath, "baseline", 0.0, 1.0, 0.0, who);
-      out.ramp_s = r.number(*a, apath, "ramp_s", 1e-6, infinity, 60.0, who);
-      break;
-    case ActivationFunction::energy:
-      r.only_keys(*a, apath, {"function", "below_fraction"});
-      out.below_fraction = r.number(*a, apath, "below_fraction", 1e-6, 1.0, 0.5, who);
-      break;
-    case ActivationFunction::delivery:
-      r.only_keys(*a, apath, {"function", "beacon"});
-      out.beacon = r.number(*a, apath, "beacon", 0.0, 1.0, 0.0, who);
-      break;
+  const auto keys = activation_keys(out.function);
+  for (auto it = a->begin(); it != a->end(); ++it) {
+    bool known = it.key() == "function";
+    for (const char* k : keys) known = known || it.key() == k;
+    if (!known) r.problem(apath + "/" + it.key(), "is not a known field");
+  }
+  const ActivationSettings defaults;
+  for (const char* key : keys) {
+    const auto& field = activation_field(key);
+    out.*field.member = r.number(*a, apath, field.key, field.minimum, field.maximum,
+                                 defaults.*field.member, who);
   }
 }
 
@@ -240,12 +388,13 @@ std::vector<GlandParams> read_glands(Reader& r, const json& document) {
     r.problem("/glands", "must be an array, not " + type_name(*it));
     return glands;
   }
-  if (it->empty() || it->size() > 8) {
-    r.problem("/glands", "must hold 1 to 8 glands, got " + std::to_string(it->size()));
+  if (it->empty() || it->size() > max_glands) {
+    r.problem("/glands", "must hold 1 to " + std::to_string(max_glands) + " glands, got " +
+                             std::to_string(it->size()));
     if (it->empty()) return glands;
   }
   std::set<std::string> seen;
-  for (std::size_t i = 0; i < it->size() && i < 8; ++i) {
+  for (std::size_t i = 0; i < it->size() && i < max_glands; ++i) {
     const json& g = (*it)[i];
     const std::string path = "/glands/" + std::to_string(i);
     GlandParams gland;
@@ -272,8 +421,9 @@ std::vector<GlandParams> read_glands(Reader& r, const json& document) {
     } else if (!stim.empty()) {
       r.problem(path + "/stimulation", who + ": must be \"eq1\" or \"eq6\", got \"" + stim + "\"");
     }
-    gland.alpha = r.number(g, path, "alpha", 0.0, infinity, 0.0, who + " stimulation rate alpha");
-    gland.beta = r.number(g, path, "beta", 0.0, 1.0, 0.0, who + " decay rate beta");
+    for (const auto& field : gland_fields)
+      gland.*field.member = r.number(g, path, field.key, field.minimum, field.maximum, 0.0,
+                                     who + gland_field_words(field.key));
     read_activation(r, g, path, gland.name, gland.activation);
     glands.push_back(std::move(gland));
   }
@@ -288,13 +438,13 @@ void read_network(Reader& r, const json& taxis, const std::string& path, Taxis w
   if (n) {
     const std::string npath = path + "/network";
     r.only_keys(*n, npath, {"inputs", "hidden", "outputs", "hidden_weights", "output_weights"});
-    net.inputs = r.count(*n, npath, "inputs", 1, 16);
+    net.inputs = r.count(*n, npath, "inputs", 1, max_network_inputs);
     if (net.inputs != 0 && net.inputs != taxis_input_count(which))
       r.problem(npath + "/inputs", std::string(taxis_name(which)) + " takes " +
                                        std::to_string(taxis_input_count(which)) + " inputs, got " +
                                        std::to_string(net.inputs));
-    net.hidden = r.count(*n, npath, "hidden", 1, 64);
-    net.outputs = r.count(*n, npath, "outputs", 1, 16);
+    net.hidden = r.count(*n, npath, "hidden", 1, max_network_hidden);
+    net.outputs = r.count(*n, npath, "outputs", 1, max_network_outputs);
     if (net.outputs != 0 && net.outputs != network_output_count)
       r.problem(npath + "/outputs",
                 "must be 2 (left and right motor), got " + std::to_string(net.outputs));
@@ -332,23 +482,18 @@ void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
   *out_object = f;
   if (!f) return;
   const std::string path = std::string("/faps/") + key;
-  std::vector<const char*> known = {"trigger_m",           "act_m",     "act_bearing_rad",
-                                    "success_probability", "timeout_s", "refractory_s"};
+  std::vector<const char*> known;
+  for (const auto& field : fap_fields) known.push_back(field.key);
   known.insert(known.end(), extra_keys.begin(), extra_keys.end());
   for (auto it = f->begin(); it != f->end(); ++it) {
     bool found = false;
     for (const char* k : known) found = found || it.key() == k;
     if (!found) r.problem(path + "/" + it.key(), "is not a known field");
   }
-  fap.trigger_m = r.number(*f, path, "trigger_m", 1e-6, infinity);
-  fap.act_m = r.number(*f, path, "act_m", 1e-6, infinity);
-  fap.act_bearing_rad = r.number(*f, path, "act_bearing_rad", 0.0, 3.15);
-  fap.success_probability = r.number(*f, path, "success_probability", 0.0, 1.0);
-  fap.timeout_s = r.number(*f, path, "timeout_s", 1e-6, infinity);
-  if (f->contains("refractory_s"))
-    fap.refractory_s = r.number(*f, path, "refractory_s", 0.0, 3600.0);
-  if (f->contains("turn_after_s"))
-    fap.turn_after_s = r.number(*f, path, "turn_after_s", 0.0, 60.0);
+  read_fields(r, *f, path, fap_fields, fap);
+  if (f->contains(turn_after_field.key))
+    fap.*turn_after_field.member = r.number(*f, path, turn_after_field.key,
+                                            turn_after_field.minimum, turn_after_field.maximum);
   if (fap.act_m > fap.trigger_m)
     r.problem(path + "/act_m", "must not exceed trigger_m (" + Reader::format(fap.trigger_m) + ")");
 }
@@ -411,9 +556,248 @@ void read_ablation(Reader& r, const json& a, const std::vector<GlandParams>& gla
     }
     for (std::size_t g = 0; g < glands.size(); ++g)
       out.constant_concentration[g] =
-          r.number(*c, "/ablation/constant_hormones", glands[g].name.c_str(), 0.0, 1e6, 0.0,
+          r.number(*c, "/ablation/constant_hormones", glands[g].name.c_str(), 0.0,
+                   max_constant_concentration, 0.0,
                    "gland '" + glands[g].name + "' constant concentration");
   }
+}
+
+// The JSON Schema of one number field: its range as load_params checks it
+// (an unbounded maximum is left out).
+template <class Owner>
+json number_schema(const NumberField<Owner>& field) {
+  json schema = {{"type", "number"},
+                 {"title", field.title},
+                 {"description", field.description},
+                 {"minimum", field.minimum}};
+  if (field.maximum != infinity) schema["maximum"] = field.maximum;
+  // An optional field left out keeps the value the struct starts with.
+  if (!field.required) schema["default"] = Owner{}.*field.member;
+  return schema;
+}
+
+template <class Owner, std::size_t N>
+json object_schema(const char* title, const char* description,
+                   const NumberField<Owner> (&fields)[N]) {
+  json schema = {{"type", "object"},
+                 {"title", title},
+                 {"description", description},
+                 {"additionalProperties", false},
+                 {"properties", json::object()},
+                 {"required", json::array()}};
+  for (const auto& field : fields) {
+    schema["properties"][field.key] = number_schema(field);
+    if (field.required) schema["required"].push_back(field.key);
+  }
+  return schema;
+}
+
+json integer_schema(const char* title, const char* description, std::size_t minimum,
+                    std::size_t maximum) {
+  return {{"type", "integer"},
+          {"title", title},
+          {"description", description},
+          {"minimum", minimum},
+          {"maximum", maximum}};
+}
+
+json matrix_schema(const char* description) {
+  return {{"type", "array"},
+          {"description", description},
+          {"items", {{"type", "array"}, {"items", {{"type", "number"}}}}}};
+}
+
+json build_params_schema() {
+  // Glands: one variant per activation function, each naming only the
+  // settings that function reads.
+  json activation_variants = json::array();
+  for (const auto function : activation_functions) {
+    json variant = {{"type", "object"},
+                    {"title", std::string(activation_function_name(function))},
+                    {"additionalProperties", false},
+                    {"required", {"function"}},
+                    {"properties",
+                     {{"function", {{"const", std::string(activation_function_name(function))}}}}}};
+    for (const char* key : activation_keys(function)) {
+      variant["properties"][key] = number_schema(activation_field(key));
+      variant["required"].push_back(key);
+    }
+    activation_variants.push_back(std::move(variant));
+  }
+  json function_names = json::array();
+  for (const auto function : activation_functions)
+    function_names.push_back(std::string(activation_function_name(function)));
+
+  json gland = {{"type", "object"},
+                {"title", "Gland"},
+                {"additionalProperties", false},
+                {"required", {"name", "activation", "stimulation"}},
+                {"properties",
+                 {{"name",
+                   {{"type", "string"},
+                    {"title", "Name"},
+                    {"description", "Short snake_case name, unique among the glands."},
+                    {"pattern", "^[a-z][a-z0-9_]{0,23}$"}}},
+                  {"stimulation",
+                   {{"enum", {"eq1", "eq6"}},
+                    {"title", "Stimulation"},
+                    {"description", "eq1: R = alpha * a; eq6 (negative feedback): R = alpha * a / "
+                                    "(1 + c)."}}},
+                  {"activation",
+                   {{"type", "object"},
+                    {"title", "Activation"},
+                    {"description", "The activation function a_g(t) and its settings "
+                                    "(docs/model.md)."},
+                    {"properties", {{"function", {{"enum", function_names}}}}},
+                    {"required", {"function"}},
+                    {"oneOf", activation_variants}}}}}};
+  for (const auto& field : gland_fields) {
+    gland["properties"][field.key] = number_schema(field);
+    gland["required"].push_back(field.key);
+  }
+
+  json fap = object_schema("Fixed action pattern", "Reach, timing and success of a pattern.",
+                           fap_fields);
+  json pickup = fap;
+  pickup["title"] = "Pickup";
+  json drop = fap;
+  drop["title"] = "Drop";
+  drop["properties"][turn_after_field.key] = number_schema(turn_after_field);
+  json recharge = fap;
+  recharge["title"] = "Recharge";
+  for (const auto& field : recharge_fields) {
+    recharge["properties"][field.key] = number_schema(field);
+    recharge["required"].push_back(field.key);
+  }
+
+  json taxes = {{"type", "object"},
+                {"title", "Taxes"},
+                {"description", "The six hormone-modulated networks (section 3.1.2)."},
+                {"additionalProperties", false},
+                {"properties", json::object()},
+                {"required", json::array()}};
+  for (std::size_t i = 0; i < taxis_count; ++i) {
+    const auto which = static_cast<Taxis>(i);
+    const std::string name(taxis_name(which));
+    const auto inputs = taxis_input_count(which);
+    json taxis = {
+        {"type", "object"},
+        {"title", name},
+        {"additionalProperties", false},
+        {"required", {"range_m", "network", "sensitivity"}},
+        {"properties",
+         {{"range_m",
+           {{"type", "number"},
+            {"title", "Range (m)"},
+            {"description", "Distance normalisation of the inputs, metres."},
+            {"minimum", tiny}}},
+          {"network",
+           {{"type", "object"},
+            {"additionalProperties", false},
+            {"required", {"inputs", "hidden", "outputs", "hidden_weights", "output_weights"}},
+            {"properties",
+             {{"inputs", integer_schema("Inputs", "Network inputs of this taxis.", inputs, inputs)},
+              {"hidden",
+               integer_schema("Hidden neurons", "Size of the tanh layer.", 1, max_network_hidden)},
+              {"outputs", integer_schema("Outputs", "Left and right motor.", network_output_count,
+                                         network_output_count)},
+              {"hidden_weights", matrix_schema("hidden x (inputs + 1), bias in column 0.")},
+              {"output_weights", matrix_schema("outputs x (hidden + 1), bias in column 0.")}}}}},
+          {"sensitivity",
+           {{"type", "object"},
+            {"description", "{\"gland\": NAME} (eq. 5) or {\"input\": [[..]], \"hidden\": "
+                            "[[..]]} (eq. 4)."},
+            {"oneOf",
+             {{{"additionalProperties", false},
+               {"required", {"gland"}},
+               {"properties", {{"gland", {{"type", "string"}}}}}},
+              {{"additionalProperties", false},
+               {"required", {"input", "hidden"}},
+               {"properties",
+                {{"input", matrix_schema("(inputs + 1) x glands.")},
+                 {"hidden", matrix_schema("(hidden + 1) x glands.")}}}}}}}}}}};
+    if (which == Taxis::obstacle_avoid) {
+      taxis["properties"]["echo_hold"] = {
+          {"type", "number"},
+          {"title", "Echo hold"},
+          {"description", "Each sonar nearness is held as max(now, echo_hold * last tick's)."},
+          {"minimum", 0.0},
+          {"maximum", echo_hold_max}};
+      taxis["required"].push_back("echo_hold");
+    }
+    taxes["properties"][name] = std::move(taxis);
+    taxes["required"].push_back(name);
+  }
+
+  json behaviours = json::array();
+  for (std::size_t b = 0; b < behaviour_count; ++b)
+    behaviours.push_back(std::string(behaviour_name(static_cast<Behaviour>(b))));
+
+  return {
+      {"$schema", "https://json-schema.org/draft/2020-12/schema"},
+      {"$id", "/api/params/schema"},
+      {"title", "Controller parameters"},
+      {"description",
+       "The parameter document of GET /api/params/default; an experiment's \"params\" is a "
+       "merge patch (RFC 7386) of it, and the patched document must validate. Checks the "
+       "schema cannot state are made by the server too: act_m <= trigger_m, full_fraction > "
+       "below_fraction, gland names unique, a reduced sensitivity names a declared gland, "
+       "weight matrices of the stated shape."},
+      {"type", "object"},
+      {"additionalProperties", false},
+      {"required", {"version", "glands", "wander", "taxes", "approach", "faps", "training"}},
+      {"properties",
+       {{"version", {{"const", params_version}, {"title", "Schema version"}}},
+        {"glands",
+         {{"type", "array"},
+          {"title", "Glands"},
+          {"description", "Every gland, in order (trace columns a_NAME, c_NAME). A merge "
+                          "patch replaces the array whole."},
+          {"minItems", 1},
+          {"maxItems", max_glands},
+          {"items", gland}}},
+        {"wander", object_schema("Wander", "Forward drive and a random-walk turn, both damped by "
+                                           "hormones.",
+                                 wander_fields)},
+        {"taxes", taxes},
+        {"approach",
+         object_schema("Approach", "The approach phase shared by every fixed action pattern.",
+                       approach_fields)},
+        {"faps",
+         {{"type", "object"},
+          {"title", "Fixed action patterns"},
+          {"additionalProperties", false},
+          {"required", {"pickup", "drop", "recharge"}},
+          {"properties", {{"pickup", pickup}, {"drop", drop}, {"recharge", recharge}}}}},
+        {"training",
+         {{"type", "object"},
+          {"title", "Training"},
+          {"description", "How the network weights were trained (endoswarm train)."},
+          {"additionalProperties", false},
+          {"required", {"seed", "epochs", "samples", "learning_rate"}},
+          {"properties",
+           {{"seed", integer_schema("Seed", "Training seed.", 0, max_training_seed)},
+            {"epochs", integer_schema("Epochs", "Training epochs.", 1, max_training_epochs)},
+            {"samples", integer_schema("Samples", "Samples per epoch.", 1, max_training_samples)},
+            {"learning_rate",
+             {{"type", "number"},
+              {"title", "Learning rate"},
+              {"minimum", min_learning_rate},
+              {"maximum", max_learning_rate}}}}}}},
+        {"ablation",
+         {{"type", "object"},
+          {"title", "Ablation"},
+          {"description", "Behaviours switched off and hormones held constant; absent means "
+                          "the full model."},
+          {"additionalProperties", false},
+          {"properties",
+           {{"disabled",
+             {{"type", "array"}, {"uniqueItems", true}, {"items", {{"enum", behaviours}}}}},
+            {"constant_hormones",
+             {{"type", {"object", "null"}},
+              {"description", "Every gland's constant concentration, by gland name."},
+              {"additionalProperties",
+               {{"type", "number"}, {"minimum", 0.0}, {"maximum", max_constant_concentration}}}}}}}}}}}};
 }
 
 }  // namespace
@@ -483,26 +867,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
   params->glands = read_glands(r, document);
 
   if (const json* w = r.object(document, "", "wander")) {
-    r.only_keys(*w, "/wander",
-                {"forward_fraction", "turn_jitter_fraction", "turn_max_fraction", "hormone_damping",
-                 "restless_s", "restless_turn_fraction", "restless_turn_s", "look_around_s",
-                 "look_around_every_s", "still_fraction"});
-    auto& wander = params->wander;
-    wander.forward_fraction = r.number(*w, "/wander", "forward_fraction", 0.0, 1.0);
-    wander.turn_jitter_fraction = r.number(*w, "/wander", "turn_jitter_fraction", 0.0, 1.0);
-    wander.turn_max_fraction = r.number(*w, "/wander", "turn_max_fraction", 0.0, 1.0);
-    wander.hormone_damping = r.number(*w, "/wander", "hormone_damping", 0.0, infinity);
-    wander.restless_s = r.number(*w, "/wander", "restless_s", 0.0, infinity);
-    wander.restless_turn_fraction = r.number(*w, "/wander", "restless_turn_fraction", 0.0, 1.0);
-    // Optional (added to schema version 1 later; files without it keep 2 s).
-    if (w->contains("restless_turn_s"))
-      wander.restless_turn_s = r.number(*w, "/wander", "restless_turn_s", 0.0, 60.0);
-    if (w->contains("look_around_s"))
-      wander.look_around_s = r.number(*w, "/wander", "look_around_s", 0.0, 60.0);
-    if (w->contains("still_fraction"))
-      wander.still_fraction = r.number(*w, "/wander", "still_fraction", 0.0, 1.0);
-    if (w->contains("look_around_every_s"))
-      wander.look_around_every_s = r.number(*w, "/wander", "look_around_every_s", 0.0, 3600.0);
+    read_fields(r, *w, "/wander", wander_fields, params->wander, true);
   }
 
   if (const json* t = r.object(document, "", "taxes")) {
@@ -515,11 +880,11 @@ std::shared_ptr<const Params> load_params(const json& document) {
       const std::string path = "/taxes/" + key;
       if (which == Taxis::obstacle_avoid) {
         r.only_keys(*taxis, path, {"range_m", "sensitivity", "network", "echo_hold"});
-        params->taxes[i].echo_hold = r.number(*taxis, path, "echo_hold", 0.0, 0.99);
+        params->taxes[i].echo_hold = r.number(*taxis, path, "echo_hold", 0.0, echo_hold_max);
       } else {
         r.only_keys(*taxis, path, {"range_m", "sensitivity", "network"});
       }
-      params->taxes[i].range_m = r.number(*taxis, path, "range_m", 1e-6, infinity, 1.0);
+      params->taxes[i].range_m = r.number(*taxis, path, "range_m", tiny, infinity, 1.0);
       read_network(r, *taxis, path, which, params->glands, params->taxes[i].network);
     }
     r.only_keys(
@@ -528,14 +893,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
   }
 
   if (const json* a = r.object(document, "", "approach")) {
-    r.only_keys(*a, "/approach",
-                {"speed_fraction", "turn_gain", "slow_m", "stop_sonar_m", "yield_m"});
-    params->approach.speed_fraction = r.number(*a, "/approach", "speed_fraction", 0.0, 1.0);
-    params->approach.turn_gain = r.number(*a, "/approach", "turn_gain", 0.0, infinity);
-    params->approach.slow_m = r.number(*a, "/approach", "slow_m", 1e-6, infinity);
-    params->approach.stop_sonar_m = r.number(*a, "/approach", "stop_sonar_m", 0.0, infinity);
-    if (a->contains("yield_m"))
-      params->approach.yield_m = r.number(*a, "/approach", "yield_m", 0.0, 100.0);
+    read_fields(r, *a, "/approach", approach_fields, params->approach, true);
   }
 
   if (const json* f = r.object(document, "", "faps")) {
@@ -547,10 +905,7 @@ std::shared_ptr<const Params> load_params(const json& document) {
     read_fap(r, *f, "recharge", params->recharge.fap, {"below_fraction", "full_fraction"},
              &recharge);
     if (recharge) {
-      params->recharge.below_fraction =
-          r.number(*recharge, "/faps/recharge", "below_fraction", 0.0, 1.0);
-      params->recharge.full_fraction =
-          r.number(*recharge, "/faps/recharge", "full_fraction", 0.0, 1.0);
+      read_fields(r, *recharge, "/faps/recharge", recharge_fields, params->recharge);
       if (params->recharge.full_fraction <= params->recharge.below_fraction &&
           recharge->contains("full_fraction") && recharge->contains("below_fraction"))
         r.problem("/faps/recharge/full_fraction", "must exceed below_fraction");
@@ -559,10 +914,11 @@ std::shared_ptr<const Params> load_params(const json& document) {
 
   if (const json* t = r.object(document, "", "training")) {
     r.only_keys(*t, "/training", {"seed", "epochs", "samples", "learning_rate"});
-    params->training.seed = r.count(*t, "/training", "seed", 0, 1u << 31);
-    params->training.epochs = r.count(*t, "/training", "epochs", 1, 1000000);
-    params->training.samples = r.count(*t, "/training", "samples", 1, 100000);
-    params->training.learning_rate = r.number(*t, "/training", "learning_rate", 1e-9, 10.0, 0.01);
+    params->training.seed = r.count(*t, "/training", "seed", 0, max_training_seed);
+    params->training.epochs = r.count(*t, "/training", "epochs", 1, max_training_epochs);
+    params->training.samples = r.count(*t, "/training", "samples", 1, max_training_samples);
+    params->training.learning_rate =
+        r.number(*t, "/training", "learning_rate", min_learning_rate, max_learning_rate, 0.01);
   }
 
   if (auto a = document.find("ablation"); a != document.end())
@@ -607,6 +963,11 @@ std::vector<std::string> gland_names(const Params& params) {
 
 const nlohmann::json& params_document(const Params& params) {
   return params.document;
+}
+
+const nlohmann::json& params_schema() {
+  static const json schema = build_params_schema();
+  return schema;
 }
 
 }  // namespace endoswarm::controller

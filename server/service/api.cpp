@@ -218,6 +218,7 @@ class Routes {
   Response list_scenarios();
   Response get_scenario();
   Response default_params();
+  Response params_schema();
   Response health();
   Response openapi();
   Response metrics();
@@ -256,6 +257,7 @@ const std::vector<Routes::Route>& Routes::table() {
       {"/api/scenarios", v::get, &Routes::list_scenarios},
       {"/api/scenarios/{name}", v::get, &Routes::get_scenario},
       {"/api/params/default", v::get, &Routes::default_params},
+      {"/api/params/schema", v::get, &Routes::params_schema},
       {"/api/health", v::get, &Routes::health},
       {"/api/openapi.json", v::get, &Routes::openapi},
       {"/metrics", v::get, &Routes::metrics},
@@ -1006,6 +1008,10 @@ Response Routes::get_scenario() {
 
 Response Routes::default_params() {
   return json_response(request_, controller::default_params_json());
+}
+
+Response Routes::params_schema() {
+  return json_response(request_, controller::params_schema());
 }
 
 Response Routes::health() {

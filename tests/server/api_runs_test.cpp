@@ -167,6 +167,7 @@ TEST_F(Runs, OpenApiDocumentsEveryEndpoint) {
       {"/api/scenarios", "get"},
       {"/api/scenarios/{name}", "get"},
       {"/api/params/default", "get"},
+      {"/api/params/schema", "get"},
       {"/api/health", "get"},
       {"/api/openapi.json", "get"}};
   for (const auto& [path, method] : endpoints) {
@@ -191,7 +192,7 @@ TEST_F(Runs, OpenApiPathsAreExactlyTheRoutersRoutes) {
                    [](unsigned char c) { return char(std::tolower(c)); });
     routed.insert({method, path});
   }
-  EXPECT_GE(routed.size(), 16u);
+  EXPECT_GE(routed.size(), 17u);
   EXPECT_EQ(documented, routed);
 }
 

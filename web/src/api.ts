@@ -163,6 +163,7 @@ export const api = {
   events: (id: number) =>
     request<{ run_id: number; events: { t_s: number; robot: number; kind: string; success: boolean }[] }>("GET", `api/runs/${id}/events`),
   paramsDefault: () => request<Record<string, unknown>>("GET", "api/params/default"),
+  paramsSchema: () => request<Record<string, unknown>>("GET", "api/params/schema"),
   resultsCsvUrl: (id: number) => `api/experiments/${id}/results.csv`,
 };
 

@@ -345,8 +345,35 @@ describe("run view and states", () => {
     await page.click("#params-details summary");
     await page.waitForSelector("#param-faps-pickup-success_probability");
     const { body: defaults } = await api("GET", "api/params/default");
-    const numbers = (o) => Object.values(o).reduce((n, v) => n + (typeof v === "number" ? 1 : v && typeof v === "object" && !Array.isArray(v) ? numbers(v) : 0), 0);
-    assert.equal(Number(await attribute("#params-form", "data-inputs")), defaults.glands.length * 2 + numbers(defaults.faps) + numbers(defaults.wander));
+    const { body: schema } = await api("GET", "api/params/schema");
+    // The inputs are the schema's: one per number field of faps and wander
+    // (optional ones too), and α and β of each gland.
+    const numberFields = (node) => Object.values(node.properties ?? {}).reduce((n, f) => n + (f.type === "number" ? 1 : f.type === "object" ? numberFields(f) : 0), 0);
+    const expected = defaults.glands.length * 2 + numberFields(schema.properties.faps) + numberFields(schema.properties.wander);
+    assert.equal(Number(await attribute("#params-form", "data-inputs")), expected);
+    assert.ok(expected >= 12 + 19 + 10, `${expected} inputs`);
+    const glandSchema = schema.properties.glands.items.properties;
+    for (const [selector, field] of [
+      ["#param-glands-0-beta", glandSchema.beta],
+      ["#param-glands-0-alpha", glandSchema.alpha],
+      ["#param-faps-drop-success_probability", schema.properties.faps.properties.drop.properties.success_probability],
+      ["#param-faps-drop-turn_after_s", schema.properties.faps.properties.drop.properties.turn_after_s],
+      ["#param-wander-look_around_every_s", schema.properties.wander.properties.look_around_every_s],
+    ]) {
+      assert.equal(await attribute(selector, "min"), field.minimum === undefined ? null : String(field.minimum), `${selector} min`);
+      assert.equal(await attribute(selector, "max"), field.maximum === undefined ? null : String(field.maximum), `${selector} max`);
+      assert.equal(await page.locator(`label[for="${selector.slice(1)}"]`).innerText().then((t) => t.endsWith(field.title)), true, `${selector} labelled with the schema's title`);
+    }
+    assert.equal(await attribute("#param-glands-0-alpha", "max"), null, "alpha is unbounded");
+    // A field the defaults leave out shows the schema's default, and sends nothing until set.
+    const still = schema.properties.wander.properties.still_fraction;
+    assert.equal(await page.locator("#param-wander-still_fraction").inputValue(), "");
+    assert.equal(await attribute("#param-wander-still_fraction", "placeholder"), `${still.default} (default)`);
+    // Outside the schema's range: marked invalid before the server is asked.
+    await page.fill("#param-glands-0-beta", String(glandSchema.beta.maximum + 0.5));
+    assert.equal(await attribute("#param-glands-0-beta", "aria-invalid"), "true");
+    await page.fill("#param-glands-0-beta", String(defaults.glands[0].beta));
+    assert.equal(await attribute("#param-glands-0-beta", "aria-invalid"), null);
     const hunger = defaults.glands.findIndex((g) => g.name === "hunger");
     await page.fill("#param-faps-pickup-success_probability", "0.5");
     await page.fill(`#param-glands-${hunger}-alpha`, "0.7");

@@ -256,6 +256,10 @@ const std::shared_ptr<const Params>& default_params();
 /// The built-in default.json as a JSON document.
 const nlohmann::json& default_params_json();
 
+/// A JSON Schema (draft 2020-12) of the parameter document, built from the
+/// same field tables load_params checks against (GET /api/params/schema).
+const nlohmann::json& params_schema();
+
 /// default.json with `overrides` applied as an RFC 7386 merge patch, validated.
 std::shared_ptr<const Params> params_with_overrides(const nlohmann::json& overrides);
 
