@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <limits>
 #include <utility>
@@ -67,6 +68,12 @@ struct RunChannel {
   std::atomic<double> configured_speed{-1.0};
   Clock::time_point last_frame{};
   Clock::time_point last_progress{};
+  // A viewer's pause (under `mutex`): the worker waits on `pause_changed` before
+  // each tick while `paused`, and lets one tick through per pending step.
+  std::atomic<bool> paused{false};
+  int pending_steps = 0;
+  Clock::time_point paused_at{};
+  std::condition_variable pause_changed;
 };
 
 SharedMessage make_message(std::string_view type, const nlohmann::json& body) {
@@ -87,7 +94,52 @@ class ChannelObserver final : public sim::RunObserver {
             std::chrono::duration<double>(options.frame_interval_s))),
         progress_interval_(std::chrono::duration_cast<Clock::duration>(
             std::chrono::duration<double>(options.progress_interval_s))),
-        frame_interval_s_(options.frame_interval_s) {}
+        frame_interval_s_(options.frame_interval_s),
+        max_pause_(std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(options.max_pause_s))),
+        max_pause_s_(options.max_pause_s) {}
+
+  sim::Hold hold(double t_s, const std::function<const nlohmann::json&()>& frame,
+                 const std::atomic<bool>* cancel) override {
+    if (!channel_->paused.load(std::memory_order_relaxed)) return sim::Hold::none;
+    const auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
+    std::unique_lock lock(channel_->mutex);
+    if (!channel_->paused.load() || channel_->subscribers.empty()) return sim::Hold::none;
+    if (!held_) {
+      // Held from this tick on: every viewer learns where, and sees that frame.
+      held_ = true;
+      auto message = make_message("paused", {{"run", channel_->run_id},
+                                             {"t_s", t_s},
+                                             {"max_pause_s", max_pause_s_}});
+      auto state = splice_message("frame", channel_->run_id, frame().dump());
+      channel_->latest_frame = state;
+      deliver_to_all(channel_->subscribers, [&](LiveSubscriber& subscriber) {
+        subscriber.deliver_message(message);
+        subscriber.deliver_frame(channel_->run_id, state);
+      });
+    }
+    while (channel_->paused.load() && channel_->pending_steps == 0 && !cancelled()) {
+      if (Clock::now() - channel_->paused_at >= max_pause_) {
+        channel_->paused.store(false);
+        auto message =
+            make_message("resumed", {{"run", channel_->run_id},
+                                     {"reason", "time limit"},
+                                     {"max_pause_s", max_pause_s_}});
+        deliver_to_all(channel_->subscribers,
+                       [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
+        break;
+      }
+      // Short waits: a cancel (which sets no condition) stays prompt.
+      channel_->pause_changed.wait_for(lock, std::chrono::milliseconds(50));
+    }
+    if (channel_->paused.load() && channel_->pending_steps > 0 && !cancelled()) {
+      --channel_->pending_steps;
+      stepping_ = true;
+      return sim::Hold::step;
+    }
+    held_ = false;
+    return sim::Hold::resumed;
+  }
 
   double frame_interval_s() const override { return frame_interval_s_; }
   // A run submitted unpaced (0) stays so; a paced one follows its viewers' set_speed.
@@ -113,7 +165,10 @@ class ChannelObserver final : public sim::RunObserver {
     const auto now = Clock::now();
     {
       std::lock_guard lock(channel_->mutex);
-      if (channel_->subscribers.empty() || now - channel_->last_frame < frame_interval_) return;
+      // A step's frame goes at once, whatever the frame interval.
+      const bool step = std::exchange(stepping_, false);
+      if (channel_->subscribers.empty() || (!step && now - channel_->last_frame < frame_interval_))
+        return;
       channel_->last_frame = now;
     }
     // Serialise outside the lock: the only costly step, done once for every viewer.
@@ -162,6 +217,11 @@ class ChannelObserver final : public sim::RunObserver {
   Clock::duration frame_interval_;
   Clock::duration progress_interval_;
   double frame_interval_s_;
+  Clock::duration max_pause_;
+  double max_pause_s_;
+  // Worker-thread state: the viewers were told the run is held; the next frame is a step's.
+  bool held_ = false;
+  bool stepping_ = false;
 };
 
 bool is_finished_status(const nlohmann::json& state) {
@@ -356,15 +416,9 @@ std::optional<std::string> LiveHub::set_speed(std::int64_t run_id, double speed,
                   options_.min_live_speed, options_.max_live_speed);
     return std::string(range);
   }
-  std::shared_ptr<RunChannel> channel;
-  {
-    std::lock_guard lock(mutex_);
-    const auto subscribed = subscriptions_.find(subscriber);
-    if (subscribed == subscriptions_.end() || !subscribed->second.count({'r', run_id}))
-      return "subscribe to run " + std::to_string(run_id) + " before setting its speed";
-    if (auto found = runs_.find(run_id); found != runs_.end()) channel = found->second;
-  }
-  if (!channel) return "run " + std::to_string(run_id) + " is not running";
+  std::string problem;
+  const auto channel = watched_channel(run_id, subscriber, "setting its speed", problem);
+  if (!channel) return problem;
   std::lock_guard lock(channel->mutex);
   if (!channel->started) return "run " + std::to_string(run_id) + " has not started yet";
   if (channel->configured_speed.load(std::memory_order_relaxed) == 0.0)
@@ -374,6 +428,67 @@ std::optional<std::string> LiveHub::set_speed(std::int64_t run_id, double speed,
   auto message = make_message("speed", {{"run", run_id}, {"speed", speed}});
   deliver_to_all(channel->subscribers,
                  [&](LiveSubscriber& each) { each.deliver_message(message); });
+  return std::nullopt;
+}
+
+std::shared_ptr<RunChannel> LiveHub::watched_channel(std::int64_t run_id,
+                                                     const LiveSubscriber* subscriber,
+                                                     const char* what, std::string& problem) {
+  std::shared_ptr<RunChannel> channel;
+  {
+    std::lock_guard lock(mutex_);
+    const auto subscribed = subscriptions_.find(subscriber);
+    if (subscribed == subscriptions_.end() || !subscribed->second.count({'r', run_id})) {
+      problem = "subscribe to run " + std::to_string(run_id) + " before " + what;
+      return nullptr;
+    }
+    if (auto found = runs_.find(run_id); found != runs_.end()) channel = found->second;
+  }
+  if (!channel) problem = "run " + std::to_string(run_id) + " is not running";
+  return channel;
+}
+
+std::optional<std::string> LiveHub::pause(std::int64_t run_id, const LiveSubscriber* subscriber) {
+  std::string problem;
+  const auto channel = watched_channel(run_id, subscriber, "pausing it", problem);
+  if (!channel) return problem;
+  std::lock_guard lock(channel->mutex);
+  if (!channel->started) return "run " + std::to_string(run_id) + " has not started yet";
+  if (!channel->paused.exchange(true)) {
+    channel->paused_at = Clock::now();
+    channel->pending_steps = 0;
+  }
+  // Already paused: the worker's "paused" message was sent, or is on its way.
+  return std::nullopt;
+}
+
+std::optional<std::string> LiveHub::resume(std::int64_t run_id, const LiveSubscriber* subscriber) {
+  std::string problem;
+  const auto channel = watched_channel(run_id, subscriber, "resuming it", problem);
+  if (!channel) return problem;
+  std::lock_guard lock(channel->mutex);
+  if (!channel->paused.exchange(false)) return "run " + std::to_string(run_id) + " is not paused";
+  channel->pending_steps = 0;
+  channel->pause_changed.notify_all();
+  auto message = make_message("resumed", {{"run", run_id}, {"reason", "viewer"}});
+  deliver_to_all(channel->subscribers,
+                 [&](LiveSubscriber& each) { each.deliver_message(message); });
+  return std::nullopt;
+}
+
+std::optional<std::string> LiveHub::step(std::int64_t run_id, const LiveSubscriber* subscriber) {
+  std::string problem;
+  const auto channel = watched_channel(run_id, subscriber, "stepping it", problem);
+  if (!channel) return problem;
+  std::lock_guard lock(channel->mutex);
+  if (!channel->paused.load())
+    return "run " + std::to_string(run_id) + " is not paused: pause it before stepping";
+  if (channel->pending_steps >= options_.max_pending_steps)
+    return "run " + std::to_string(run_id) + " has " +
+           std::to_string(options_.max_pending_steps) + " steps queued already";
+  ++channel->pending_steps;
+  channel->paused_at = Clock::now();  // a viewer who steps is there: the limit counts from now
+  channel->pause_changed.notify_all();
   return std::nullopt;
 }
 
@@ -437,6 +552,11 @@ void LiveHub::unsubscribe_all(const LiveSubscriber* subscriber) {
     erase_subscriber(channel->subscribers, subscriber);
     channel->watchers.store(static_cast<int>(channel->subscribers.size()));
     (void)before;
+    // Nobody left to step or resume it: a paused run goes on at once.
+    if (channel->subscribers.empty() && channel->paused.exchange(false)) {
+      channel->pending_steps = 0;
+      channel->pause_changed.notify_all();
+    }
   }
   // Channels of runs not started that nobody waits for any more are dropped.
   std::lock_guard lock(mutex_);

@@ -52,6 +52,12 @@ struct LiveHubOptions {
   /// The speeds a viewer may set for a paced run (set_speed), simulated s per wall s.
   double min_live_speed = 0.1;
   double max_live_speed = 64.0;
+  /// Longest a viewer's pause holds a run's worker: past it the run resumes by
+  /// itself ({"type":"resumed","reason":"time limit"}), so a forgotten tab cannot
+  /// keep a worker forever. A run nobody watches any more resumes at once.
+  double max_pause_s = 600.0;
+  /// Steps a viewer may queue ahead of the paused run (each lets one tick through).
+  int max_pending_steps = 100;
   /// The run's current JSON (as GET /api/runs/{id}: with "status"), or nullopt when
   /// there is no such run. Called on a network thread, never under a hub lock.
   std::function<std::optional<nlohmann::json>(std::int64_t run_id)> find_run;
@@ -107,6 +113,15 @@ class LiveHub {
   /// Returns why not: out of range, not subscribed, not running, or not paced.
   std::optional<std::string> set_speed(std::int64_t run_id, double speed,
                                        const LiveSubscriber* subscriber);
+  /// Pauses a running run for a subscriber watching it: its worker waits before
+  /// the next tick and tells every viewer {"type":"paused","run":ID,"t_s":T,
+  /// "max_pause_s":S} with a frame of that moment. Returns why not.
+  std::optional<std::string> pause(std::int64_t run_id, const LiveSubscriber* subscriber);
+  /// Ends a pause ({"type":"resumed","run":ID,"reason":"viewer"} to every viewer).
+  std::optional<std::string> resume(std::int64_t run_id, const LiveSubscriber* subscriber);
+  /// Lets a paused run do exactly one tick; its frame is sent at once. Returns
+  /// why not (not paused, too many steps queued).
+  std::optional<std::string> step(std::int64_t run_id, const LiveSubscriber* subscriber);
   /// Removes every subscription of a subscriber (a closed session).
   void unsubscribe_all(const LiveSubscriber* subscriber);
 
@@ -123,6 +138,11 @@ class LiveHub {
   // Records `target` for `subscriber` (under mutex_).
   Admission admit_locked(const LiveSubscriber* subscriber, Target target);
   std::string over_limit_problem() const;
+  // The running channel `subscriber` watches, or why there is none (for pause,
+  // resume, step and set_speed: `what` names the action in the problem).
+  std::shared_ptr<RunChannel> watched_channel(std::int64_t run_id,
+                                              const LiveSubscriber* subscriber,
+                                              const char* what, std::string& problem);
 
   LiveHubOptions options_;
   mutable std::mutex mutex_;

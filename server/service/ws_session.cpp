@@ -363,7 +363,7 @@ void handle_live_message(std::string_view text, LiveHub& hub,
   // escaping a read handler would end the process).
   const auto type_field = request.find("type");
   if (type_field == request.end() || !type_field->is_string()) {
-    send_error("/type must be a string: subscribe, unsubscribe or set_speed");
+    send_error("/type must be a string: subscribe, unsubscribe, set_speed, pause, resume or step");
     return;
   }
   const auto& type = type_field->get_ref<const std::string&>();
@@ -385,9 +385,22 @@ void handle_live_message(std::string_view text, LiveHub& hub,
     }
     return;
   }
+  if (type == "pause" || type == "resume" || type == "step") {
+    const auto run = request.find("run");
+    if (run == request.end() || !run->is_number_integer()) {
+      send_error("/run must be an integer run id");
+      return;
+    }
+    const auto run_id = run->get<std::int64_t>();
+    const auto problem = type == "pause"    ? hub.pause(run_id, subscriber.get())
+                         : type == "resume" ? hub.resume(run_id, subscriber.get())
+                                            : hub.step(run_id, subscriber.get());
+    if (problem) send_error(*problem);
+    return;
+  }
   if (type != "subscribe") {
     send_error("unknown message type '" + type +
-               "' (expected subscribe, unsubscribe or set_speed)");
+               "' (expected subscribe, unsubscribe, set_speed, pause, resume or step)");
     return;
   }
   if (request.contains("run")) {

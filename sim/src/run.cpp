@@ -286,8 +286,11 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
     observer->on_world(w);
   }
 
+  const std::function<const nlohmann::json&()> current_frame = frame;
   long long tick = 0;
   for (; tick < total_ticks; ++tick) {
+    // A viewer's pause holds the run here; a step lets this one tick through.
+    const Hold held = observer ? observer->hold(world.time_s(), current_frame, cancel) : Hold::none;
     if (cancel && cancel->load(std::memory_order_relaxed)) {
       result.cancelled = true;
       break;
@@ -305,8 +308,8 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
     if (trace_every > 0 && done % trace_every == 0) record_trace();
     if (observer) {
       const auto now = Clock::now();
-      if (now >= next_frame) {
-        if (observer->frames_wanted())
+      if (now >= next_frame || held == Hold::step) {
+        if (observer->frames_wanted() || held == Hold::step)
           observer->on_frame(frame());
         observer->on_progress(static_cast<double>(done) / static_cast<double>(total_ticks));
         next_frame = now + std::chrono::duration_cast<Clock::duration>(
@@ -316,7 +319,7 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
     // Pacing: simulated seconds per wall second, in short sleeps so cancel stays
     // prompt. A new speed (from the observer) counts from the tick it arrives at.
     if (const double wanted = observer ? observer->speed(config.speed) : config.speed;
-        wanted != pace_speed) {
+        wanted != pace_speed || held != Hold::none) {
       pace_speed = wanted;
       pace_start = Clock::now();
       pace_done = done;

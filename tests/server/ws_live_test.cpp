@@ -500,5 +500,166 @@ TEST(LiveWebSocket, SetSpeedChangesAPacedRunsPacing) {
   hub->run_finished(53, 9, {{"status", "succeeded"}});
 }
 
+// A paced world1 run simulated by sim::run with the hub's observer, for the pause tests.
+struct PacedRun {
+  PacedRun(LiveHub& hub, std::int64_t run_id, double speed) : hub_(hub), run_id_(run_id) {
+    config.scenario = sim::find_builtin_scenario("world1");
+    config.robots = 3;
+    config.duration_s = 600.0;
+    config.seed = 5;
+    config.checkpoints_s = {600.0};
+    config.speed = speed;
+    worker = std::thread([this] {
+      auto observer = hub_.run_started(run_id_, 9);
+      sim::run(config, observer.get(), &cancel);
+      hub_.run_finished(run_id_, 9, {{"status", "cancelled"}});
+    });
+  }
+  ~PacedRun() { stop(); }
+  void stop() {
+    cancel = true;
+    if (worker.joinable()) worker.join();
+  }
+  double tick_s() const { return config.scenario->timing.tick_s; }
+
+  LiveHub& hub_;
+  std::int64_t run_id_;
+  sim::RunConfig config;
+  std::atomic<bool> cancel{false};
+  std::thread worker;
+};
+
+// Reads until the run is held: the "paused" message and the frame of that
+// moment (they travel apart, in either order). Returns the held t_s.
+std::optional<double> read_paused(LiveTestClient& client) {
+  std::optional<double> paused_t, last_frame_t;
+  while (auto message = client.read()) {
+    const auto type = (*message)["type"].get<std::string>();
+    if (type == "frame") last_frame_t = (*message)["t_s"].get<double>();
+    if (type == "paused") paused_t = (*message)["t_s"].get<double>();
+    if (paused_t && last_frame_t && std::abs(*paused_t - *last_frame_t) < 1e-9) return paused_t;
+  }
+  return std::nullopt;
+}
+
+// Pause, step and resume over a real socket: a paused run's worker waits (no
+// frame moves on), each step lets exactly one tick through and its frame
+// arrives at once (inside the hub's 50 ms frame interval), resume lets the run
+// go on. Steps without a pause, a run not watched and a run id that is no
+// integer are refused with a message saying why.
+TEST(LiveWebSocket, PauseHoldsTheRunAndEachStepSendsExactlyOneTick) {
+  auto hub = std::make_shared<LiveHub>();
+  LiveTestServer server(hub, {});
+  LiveTestClient client;
+  ASSERT_EQ(client.connect(server.port()), 101);
+  client.send({{"type", "subscribe"}, {"run", 61}});
+  ASSERT_TRUE(client.read_until("subscribed"));
+  PacedRun run(*hub, 61, 2.0);
+  ASSERT_TRUE(client.read_until("frame"));
+
+  client.send({{"type", "step"}, {"run", 61}});
+  auto error = client.read_until("error");
+  ASSERT_TRUE(error);
+  EXPECT_THAT((*error)["message"].get<std::string>(), testing::HasSubstr("is not paused"));
+  client.send({{"type", "pause"}, {"run", 62}});
+  error = client.read_until("error");
+  ASSERT_TRUE(error);
+  EXPECT_THAT((*error)["message"].get<std::string>(), testing::HasSubstr("subscribe to run 62"));
+  client.send({{"type", "pause"}, {"run", "61"}});
+  error = client.read_until("error");
+  ASSERT_TRUE(error);
+  EXPECT_EQ((*error)["message"], "/run must be an integer run id");
+
+  client.send({{"type", "pause"}, {"run", 61}});
+  const auto held_t = read_paused(client);
+  ASSERT_TRUE(held_t);
+  const double tick_s = run.tick_s();
+  // Each step: one frame, exactly one tick on. A run that did not wait (or a
+  // step that let two ticks through) would show a later time.
+  for (int step = 1; step <= 3; ++step) {
+    const auto sent = Clock::now();
+    client.send({{"type", "step"}, {"run", 61}});
+    const auto frame = client.read_until("frame");
+    ASSERT_TRUE(frame);
+    const double waited_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
+    EXPECT_NEAR((*frame)["t_s"].get<double>(), *held_t + step * tick_s, 1e-9) << "step " << step;
+    std::printf("step %d: t_s %.1f -> frame in %.1f ms\n", step, (*frame)["t_s"].get<double>(),
+                waited_ms);
+  }
+
+  client.send({{"type", "resume"}, {"run", 61}});
+  const auto resumed = client.read_until("resumed");
+  ASSERT_TRUE(resumed);
+  EXPECT_EQ((*resumed)["reason"], "viewer");
+  // Running again: frames move past the stepped time.
+  const auto later = client.read_until("frame");
+  ASSERT_TRUE(later);
+  EXPECT_GT((*later)["t_s"].get<double>(), *held_t + 3 * tick_s + 1e-9);
+  client.send({{"type", "resume"}, {"run", 61}});
+  error = client.read_until("error");
+  ASSERT_TRUE(error);
+  EXPECT_THAT((*error)["message"].get<std::string>(), testing::HasSubstr("is not paused"));
+}
+
+// A pause is bounded: past LiveHubOptions::max_pause_s the run resumes by itself
+// and tells its viewers so; and a paused run whose last viewer leaves goes on at
+// once (nobody is left to resume it).
+TEST(LiveWebSocket, APauseEndsByItselfAfterItsLimitOrWhenNobodyWatches) {
+  LiveHubOptions options;
+  options.max_pause_s = 0.5;
+  auto hub = std::make_shared<LiveHub>(options);
+  LiveTestServer server(hub, {});
+  LiveTestClient client;
+  ASSERT_EQ(client.connect(server.port()), 101);
+  client.send({{"type", "subscribe"}, {"run", 71}});
+  ASSERT_TRUE(client.read_until("subscribed"));
+  PacedRun run(*hub, 71, 4.0);
+  ASSERT_TRUE(client.read_until("frame"));
+  const auto paused_at = Clock::now();
+  client.send({{"type", "pause"}, {"run", 71}});
+  const auto held_t = read_paused(client);
+  ASSERT_TRUE(held_t);
+  const auto resumed = client.read_until("resumed");
+  ASSERT_TRUE(resumed);
+  EXPECT_EQ((*resumed)["reason"], "time limit");
+  EXPECT_GE(std::chrono::duration<double>(Clock::now() - paused_at).count(), 0.5);
+  const auto later = client.read_until("frame");
+  ASSERT_TRUE(later);
+  EXPECT_GT((*later)["t_s"].get<double>(), *held_t);
+
+  // Paused again, then the only viewer goes: the worker does not wait for it
+  // (under the default 10-minute limit), as a viewer arriving later sees.
+  auto second_hub = std::make_shared<LiveHub>();
+  LiveTestServer second_server(second_hub, {});
+  PacedRun paced(*second_hub, 72, 8.0);
+  std::optional<double> second_held;
+  {
+    LiveTestClient viewer;
+    ASSERT_EQ(viewer.connect(second_server.port()), 101);
+    viewer.send({{"type", "subscribe"}, {"run", 72}});
+    ASSERT_TRUE(viewer.read_until("subscribed"));
+    ASSERT_TRUE(viewer.read_until("frame"));
+    viewer.send({{"type", "pause"}, {"run", 72}});
+    second_held = read_paused(viewer);
+    ASSERT_TRUE(second_held);
+  }  // the connection closes
+  const auto left = Clock::now();
+  while (second_hub->subscriber_count() > 0 && Clock::now() - left < std::chrono::seconds(10))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(second_hub->subscriber_count(), 0u);
+  LiveTestClient late;
+  ASSERT_EQ(late.connect(second_server.port()), 101);
+  late.send({{"type", "subscribe"}, {"run", 72}});
+  ASSERT_TRUE(late.read_until("subscribed"));
+  bool moved_on = false;
+  while (auto frame = late.read_until("frame"))
+    if ((*frame)["t_s"].get<double>() > *second_held + 1e-9) {
+      moved_on = true;
+      break;
+    }
+  EXPECT_TRUE(moved_on);
+}
+
 }  // namespace
 }  // namespace endoswarm::service

@@ -38,8 +38,10 @@ export const liveSpeeds = [0.25, 0.5, 1, 2, 4, 8, 16, 32, 64];
 const replaySpeeds = [0.5, 1, 2, 4, 8, 16, 32, 64];
 const maxZoom = 40;
 const minZoom = 0.5;
-/** Frames kept while a live view is paused, to step through (about 2 min at 1×). */
+/** Frames kept while a live view is paused, to step back through. */
 const maxBufferedFrames = 1200;
+/** Frames kept while a live view plays, so that a pause can step back a little. */
+const maxHistoryFrames = 60;
 
 /** Opens a WebSocket to /ws next to the page, with the token when one is set. */
 export function openLiveSocket(): WebSocket {
@@ -59,7 +61,7 @@ const behaviourWords: Record<string, string> = {
 
 const shortcuts: [string, string][] = [
   ["Space", "play / pause"],
-  ["→ / ←", "step one sample forward / back (paused)"],
+  ["→ / ←", "step forward one tick (live: the server simulates it) or one sample (replay) / back (paused)"],
   ["+ / −", "zoom in / out"],
   ["0", "fit the arena"],
   ["f", "follow the selected robot"],
@@ -81,7 +83,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
     element("button", { id, type: "button", "aria-label": label, title: label, disabled: "" }, text) as HTMLButtonElement;
   const playButton = button("play", "Pause (space)", "Pause");
   const stepBack = button("step-back", "Step back one sample (←)", "◀|");
-  const stepForward = button("step", "Step forward one sample (→)", "|▶");
+  const stepForward = button("step", "Step forward one tick (→)", "|▶");
   const zoomIn = button("zoom-in", "Zoom in (+)", "+");
   const zoomOut = button("zoom-out", "Zoom out (−)", "−");
   const fitButton = button("fit", "Fit the arena (0)", "Fit");
@@ -321,20 +323,29 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
     while (eventsList.children.length > 30) eventsList.lastElementChild?.remove();
   };
 
-  const setPaused = (value: boolean) => {
+  // Live, pausing pauses the run on the server (docs/live.md: its worker waits;
+  // each step lets one tick through); `fromServer` is the server's own word
+  // (another viewer, or the pause's time limit), which needs no answer.
+  const setPaused = (value: boolean, fromServer = false) => {
+    const changed = value !== paused;
     paused = value;
+    if (live && changed && !fromServer && socket?.readyState === WebSocket.OPEN) {
+      socket.send(JSON.stringify({ type: value ? "pause" : "resume", run: runId }));
+    }
+    if (live && paused && changed) liveIndex = liveBuffer.length - 1;
     playButton.textContent = paused ? "Play" : "Pause";
     playButton.setAttribute("aria-label", paused ? "Play (space)" : "Pause (space)");
     playButton.setAttribute("aria-pressed", String(paused));
     stepBack.disabled = stepForward.disabled = !paused;
     replay?.setPaused(paused);
-    if (live && !paused && liveBuffer.length) {
-      // Back to the newest frame.
-      const newest = liveBuffer[liveBuffer.length - 1];
-      liveBuffer = [];
+    if (live && !paused) {
+      delete root.dataset.held;
+      if (liveBuffer.length && liveIndex !== liveBuffer.length - 1) {
+        // Back to the newest frame.
+        motion.reset();
+        showFrame(liveBuffer[liveBuffer.length - 1]);
+      }
       liveIndex = -1;
-      motion.reset();
-      showFrame(newest);
     }
     requestDraw();
   };
@@ -342,7 +353,13 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   const step = (direction: 1 | -1) => {
     if (!paused) return;
     if (replay) return replay.step(direction);
-    if (!live || liveBuffer.length === 0) return;
+    if (!live) return;
+    if (direction === 1 && liveIndex >= liveBuffer.length - 1) {
+      // At the newest frame: the server simulates one tick and sends its frame.
+      if (socket?.readyState === WebSocket.OPEN) socket.send(JSON.stringify({ type: "step", run: runId }));
+      return;
+    }
+    if (liveBuffer.length === 0) return;
     liveIndex = Math.max(0, Math.min(liveBuffer.length - 1, liveIndex + direction));
     motion.reset();
     showFrame(liveBuffer[liveIndex]);
@@ -619,14 +636,36 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
           playButton.disabled = false;
           speedSelect.disabled = false;
           break;
-        case "frame":
-          if (paused) {
-            liveBuffer.push(message as FrameMessage);
-            if (liveBuffer.length > maxBufferedFrames) liveBuffer.splice(0, liveBuffer.length - maxBufferedFrames), (liveIndex = Math.max(0, liveIndex - 1));
-          } else {
+        case "frame": {
+          // Kept for stepping back; while paused, the frames that come are the
+          // held moment's and the steps', shown when the view is at the newest.
+          const atNewest = liveIndex >= liveBuffer.length - 1;
+          liveBuffer.push(message as FrameMessage);
+          const keep = paused ? maxBufferedFrames : maxHistoryFrames;
+          if (liveBuffer.length > keep) {
+            const drop = liveBuffer.length - keep;
+            liveBuffer.splice(0, drop);
+            liveIndex = Math.max(0, liveIndex - drop);
+          }
+          if (!paused) showFrame(message as FrameMessage);
+          else if (atNewest) {
+            liveIndex = liveBuffer.length - 1;
+            motion.reset();
             showFrame(message as FrameMessage);
           }
           liveStats.handle_ms += performance.now() - parsed;
+          break;
+        }
+        case "paused":
+          root.dataset.held = String(message.t_s);
+          if (!paused) setPaused(true, true);
+          break;
+        case "resumed":
+          delete root.dataset.held;
+          if (message.reason === "time limit") {
+            setMessage(`The pause ended by itself: a paused run holds a worker for at most ${Math.round(Number(message.max_pause_s ?? 600) / 60)} minutes.`);
+          }
+          if (paused) setPaused(false, true);
           break;
         case "event":
           addLiveEvent(message as RunEvent);

@@ -174,21 +174,36 @@ describe("run view and states", () => {
     assert.ok(after >= 0.75 * 16 && after <= 1.25 * 16, `at 16x: ${after.toFixed(2)}`);
     assert.equal((await api("GET", `api/runs/${running.id}`)).body.status, "running");
 
-    // Pause (space), then step through the frames that arrived meanwhile.
+    // Pause (space): the server holds the run and says at which time, the view
+    // shows that moment; each step (→, the button) is one tick (world1: 0.1 s)
+    // that the server simulates, and nothing else moves meanwhile.
     await page.locator("#arena").focus();
     await page.keyboard.press(" ");
     assert.equal(await page.locator("#play").textContent(), "Play");
-    const pausedAt = await numberAttribute("#frame-time", "data-t");
+    await page.waitForSelector("[data-held]");
+    const held = Number(await page.locator("[data-held]").getAttribute("data-held"));
+    await page.waitForFunction((t) => Math.abs(Number(document.querySelector("#frame-time").dataset.t) - t) < 1e-6, held);
     await page.waitForFunction(() => !document.querySelector("#step").disabled);
+    const tick = 0.1;
     await page.keyboard.press("ArrowRight");
-    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t, pausedAt);
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 1e-6, held);
     const stepped = await numberAttribute("#frame-time", "data-t");
-    assert.ok(stepped > pausedAt && stepped <= pausedAt + 2, `one step: ${pausedAt} → ${stepped}`);
+    assert.ok(Math.abs(stepped - (held + tick)) < 1e-6, `one step is one tick: ${held} → ${stepped}`);
     await page.click("#step");
-    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t, stepped);
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 1e-6, stepped);
+    const twice = await numberAttribute("#frame-time", "data-t");
+    assert.ok(Math.abs(twice - (held + 2 * tick)) < 1e-6, `a second step, a second tick: ${stepped} → ${twice}`);
+    // Back one sample is the frame before, from the page's own buffer.
+    await page.click("#step-back");
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) < t - 1e-6, twice);
+    assert.ok(Math.abs((await numberAttribute("#frame-time", "data-t")) - stepped) < 1e-6, "step back shows the previous tick");
+    const run = (await api("GET", `api/runs/${running.id}`)).body;
+    assert.equal(run.status, "running");
     await page.locator("#arena").focus(); // space on a focused button is that button's click
     await page.keyboard.press(" ");
     assert.equal(await page.locator("#play").textContent(), "Pause");
+    await page.waitForFunction(() => !document.querySelector("[data-held]"));
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 1, twice);
 
     // Wheel zoom at a point, drag pan, fit, follow.
     const box = await page.locator("#arena").boundingBox();

@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <span>
@@ -123,6 +124,10 @@ struct RunResult {
 
 /// Receives live frames and events of a run (the WebSocket hub implements it).
 /// Called on the run's own thread; implementations must not block.
+/// What RunObserver::hold answered: go on (none), go on after a pause ended
+/// (resumed), or do exactly one tick and send its frame (step).
+enum class Hold : std::uint8_t { none, resumed, step };
+
 class RunObserver {
  public:
   virtual ~RunObserver() = default;
@@ -143,6 +148,18 @@ class RunObserver {
   /// change a paced run's speed (docs/live.md, set_speed); the results never
   /// depend on it.
   virtual double speed(double configured) const { return configured; }
+  /// Asked before every tick: while a live viewer holds the run paused
+  /// (docs/live.md, pause/step) it returns only when the run may go on, or to
+  /// let one tick through (step: that tick's frame is sent at once). `frame`
+  /// builds the current frame, `t_s` is the simulated time reached; `cancel`
+  /// ends the wait too. The results never depend on it.
+  virtual Hold hold(double t_s, const std::function<const nlohmann::json&()>& frame,
+                    const std::atomic<bool>* cancel) {
+    (void)t_s;
+    (void)frame;
+    (void)cancel;
+    return Hold::none;
+  }
 };
 
 /// Receives a run's trace while it runs, so that a traced run's memory does not
