@@ -35,6 +35,11 @@ class RecordingObserver final : public sim::RunObserver {
   double speed(double configured) const override {
     return live_ ? live_->speed(configured) : configured;
   }
+  // And a viewer's pause and steps.
+  sim::Hold hold(double t_s, const std::function<const nlohmann::json&()>& frame,
+                 const std::atomic<bool>* cancel) override {
+    return live_ ? live_->hold(t_s, frame, cancel) : sim::Hold::none;
+  }
   void on_world(const nlohmann::json& world) override {
     world_json_ = world.dump();
     if (live_) live_->on_world(world);
