@@ -5,32 +5,17 @@
 // a replay that marks crashed robots; the drawing speed with 1000 robots, on a
 // synthetic swarm and on a live paced run of large1000, which is then cancelled
 // and deleted from the list.
-import { after, before, describe, it } from "node:test";
+import { before, describe, it } from "node:test";
 import assert from "node:assert/strict";
 import { writeFileSync } from "node:fs";
 import path from "node:path";
-import { launchBrowser, screenshotDir, screenshotPath, startServer } from "./harness.mjs";
+import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screenshotDir, screenshotPath } from "./harness.mjs";
 
 let server;
-let browser;
 let page;
-const consoleErrors = [];
-
-before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-  page = browser.context.pages()[0] ?? (await browser.context.newPage());
-  page.setDefaultTimeout(30000);
-  page.on("console", (message) => {
-    if (message.type() === "error") consoleErrors.push(message.text());
-  });
-  page.on("pageerror", (error) => consoleErrors.push(String(error)));
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+const session = browserSession();
+const consoleErrors = session.consoleErrors;
+before(() => ({ server, page } = session));
 
 async function openSubmitForm() {
   await page.goto(`${server.url}#/submit`);
@@ -45,13 +30,7 @@ async function fill(fields) {
   }
 }
 
-async function api(method, target, body) {
-  const init = { method };
-  if (body !== undefined) Object.assign(init, { headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
-  const response = await fetch(new URL(target, server.url), init);
-  const text = await response.text();
-  return { status: response.status, body: text ? JSON.parse(text) : null };
-}
+const api = (method, target, body) => apiCall(server, method, target, body);
 
 async function waitForExperiment(id, statuses, deadline_ms = 120000) {
   const start = Date.now();
@@ -75,16 +54,7 @@ async function crashRedPixels() {
   });
 }
 
-// A hash of the canvas pixels.
-async function canvasSignature() {
-  return page.evaluate(() => {
-    const canvas = document.querySelector("#arena");
-    const data = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data;
-    let hash = 0;
-    for (let i = 0; i < data.length; i += 7) hash = (hash * 31 + data[i]) | 0;
-    return hash;
-  });
-}
+const canvasSignature = () => pageCanvasSignature(page);
 
 describe("dashboard", () => {
   it("shows the server's validation errors beside their fields", async () => {

@@ -5,6 +5,7 @@ import { mkdtempSync, mkdirSync, rmSync, createWriteStream } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
+import { after, before } from "node:test";
 import { chromium } from "playwright-core";
 
 const webDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "..");
@@ -84,4 +85,51 @@ export async function launchBrowser() {
 
 export function screenshotPath(name) {
   return path.join(screenshotDir, `${name}.png`);
+}
+
+/**
+ * What a browser test file shares: registers node:test hooks that start a
+ * server (`name` names its log), launch Chromium and open a page that records
+ * console errors; `onPage(page)` may add listeners. Returns the session, whose
+ * `server`, `browser` and `page` are set once the hooks have run.
+ */
+export function browserSession({ name = "server", token, onPage } = {}) {
+  const session = { server: null, browser: null, page: null, consoleErrors: [] };
+  before(async () => {
+    session.server = await startServer({ name, token });
+    session.browser = await launchBrowser();
+    const page = session.browser.context.pages()[0] ?? (await session.browser.context.newPage());
+    page.setDefaultTimeout(30000);
+    page.on("console", (message) => {
+      if (message.type() === "error") session.consoleErrors.push(message.text());
+    });
+    page.on("pageerror", (error) => session.consoleErrors.push(String(error)));
+    onPage?.(page);
+    session.page = page;
+  });
+  after(async () => {
+    await session.browser?.close();
+    await session.server?.stop();
+  });
+  return session;
+}
+
+/** A JSON request to the session's server: { status, body }. */
+export async function apiCall(server, method, target, body) {
+  const init = { method };
+  if (body !== undefined) Object.assign(init, { headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  const response = await fetch(new URL(target, server.url), init);
+  const text = await response.text();
+  return { status: response.status, body: text ? JSON.parse(text) : null };
+}
+
+/** A hash of the #arena canvas's pixels (to tell that the drawing changed). */
+export function canvasSignature(page) {
+  return page.evaluate(() => {
+    const canvas = document.querySelector("#arena");
+    const data = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data;
+    let hash = 0;
+    for (let i = 0; i < data.length; i += 7) hash = (hash * 31 + data[i]) | 0;
+    return hash;
+  });
 }

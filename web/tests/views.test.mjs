@@ -5,45 +5,27 @@
 // seek); the view is controlled by wheel, drag, buttons and keys, and a live run's
 // speed really changes; Delete asks first; no page is wider than a 390 px phone
 // and axe-core finds no violation on any view.
-import { after, before, describe, it } from "node:test";
+import { before, describe, it } from "node:test";
 import assert from "node:assert/strict";
 import { writeFileSync } from "node:fs";
 import path from "node:path";
 import AxeBuilder from "@axe-core/playwright";
-import { launchBrowser, screenshotDir, screenshotPath, startServer } from "./harness.mjs";
+import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screenshotDir, screenshotPath } from "./harness.mjs";
 
 let server;
-let browser;
 let page;
-const consoleErrors = [];
 const apiRequests = [];
-
-before(async () => {
-  server = await startServer({ name: "server-views" });
-  browser = await launchBrowser();
-  page = browser.context.pages()[0] ?? (await browser.context.newPage());
-  page.setDefaultTimeout(30000);
-  page.on("console", (message) => {
-    if (message.type() === "error") consoleErrors.push(message.text());
-  });
-  page.on("pageerror", (error) => consoleErrors.push(String(error)));
-  page.on("request", (request) => {
-    if (request.url().includes("/api/")) apiRequests.push({ url: request.url(), at: Date.now() });
-  });
+const session = browserSession({
+  name: "server-views",
+  onPage: (page) =>
+    page.on("request", (request) => {
+      if (request.url().includes("/api/")) apiRequests.push({ url: request.url(), at: Date.now() });
+    }),
 });
+const consoleErrors = session.consoleErrors;
+before(() => ({ server, page } = session));
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
-
-async function api(method, target, body) {
-  const init = { method };
-  if (body !== undefined) Object.assign(init, { headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
-  const response = await fetch(new URL(target, server.url), init);
-  const text = await response.text();
-  return { status: response.status, body: text ? JSON.parse(text) : null };
-}
+const api = (method, target, body) => apiCall(server, method, target, body);
 
 async function waitFor(check, what, deadline_ms = 120000) {
   const start = Date.now();
@@ -78,15 +60,7 @@ async function seek(t) {
 const attribute = (selector, name) => page.locator(selector).getAttribute(name);
 const numberAttribute = async (selector, name) => Number(await attribute(selector, name));
 
-async function canvasSignature() {
-  return page.evaluate(() => {
-    const canvas = document.querySelector("#arena");
-    const data = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data;
-    let hash = 0;
-    for (let i = 0; i < data.length; i += 7) hash = (hash * 31 + data[i]) | 0;
-    return hash;
-  });
-}
+const canvasSignature = () => pageCanvasSignature(page);
 
 describe("run view and states", () => {
   let replayRun; // a finished, traced world1 run
