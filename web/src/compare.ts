@@ -115,12 +115,32 @@ export function renderCompare(root: HTMLElement, experiments: Compared[]): numbe
     ["Figure 4: rubbish collected in total", "collected", "rubbish collected"],
     ["Figure 5: rubbish collected per robot", "collected_per_robot", "collected per robot"],
   ];
+  // The groups' values, gathered in one pass: (checkpoint, experiment, robots) → values.
+  const groups = new Map<string, { collected: number[]; collected_per_robot: number[] }>();
+  for (const r of rows) {
+    const key = `${r.t_s} ${r.experiment} ${r.robots}`;
+    let group = groups.get(key);
+    if (!group) groups.set(key, (group = { collected: [], collected_per_robot: [] }));
+    group.collected.push(r.collected);
+    group.collected_per_robot.push(r.collected_per_robot);
+  }
   for (const [title, column, yLabel] of figures) {
     const section = element("section", { class: "figure", "data-figure": column }, element("h3", {}, title));
     for (const t_s of checkpoints) {
-      const data = rows.filter((r) => r.t_s === t_s);
-      const top = Math.max(1, ...data.map((r) => r[column])) * 1.05;
+      // Each box's statistics once (Plot's boxY would group and sort them again
+      // for each of its four marks in each of the two plots).
+      const boxes = experiments.flatMap((e) =>
+        counts.map((robots) => groups.get(`${t_s} ${e.label} ${robots}`)?.[column]).map((v, i) => (v ? boxStatistics(v, e.label, counts[i]) : null)),
+      ).filter((b): b is BoxStatistics => b !== null);
+      const outliers = boxes.flatMap((b) => b.outliers.map((value) => ({ experiment: b.experiment, robots: b.robots, value })));
+      const top = Math.max(1, ...boxes.map((b) => b.max)) * 1.05;
       const y = { label: yLabel, grid: true, domain: [0, top] };
+      const boxMarks = (fx: "robots" | "experiment", x: "robots" | "experiment") => [
+        Plot.ruleX(boxes, { fx, x, y1: "low", y2: "high", stroke: "#333" }),
+        Plot.barY(boxes, { fx, x, y1: "q1", y2: "q3", fill: "experiment", stroke: "#333", fillOpacity: 0.75 }),
+        Plot.tickY(boxes, { fx, x, y: "median", strokeWidth: 2 }),
+        Plot.dot(outliers, { fx, x, y: "value", r: 2, stroke: "#333" }),
+      ];
       // Overlaid: one group per robot count, one box per experiment in it.
       const overlaid = Plot.plot({
         width,
@@ -131,7 +151,7 @@ export function renderCompare(root: HTMLElement, experiments: Compared[]): numbe
         fx: { label: "robots", domain: counts },
         x: { axis: null, domain: labels },
         y,
-        marks: [Plot.boxY(data, { fx: "robots", x: "experiment", y: column, fill: "experiment", stroke: "#333", fillOpacity: 0.75 })],
+        marks: boxMarks("robots", "experiment"),
       });
       nameChart(overlaid, `${title} at ${formatNumber(t_s)} s, overlaid: one box per experiment in each robot count`);
       // Side by side: one panel per experiment, the same y axis.
@@ -144,7 +164,7 @@ export function renderCompare(root: HTMLElement, experiments: Compared[]): numbe
         x: { label: "robots", type: "band", domain: counts },
         y,
         color: { domain: labels, range: palette.slice(0, labels.length) },
-        marks: [Plot.boxY(data, { fx: "experiment", x: "robots", y: column, fill: "experiment", stroke: "#333", fillOpacity: 0.75 })],
+        marks: boxMarks("experiment", "robots"),
       });
       nameChart(sideBySide, `${title} at ${formatNumber(t_s)} s, side by side: one panel per experiment on the same axis`);
       section.append(
@@ -264,6 +284,32 @@ export function renderCompare(root: HTMLElement, experiments: Compared[]): numbe
   return performance.now() - start;
 }
 
+interface BoxStatistics {
+  experiment: string;
+  robots: number;
+  q1: number;
+  median: number;
+  q3: number;
+  /** The whiskers: the most extreme values within 1.5 IQR of the box (as Plot's boxY). */
+  low: number;
+  high: number;
+  max: number;
+  outliers: number[];
+}
+
+function boxStatistics(values: number[], experiment: string, robots: number): BoxStatistics {
+  const sorted = Float64Array.from(values).sort();
+  const q1 = sortedQuantile(sorted, 0.25), q3 = sortedQuantile(sorted, 0.75), iqr = q3 - q1;
+  const lowFence = q1 - 1.5 * iqr, highFence = q3 + 1.5 * iqr;
+  let low = Infinity, high = -Infinity;
+  const outliers: number[] = [];
+  for (const v of sorted) {
+    if (v < lowFence || v > highFence) outliers.push(v);
+    else (low = Math.min(low, v)), (high = Math.max(high, v));
+  }
+  return { experiment, robots, q1, median: sortedQuantile(sorted, 0.5), q3, low, high, max: sorted[sorted.length - 1], outliers };
+}
+
 function values(experiment: Compared, t_s: number, robots: number): number[] {
   const out: number[] = [];
   for (const s of experiment.samples) if (s.t_s === t_s && s.robots === robots) out.push(s.collected);
@@ -312,7 +358,13 @@ export function medianDifference(a: number[], b: number[], mediansA: Float64Arra
 function resampledMedian(sorted: Float64Array, counts: Uint32Array, random: () => number): number {
   const n = sorted.length;
   counts.fill(0);
-  for (let j = 0; j < n; ++j) ++counts[(random() * n) | 0];
+  // Two draws from each random number (16 bits each: for n runs the bias is
+  // under n / 65536 of a draw).
+  for (let j = 0; j < n; j += 2) {
+    const bits = (random() * 4294967296) >>> 0;
+    ++counts[((bits & 0xffff) * n) >>> 16];
+    if (j + 1 < n) ++counts[((bits >>> 16) * n) >>> 16];
+  }
   const h = (n - 1) * 0.5, lowRank = Math.floor(h), highRank = Math.min(n - 1, lowRank + 1);
   let seen = 0, low = NaN;
   for (let k = 0; k < n; ++k) {
@@ -339,7 +391,7 @@ export function mulberry32(seed: number): () => number {
  * The compare view's cost with synthetic results (for the browser tests):
  * `experiments` × `counts` robot counts × `runs` runs at two checkpoints.
  */
-export function benchmarkCompare(experiments = 4, counts = 7, runs = 30): { ms: number; rows: number; boxplots_ms: number; differences_ms: number } {
+export function benchmarkCompare(experiments = 4, counts = 7, runs = 30, keep = false): { ms: number; rows: number; boxplots_ms: number; differences_ms: number } {
   document.getElementById("bench-compare")?.remove();
   const holder = element("div", { id: "bench-compare" });
   document.body.append(holder);
@@ -361,6 +413,6 @@ export function benchmarkCompare(experiments = 4, counts = 7, runs = 30): { ms: 
   void holder.getBoundingClientRect().height; // and its layout
   const ms = performance.now() - start;
   const rows = compared.reduce((n, c) => n + c.samples.length, 0);
-  holder.remove();
+  if (!keep) holder.remove();
   return { ms, rows, ...timing };
 }
