@@ -319,10 +319,9 @@ void read_fields(Reader& r, const json& object, const std::string& path,
 
 // Taxes and training are read inline; their limits are named here for the schema.
 constexpr double echo_hold_max = 0.99;
-constexpr std::size_t max_glands = 8;
-constexpr std::size_t max_network_inputs = 16;
-constexpr std::size_t max_network_hidden = 64;
-constexpr std::size_t max_network_outputs = 16;
+constexpr std::size_t limit_network_inputs = 16;
+constexpr std::size_t limit_network_hidden = 64;
+constexpr std::size_t limit_network_outputs = 16;
 constexpr std::size_t max_training_seed = std::size_t{1} << 31;
 constexpr std::size_t max_training_epochs = 1000000;
 constexpr std::size_t max_training_samples = 100000;
@@ -438,13 +437,13 @@ void read_network(Reader& r, const json& taxis, const std::string& path, Taxis w
   if (n) {
     const std::string npath = path + "/network";
     r.only_keys(*n, npath, {"inputs", "hidden", "outputs", "hidden_weights", "output_weights"});
-    net.inputs = r.count(*n, npath, "inputs", 1, max_network_inputs);
+    net.inputs = r.count(*n, npath, "inputs", 1, limit_network_inputs);
     if (net.inputs != 0 && net.inputs != taxis_input_count(which))
       r.problem(npath + "/inputs", std::string(taxis_name(which)) + " takes " +
                                        std::to_string(taxis_input_count(which)) + " inputs, got " +
                                        std::to_string(net.inputs));
-    net.hidden = r.count(*n, npath, "hidden", 1, max_network_hidden);
-    net.outputs = r.count(*n, npath, "outputs", 1, max_network_outputs);
+    net.hidden = r.count(*n, npath, "hidden", 1, limit_network_hidden);
+    net.outputs = r.count(*n, npath, "outputs", 1, limit_network_outputs);
     if (net.outputs != 0 && net.outputs != network_output_count)
       r.problem(npath + "/outputs",
                 "must be 2 (left and right motor), got " + std::to_string(net.outputs));
@@ -698,7 +697,7 @@ json build_params_schema() {
             {"properties",
              {{"inputs", integer_schema("Inputs", "Network inputs of this taxis.", inputs, inputs)},
               {"hidden",
-               integer_schema("Hidden neurons", "Size of the tanh layer.", 1, max_network_hidden)},
+               integer_schema("Hidden neurons", "Size of the tanh layer.", 1, limit_network_hidden)},
               {"outputs", integer_schema("Outputs", "Left and right motor.", network_output_count,
                                          network_output_count)},
               {"hidden_weights", matrix_schema("hidden x (inputs + 1), bias in column 0.")},
