@@ -520,7 +520,10 @@ struct PacedRun {
     cancel = true;
     if (worker.joinable()) worker.join();
   }
-  double tick_s() const { return config.scenario->timing.tick_s; }
+  // The scenario's tick, as its document states it (world1: 0.1 s).
+  double tick_s() const {
+    return sim::scenario_document(*config.scenario)["timing"]["tick_s"].get<double>();
+  }
 
   LiveHub& hub_;
   std::int64_t run_id_;
@@ -560,11 +563,11 @@ TEST(LiveWebSocket, PauseHoldsTheRunAndEachStepSendsExactlyOneTick) {
   client.send({{"type", "step"}, {"run", 61}});
   auto error = client.read_until("error");
   ASSERT_TRUE(error);
-  EXPECT_THAT((*error)["message"].get<std::string>(), testing::HasSubstr("is not paused"));
+  EXPECT_THAT((*error)["message"].get<std::string>(), ::testing::HasSubstr("is not paused"));
   client.send({{"type", "pause"}, {"run", 62}});
   error = client.read_until("error");
   ASSERT_TRUE(error);
-  EXPECT_THAT((*error)["message"].get<std::string>(), testing::HasSubstr("subscribe to run 62"));
+  EXPECT_THAT((*error)["message"].get<std::string>(), ::testing::HasSubstr("subscribe to run 62"));
   client.send({{"type", "pause"}, {"run", "61"}});
   error = client.read_until("error");
   ASSERT_TRUE(error);
@@ -599,7 +602,7 @@ TEST(LiveWebSocket, PauseHoldsTheRunAndEachStepSendsExactlyOneTick) {
   client.send({{"type", "resume"}, {"run", 61}});
   error = client.read_until("error");
   ASSERT_TRUE(error);
-  EXPECT_THAT((*error)["message"].get<std::string>(), testing::HasSubstr("is not paused"));
+  EXPECT_THAT((*error)["message"].get<std::string>(), ::testing::HasSubstr("is not paused"));
 }
 
 // A pause is bounded: past LiveHubOptions::max_pause_s the run resumes by itself

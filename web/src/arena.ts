@@ -71,7 +71,10 @@ export class ArenaRenderer {
   } | null = null;
   /** Until when (performance.now()) the view is being zoomed or panned. */
   interactingUntil = 0;
-  private sprites: Sprites | null = null;
+  /** Sprites by body radius (quantised): a wheel zoom passes through a few sizes, each built once. */
+  private readonly sprites = new Map<number, Sprites>();
+  /** The robots of the frame being drawn that fall on the canvas (reused: no allocation per draw). */
+  private readonly visible: RobotFrame[] = [];
 
   constructor(private readonly canvas: HTMLCanvasElement) {
     const context = canvas.getContext("2d", { alpha: false });
@@ -143,10 +146,11 @@ export class ArenaRenderer {
     const key = `${width}x${height} ${s} ${this.offsetX} ${this.offsetY}`;
     const cached = this.background;
     const stale = !cached || cached.key !== key || cached.world !== world || !samePoints(cached.rubbish, rubbish);
-    if (stale && cached && cached.world === world && performance.now() < this.interactingUntil && samePoints(cached.rubbish, rubbish)) {
+    if (stale && cached && cached.world === world && performance.now() < this.interactingUntil) {
       // While the view is being zoomed or panned: the last background, scaled and
-      // moved (a blit instead of redrawing every piece of rubbish); drawn sharp
-      // again once the interaction pauses (live.ts asks for that draw).
+      // moved (a blit instead of redrawing every piece of rubbish, even when a
+      // piece was picked up meanwhile); drawn sharp again once the interaction
+      // pauses (live.ts asks for that draw).
       const k = s / cached.scale;
       g.fillStyle = "#ddd";
       g.fillRect(0, 0, width, height);
@@ -162,7 +166,7 @@ export class ArenaRenderer {
       canvas.height = height;
       const background = canvas.getContext("2d", { alpha: false });
       if (!background) throw new Error("no 2D canvas");
-      drawBackground(background, world, rubbish, width, height, s, px, py);
+      drawBackground(background, world, rubbish, width, height, s, this.offsetX, this.offsetY);
       this.background = { canvas, key, world, rubbish, scale: s, offsetX: this.offsetX, offsetY: this.offsetY };
     }
     g.drawImage(this.background!.canvas, 0, 0);
@@ -180,10 +184,19 @@ export class ArenaRenderer {
     const g = this.context;
     const s = this.scale;
     const radius = Math.max(2.5, ((world.robot_size_m?.[0] ?? 0.45) / 2) * s);
-    const robots = frame.robots;
+    // Only the robots on the canvas (zoomed in, most of large1000's are not).
+    const margin = radius * 2.5 + 2;
+    const all = frame.robots;
+    const robots = this.visible;
+    robots.length = 0;
+    const left = -margin, right = this.canvas.width + margin, top = -margin, bottom = this.canvas.height + margin;
+    for (const r of all) {
+      const x = px(r.x), y = py(r.y);
+      if (x >= left && x <= right && y >= top && y <= bottom) robots.push(r);
+    }
     if (radius < 5) {
       this.stampRobots(robots, radius, px, py);
-      this.drawSelected(robots, view, radius, px, py);
+      this.drawSelected(all, view, radius, px, py);
       return;
     }
 
@@ -261,15 +274,20 @@ export class ArenaRenderer {
     }
     g.stroke();
 
-    this.drawSelected(robots, view, radius, px, py);
+    this.drawSelected(all, view, radius, px, py);
   }
 
   // Small robots from sprites: glows, then bodies, then crash crosses, each robot
   // at a whole pixel (no resampling).
   private stampRobots(robots: RobotFrame[], radius: number, px: (x: number) => number, py: (y: number) => number): void {
     const g = this.context;
-    if (!this.sprites || this.sprites.radius !== radius) this.sprites = new Sprites(radius);
-    const sprites = this.sprites;
+    // Sprite sizes in steps of 1/8 px (a robot at most 1/16 px off its size).
+    const size = Math.round(radius * 8) / 8;
+    let sprites = this.sprites.get(size);
+    if (!sprites) {
+      if (this.sprites.size >= 24) this.sprites.clear();
+      this.sprites.set(size, (sprites = new Sprites(size)));
+    }
     const cell = sprites.cell;
     const half = cell / 2;
     g.imageSmoothingEnabled = false;
@@ -308,9 +326,11 @@ function drawBackground(
   width: number,
   height: number,
   s: number,
-  px: (x: number) => number,
-  py: (y: number) => number,
+  offsetX: number,
+  offsetY: number,
 ): void {
+  const px = (x: number) => offsetX + x * s;
+  const py = (y: number) => offsetY - y * s;
   const arenaW = world.arena.width_m;
   const arenaH = world.arena.height_m;
   g.fillStyle = "#ddd";
@@ -358,12 +378,15 @@ function drawBackground(
   }
 
   // Rubbish still on the floor (the frame's list when it has one).
+  // Only the pieces on the canvas: zoomed in, most of large1000's 3000 are not.
   const rubbishRadius = Math.max(2, 0.08 * s);
   g.fillStyle = colours.rubbish;
   g.beginPath();
   for (const [x, y] of rubbish) {
-    g.moveTo(px(x) + rubbishRadius, py(y));
-    g.arc(px(x), py(y), rubbishRadius, 0, 2 * Math.PI);
+    const cx = px(x), cy = py(y);
+    if (cx < -rubbishRadius || cy < -rubbishRadius || cx > width + rubbishRadius || cy > height + rubbishRadius) continue;
+    g.moveTo(cx + rubbishRadius, cy);
+    g.arc(cx, cy, rubbishRadius, 0, 2 * Math.PI);
   }
   g.fill();
 }

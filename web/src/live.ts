@@ -430,9 +430,15 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   followCheck.addEventListener("change", () => setFollow(followCheck.checked));
   slider.addEventListener("input", () => replay?.seek(Number(slider.value)));
 
-  // Canvas pixels from a pointer event.
-  const canvasPoint = (event: MouseEvent): [number, number] => {
-    const bounds = canvas.getBoundingClientRect();
+  // Canvas pixels from a pointer event. The canvas's box is measured when an
+  // interaction starts (a press, or a wheel turn after a pause) and reused while
+  // it lasts: measuring on every event forced a layout of the whole page each time.
+  let bounds: DOMRect | null = null;
+  let boundsAt = 0;
+  const canvasPoint = (event: MouseEvent, fresh = false): [number, number] => {
+    const now = performance.now();
+    if (fresh || !bounds || now - boundsAt > 250) bounds = canvas.getBoundingClientRect();
+    boundsAt = now;
     return [((event.clientX - bounds.left) * canvas.width) / bounds.width, ((event.clientY - bounds.top) * canvas.height) / bounds.height];
   };
   canvas.addEventListener(
@@ -448,7 +454,7 @@ export function showRun(root: HTMLElement, runId: number): LiveHandle {
   let drag: { x: number; y: number; moved: boolean; pointer: number } | null = null;
   canvas.addEventListener("pointerdown", (event) => {
     if (!world || event.button !== 0) return;
-    const [x, y] = canvasPoint(event);
+    const [x, y] = canvasPoint(event, true);
     drag = { x, y, moved: false, pointer: event.pointerId };
     canvas.setPointerCapture(event.pointerId);
   });

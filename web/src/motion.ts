@@ -45,7 +45,11 @@ export class MotionSmoother {
     this.glideMs = glides ? Math.min(maxGlideMs, this.gapMs) : 0;
     this.start = now;
     this.target = frame;
-    this.shown = { ...frame, robots: robots.map((r): RobotFrame => ({ ...r })) };
+    // The drawn robots are copies (x, y, theta glide); the same robots as
+    // before reuse their copies, so a 1000-robot stream allocates none per frame.
+    const copies = glides ? previous.robots : robots.map((r): RobotFrame => ({ ...r }));
+    if (glides) for (let i = 0; i < n; ++i) Object.assign(copies[i], robots[i]);
+    this.shown = { ...frame, robots: copies };
     this.place(glides ? 0 : 1);
   }
 
