@@ -781,6 +781,7 @@ json build_params_schema() {
             {"learning_rate",
              {{"type", "number"},
               {"title", "Learning rate"},
+              {"description", "Step size of backprop training."},
               {"minimum", min_learning_rate},
               {"maximum", max_learning_rate}}}}}}},
         {"ablation",

@@ -146,9 +146,11 @@ TEST_F(ParamsSchema, EveryNumberHasATitleADescriptionAndAMinimum) {
   std::function<void(const json&, const std::string&)> walk = [&](const json& node,
                                                                   const std::string& path) {
     if (node.is_object()) {
-      if (node.value("type", json()) == "number" && path.find("/additionalProperties") ==
-                                                        std::string::npos &&
-          path.find("learning_rate") == std::string::npos) {
+      // Every parameter, not a weight matrix's cells or the constant
+      // concentration of each gland (an object keyed by gland name).
+      const bool cell = path.size() >= 12 && path.compare(path.size() - 12, 12, "/items/items") == 0;
+      if (node.value("type", json()) == "number" && !cell &&
+          path.find("/additionalProperties") == std::string::npos) {
         ++numbers;
         EXPECT_TRUE(node.contains("title")) << path;
         EXPECT_TRUE(node.contains("description")) << path;
