@@ -13,9 +13,8 @@ import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screen
 
 let server;
 let page;
-const session = browserSession();
+const session = browserSession({ onReady: (ready) => ({ server, page } = ready) });
 const consoleErrors = session.consoleErrors;
-before(() => ({ server, page } = session));
 
 async function openSubmitForm() {
   await page.goto(`${server.url}#/submit`);

@@ -90,10 +90,12 @@ export function screenshotPath(name) {
 /**
  * What a browser test file shares: registers node:test hooks that start a
  * server (`name` names its log), launch Chromium and open a page that records
- * console errors; `onPage(page)` may add listeners. Returns the session, whose
- * `server`, `browser` and `page` are set once the hooks have run.
+ * console errors; `onPage(page)` may add listeners; `onReady(session)` is
+ * called once all is up (Node 20 does not wait for one root hook before
+ * running the next, so a test file takes its variables from there). Returns the
+ * session, whose `server`, `browser` and `page` are set by then.
  */
-export function browserSession({ name = "server", token, onPage } = {}) {
+export function browserSession({ name = "server", token, onPage, onReady } = {}) {
   const session = { server: null, browser: null, page: null, consoleErrors: [] };
   before(async () => {
     session.server = await startServer({ name, token });
@@ -106,6 +108,7 @@ export function browserSession({ name = "server", token, onPage } = {}) {
     page.on("pageerror", (error) => session.consoleErrors.push(String(error)));
     onPage?.(page);
     session.page = page;
+    onReady?.(session);
   });
   after(async () => {
     await session.browser?.close();

@@ -17,13 +17,13 @@ let page;
 const apiRequests = [];
 const session = browserSession({
   name: "server-views",
+  onReady: (ready) => ({ server, page } = ready),
   onPage: (page) =>
     page.on("request", (request) => {
       if (request.url().includes("/api/")) apiRequests.push({ url: request.url(), at: Date.now() });
     }),
 });
 const consoleErrors = session.consoleErrors;
-before(() => ({ server, page } = session));
 
 const api = (method, target, body) => apiCall(server, method, target, body);
 
