@@ -1,26 +1,14 @@
 // Browser test of the token field against a real endoswarm serve started with a
 // bearer token (ENDOSWARM_TOKEN): submitting without it shows the server's 401
 // problem; with the token typed into the field the experiment is accepted.
-import { after, before, describe, it } from "node:test";
+import { describe, it } from "node:test";
 import assert from "node:assert/strict";
-import { launchBrowser, screenshotPath, startServer } from "./harness.mjs";
+import { browserSession, screenshotPath } from "./harness.mjs";
 
 const token = "s3cret-lab-token";
 let server;
-let browser;
 let page;
-
-before(async () => {
-  server = await startServer({ token, name: "server-token" });
-  browser = await launchBrowser();
-  page = browser.context.pages()[0] ?? (await browser.context.newPage());
-  page.setDefaultTimeout(30000);
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
+browserSession({ token, name: "server-token", onReady: (ready) => ({ server, page } = ready) });
 
 async function submitSmallExperiment(name) {
   await page.goto(`${server.url}#/submit`);
