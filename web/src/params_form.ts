@@ -38,6 +38,15 @@ interface FieldInput {
 const isObject = (value: Json | undefined): value is JsonObject => !!value && typeof value === "object" && !Array.isArray(value);
 const isNumberSchema = (node: SchemaNode) => node.type === "number" || node.type === "integer";
 
+/** An object's properties in the order its `required` lists them (the server's own order), then the optional ones. */
+function ordered(node: SchemaNode): [string, SchemaNode][] {
+  const rank = (name: string) => {
+    const at = node.required?.indexOf(name) ?? -1;
+    return at < 0 ? Number.MAX_SAFE_INTEGER : at;
+  };
+  return Object.entries(node.properties ?? {}).sort(([a], [b]) => rank(a) - rank(b) || a.localeCompare(b));
+}
+
 function rangeText(schema: SchemaNode): string {
   const low = schema.minimum, high = schema.maximum;
   if (low !== undefined && high !== undefined) return `from ${low} to ${high}`;
@@ -98,13 +107,13 @@ export async function buildParamsForm(holder: HTMLElement, raw: HTMLTextAreaElem
     const node = top[root] ?? {};
     const set = element("fieldset", { class: "params-group" }, element("legend", {}, node.title ?? root));
     const values = isObject(defaults[root]) ? (defaults[root] as JsonObject) : {};
-    for (const [name, field] of Object.entries(node.properties ?? {})) {
+    for (const [name, field] of ordered(node)) {
       if (isNumberSchema(field)) {
         set.append(numberInput([root, name], values[name], field));
       } else if (field.type === "object" && field.properties) {
         const inner = isObject(values[name]) ? (values[name] as JsonObject) : {};
         const row = element("div", { class: "param-row" }, element("span", { class: "param-name" }, field.title ?? name));
-        for (const [key, innerField] of Object.entries(field.properties)) {
+        for (const [key, innerField] of ordered(field)) {
           if (isNumberSchema(innerField)) row.append(numberInput([root, name, key], inner[key], innerField, `${field.title ?? name}: `));
         }
         set.append(row);
