@@ -230,8 +230,8 @@ constexpr NumberField<FapParams> fap_fields[] = {
      "Distance at which the grip, drop or dock is attempted, metres (at most trigger_m)."},
     {"act_bearing_rad", &FapParams::act_bearing_rad, 0.0, 3.15, true, "Act bearing (rad)",
      "Largest |bearing| at which the attempt is made, radians."},
-    {"success_probability", &FapParams::success_probability, 0.0, 1.0, true,
-     "Success probability", "Probability that an attempt in reach succeeds."},
+    {"success_probability", &FapParams::success_probability, 0.0, 1.0, true, "Success probability",
+     "Probability that an attempt in reach succeeds."},
     {"timeout_s", &FapParams::timeout_s, tiny, infinity, true, "Timeout (s)",
      "Longest the pattern runs before it ends as failed, seconds."},
     {"refractory_s", &FapParams::refractory_s, 0.0, 3600.0, false, "Refractory (s)",
@@ -239,7 +239,12 @@ constexpr NumberField<FapParams> fap_fields[] = {
 };
 // Only the drop pattern has it.
 constexpr NumberField<FapParams> turn_after_field = {
-    "turn_after_s", &FapParams::turn_after_s, 0.0, 60.0, false, "Turn after (s)",
+    "turn_after_s",
+    &FapParams::turn_after_s,
+    0.0,
+    60.0,
+    false,
+    "Turn after (s)",
     "After a successful drop, seconds of turning in place (default 0)."};
 
 constexpr NumberField<RechargeParams> recharge_fields[] = {
@@ -371,8 +376,8 @@ void read_activation(Reader& r, const json& gland, const std::string& path,
   const ActivationSettings defaults;
   for (const char* key : keys) {
     const auto& field = activation_field(key);
-    out.*field.member = r.number(*a, apath, field.key, field.minimum, field.maximum,
-                                 defaults.*field.member, who);
+    out.*field.member =
+        r.number(*a, apath, field.key, field.minimum, field.maximum, defaults.*field.member, who);
   }
 }
 
@@ -554,10 +559,9 @@ void read_ablation(Reader& r, const json& a, const std::vector<GlandParams>& gla
       if (!known) r.problem("/ablation/constant_hormones/" + it.key(), "names no declared gland");
     }
     for (std::size_t g = 0; g < glands.size(); ++g)
-      out.constant_concentration[g] =
-          r.number(*c, "/ablation/constant_hormones", glands[g].name.c_str(), 0.0,
-                   max_constant_concentration, 0.0,
-                   "gland '" + glands[g].name + "' constant concentration");
+      out.constant_concentration[g] = r.number(
+          *c, "/ablation/constant_hormones", glands[g].name.c_str(), 0.0,
+          max_constant_concentration, 0.0, "gland '" + glands[g].name + "' constant concentration");
   }
 }
 
@@ -640,13 +644,15 @@ json build_params_schema() {
                   {"stimulation",
                    {{"enum", {"eq1", "eq6"}},
                     {"title", "Stimulation"},
-                    {"description", "eq1: R = alpha * a; eq6 (negative feedback): R = alpha * a / "
-                                    "(1 + c)."}}},
+                    {"description",
+                     "eq1: R = alpha * a; eq6 (negative feedback): R = alpha * a / "
+                     "(1 + c)."}}},
                   {"activation",
                    {{"type", "object"},
                     {"title", "Activation"},
-                    {"description", "The activation function a_g(t) and its settings "
-                                    "(docs/model.md)."},
+                    {"description",
+                     "The activation function a_g(t) and its settings "
+                     "(docs/model.md)."},
                     {"properties", {{"function", {{"enum", function_names}}}}},
                     {"required", {"function"}},
                     {"oneOf", activation_variants}}}}}};
@@ -655,8 +661,8 @@ json build_params_schema() {
     gland["required"].push_back(field.key);
   }
 
-  json fap = object_schema("Fixed action pattern", "Reach, timing and success of a pattern.",
-                           fap_fields);
+  json fap =
+      object_schema("Fixed action pattern", "Reach, timing and success of a pattern.", fap_fields);
   json pickup = fap;
   pickup["title"] = "Pickup";
   json drop = fap;
@@ -696,16 +702,17 @@ json build_params_schema() {
             {"required", {"inputs", "hidden", "outputs", "hidden_weights", "output_weights"}},
             {"properties",
              {{"inputs", integer_schema("Inputs", "Network inputs of this taxis.", inputs, inputs)},
-              {"hidden",
-               integer_schema("Hidden neurons", "Size of the tanh layer.", 1, limit_network_hidden)},
+              {"hidden", integer_schema("Hidden neurons", "Size of the tanh layer.", 1,
+                                        limit_network_hidden)},
               {"outputs", integer_schema("Outputs", "Left and right motor.", network_output_count,
                                          network_output_count)},
               {"hidden_weights", matrix_schema("hidden x (inputs + 1), bias in column 0.")},
               {"output_weights", matrix_schema("outputs x (hidden + 1), bias in column 0.")}}}}},
           {"sensitivity",
            {{"type", "object"},
-            {"description", "{\"gland\": NAME} (eq. 5) or {\"input\": [[..]], \"hidden\": "
-                            "[[..]]} (eq. 4)."},
+            {"description",
+             "{\"gland\": NAME} (eq. 5) or {\"input\": [[..]], \"hidden\": "
+             "[[..]]} (eq. 4)."},
             {"oneOf",
              {{{"additionalProperties", false},
                {"required", {"gland"}},
@@ -750,13 +757,15 @@ json build_params_schema() {
         {"glands",
          {{"type", "array"},
           {"title", "Glands"},
-          {"description", "Every gland, in order (trace columns a_NAME, c_NAME). A merge "
-                          "patch replaces the array whole."},
+          {"description",
+           "Every gland, in order (trace columns a_NAME, c_NAME). A merge "
+           "patch replaces the array whole."},
           {"minItems", 1},
           {"maxItems", max_glands},
           {"items", gland}}},
-        {"wander", object_schema("Wander", "Forward drive and a random-walk turn, both damped by "
-                                           "hormones.",
+        {"wander", object_schema("Wander",
+                                 "Forward drive and a random-walk turn, both damped by "
+                                 "hormones.",
                                  wander_fields)},
         {"taxes", taxes},
         {"approach",
@@ -787,8 +796,9 @@ json build_params_schema() {
         {"ablation",
          {{"type", "object"},
           {"title", "Ablation"},
-          {"description", "Behaviours switched off and hormones held constant; absent means "
-                          "the full model."},
+          {"description",
+           "Behaviours switched off and hormones held constant; absent means "
+           "the full model."},
           {"additionalProperties", false},
           {"properties",
            {{"disabled",
@@ -797,7 +807,9 @@ json build_params_schema() {
              {{"type", {"object", "null"}},
               {"description", "Every gland's constant concentration, by gland name."},
               {"additionalProperties",
-               {{"type", "number"}, {"minimum", 0.0}, {"maximum", max_constant_concentration}}}}}}}}}}}};
+               {{"type", "number"},
+                {"minimum", 0.0},
+                {"maximum", max_constant_concentration}}}}}}}}}}}};
 }
 
 }  // namespace

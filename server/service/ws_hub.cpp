@@ -108,9 +108,8 @@ class ChannelObserver final : public sim::RunObserver {
     if (!held_) {
       // Held from this tick on: every viewer learns where, and sees that frame.
       held_ = true;
-      auto message = make_message("paused", {{"run", channel_->run_id},
-                                             {"t_s", t_s},
-                                             {"max_pause_s", max_pause_s_}});
+      auto message = make_message(
+          "paused", {{"run", channel_->run_id}, {"t_s", t_s}, {"max_pause_s", max_pause_s_}});
       auto state = splice_message("frame", channel_->run_id, frame().dump());
       channel_->latest_frame = state;
       deliver_to_all(channel_->subscribers, [&](LiveSubscriber& subscriber) {
@@ -121,10 +120,9 @@ class ChannelObserver final : public sim::RunObserver {
     while (channel_->paused.load() && channel_->pending_steps == 0 && !cancelled()) {
       if (Clock::now() - channel_->paused_at >= max_pause_) {
         channel_->paused.store(false);
-        auto message =
-            make_message("resumed", {{"run", channel_->run_id},
-                                     {"reason", "time limit"},
-                                     {"max_pause_s", max_pause_s_}});
+        auto message = make_message(
+            "resumed",
+            {{"run", channel_->run_id}, {"reason", "time limit"}, {"max_pause_s", max_pause_s_}});
         deliver_to_all(channel_->subscribers,
                        [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
         break;
@@ -423,7 +421,8 @@ std::optional<std::string> LiveHub::set_speed(std::int64_t run_id, double speed,
   if (!channel->started) return "run " + std::to_string(run_id) + " has not started yet";
   if (channel->configured_speed.load(std::memory_order_relaxed) == 0.0)
     return "run " + std::to_string(run_id) +
-           " runs as fast as possible (submitted with speed 0): only a paced run's speed can change";
+           " runs as fast as possible (submitted with speed 0): only a paced run's speed can "
+           "change";
   channel->speed_set.store(speed, std::memory_order_relaxed);
   auto message = make_message("speed", {{"run", run_id}, {"speed", speed}});
   deliver_to_all(channel->subscribers,
@@ -484,8 +483,8 @@ std::optional<std::string> LiveHub::step(std::int64_t run_id, const LiveSubscrib
   if (!channel->paused.load())
     return "run " + std::to_string(run_id) + " is not paused: pause it before stepping";
   if (channel->pending_steps >= options_.max_pending_steps)
-    return "run " + std::to_string(run_id) + " has " +
-           std::to_string(options_.max_pending_steps) + " steps queued already";
+    return "run " + std::to_string(run_id) + " has " + std::to_string(options_.max_pending_steps) +
+           " steps queued already";
   ++channel->pending_steps;
   channel->paused_at = Clock::now();  // a viewer who steps is there: the limit counts from now
   channel->pause_changed.notify_all();

@@ -140,8 +140,7 @@ class LiveHub {
   std::string over_limit_problem() const;
   // The running channel `subscriber` watches, or why there is none (for pause,
   // resume, step and set_speed: `what` names the action in the problem).
-  std::shared_ptr<RunChannel> watched_channel(std::int64_t run_id,
-                                              const LiveSubscriber* subscriber,
+  std::shared_ptr<RunChannel> watched_channel(std::int64_t run_id, const LiveSubscriber* subscriber,
                                               const char* what, std::string& problem);
 
   LiveHubOptions options_;

@@ -309,8 +309,7 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
     if (observer) {
       const auto now = Clock::now();
       if (now >= next_frame || held == Hold::step) {
-        if (observer->frames_wanted() || held == Hold::step)
-          observer->on_frame(frame());
+        if (observer->frames_wanted() || held == Hold::step) observer->on_frame(frame());
         observer->on_progress(static_cast<double>(done) / static_cast<double>(total_ticks));
         next_frame = now + std::chrono::duration_cast<Clock::duration>(
                                std::chrono::duration<double>(frame_interval_s));

@@ -148,7 +148,8 @@ TEST_F(ParamsSchema, EveryNumberHasATitleADescriptionAndAMinimum) {
     if (node.is_object()) {
       // Every parameter, not a weight matrix's cells or the constant
       // concentration of each gland (an object keyed by gland name).
-      const bool cell = path.size() >= 12 && path.compare(path.size() - 12, 12, "/items/items") == 0;
+      const bool cell =
+          path.size() >= 12 && path.compare(path.size() - 12, 12, "/items/items") == 0;
       if (node.value("type", json()) == "number" && !cell &&
           path.find("/additionalProperties") == std::string::npos) {
         ++numbers;

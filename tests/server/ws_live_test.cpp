@@ -584,8 +584,7 @@ TEST(LiveWebSocket, PauseHoldsTheRunAndEachStepSendsExactlyOneTick) {
     client.send({{"type", "step"}, {"run", 61}});
     const auto frame = client.read_until("frame");
     ASSERT_TRUE(frame);
-    const double waited_ms =
-        std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
+    const double waited_ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
     EXPECT_NEAR((*frame)["t_s"].get<double>(), *held_t + step * tick_s, 1e-9) << "step " << step;
     std::printf("step %d: t_s %.1f -> frame in %.1f ms\n", step, (*frame)["t_s"].get<double>(),
                 waited_ms);
