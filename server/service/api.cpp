@@ -226,6 +226,7 @@ class Routes {
   Reply list_scenarios();
   Reply get_scenario();
   Reply default_params();
+  Reply params_schema();
   Reply health();
   Reply openapi();
   Reply metrics();
@@ -264,6 +265,7 @@ const std::vector<Routes::Route>& Routes::table() {
       {"/api/scenarios", v::get, &Routes::list_scenarios},
       {"/api/scenarios/{name}", v::get, &Routes::get_scenario},
       {"/api/params/default", v::get, &Routes::default_params},
+      {"/api/params/schema", v::get, &Routes::params_schema},
       {"/api/health", v::get, &Routes::health},
       {"/api/openapi.json", v::get, &Routes::openapi},
       {"/metrics", v::get, &Routes::metrics},
@@ -1077,6 +1079,10 @@ Reply Routes::get_scenario() {
 
 Reply Routes::default_params() {
   return json_response(request_, controller::default_params_json());
+}
+
+Reply Routes::params_schema() {
+  return json_response(request_, controller::params_schema());
 }
 
 Reply Routes::health() {

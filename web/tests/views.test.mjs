@@ -5,45 +5,27 @@
 // seek); the view is controlled by wheel, drag, buttons and keys, and a live run's
 // speed really changes; Delete asks first; no page is wider than a 390 px phone
 // and axe-core finds no violation on any view.
-import { after, before, describe, it } from "node:test";
+import { before, describe, it } from "node:test";
 import assert from "node:assert/strict";
 import { writeFileSync } from "node:fs";
 import path from "node:path";
 import AxeBuilder from "@axe-core/playwright";
-import { launchBrowser, screenshotDir, screenshotPath, startServer } from "./harness.mjs";
+import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screenshotDir, screenshotPath } from "./harness.mjs";
 
 let server;
-let browser;
 let page;
-const consoleErrors = [];
 const apiRequests = [];
-
-before(async () => {
-  server = await startServer({ name: "server-views" });
-  browser = await launchBrowser();
-  page = browser.context.pages()[0] ?? (await browser.context.newPage());
-  page.setDefaultTimeout(30000);
-  page.on("console", (message) => {
-    if (message.type() === "error") consoleErrors.push(message.text());
-  });
-  page.on("pageerror", (error) => consoleErrors.push(String(error)));
-  page.on("request", (request) => {
-    if (request.url().includes("/api/")) apiRequests.push({ url: request.url(), at: Date.now() });
-  });
+const session = browserSession({
+  name: "server-views",
+  onReady: (ready) => ({ server, page } = ready),
+  onPage: (page) =>
+    page.on("request", (request) => {
+      if (request.url().includes("/api/")) apiRequests.push({ url: request.url(), at: Date.now() });
+    }),
 });
+const consoleErrors = session.consoleErrors;
 
-after(async () => {
-  await browser?.close();
-  await server?.stop();
-});
-
-async function api(method, target, body) {
-  const init = { method };
-  if (body !== undefined) Object.assign(init, { headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
-  const response = await fetch(new URL(target, server.url), init);
-  const text = await response.text();
-  return { status: response.status, body: text ? JSON.parse(text) : null };
-}
+const api = (method, target, body) => apiCall(server, method, target, body);
 
 async function waitFor(check, what, deadline_ms = 120000) {
   const start = Date.now();
@@ -78,15 +60,7 @@ async function seek(t) {
 const attribute = (selector, name) => page.locator(selector).getAttribute(name);
 const numberAttribute = async (selector, name) => Number(await attribute(selector, name));
 
-async function canvasSignature() {
-  return page.evaluate(() => {
-    const canvas = document.querySelector("#arena");
-    const data = canvas.getContext("2d").getImageData(0, 0, canvas.width, canvas.height).data;
-    let hash = 0;
-    for (let i = 0; i < data.length; i += 7) hash = (hash * 31 + data[i]) | 0;
-    return hash;
-  });
-}
+const canvasSignature = () => pageCanvasSignature(page);
 
 describe("run view and states", () => {
   let replayRun; // a finished, traced world1 run
@@ -174,21 +148,36 @@ describe("run view and states", () => {
     assert.ok(after >= 0.75 * 16 && after <= 1.25 * 16, `at 16x: ${after.toFixed(2)}`);
     assert.equal((await api("GET", `api/runs/${running.id}`)).body.status, "running");
 
-    // Pause (space), then step through the frames that arrived meanwhile.
+    // Pause (space): the server holds the run and says at which time, the view
+    // shows that moment; each step (→, the button) is one tick (world1: 0.1 s)
+    // that the server simulates, and nothing else moves meanwhile.
     await page.locator("#arena").focus();
     await page.keyboard.press(" ");
     assert.equal(await page.locator("#play").textContent(), "Play");
-    const pausedAt = await numberAttribute("#frame-time", "data-t");
+    await page.waitForSelector("[data-held]");
+    const held = Number(await page.locator("[data-held]").getAttribute("data-held"));
+    await page.waitForFunction((t) => Math.abs(Number(document.querySelector("#frame-time").dataset.t) - t) < 1e-6, held);
     await page.waitForFunction(() => !document.querySelector("#step").disabled);
+    const tick = 0.1;
     await page.keyboard.press("ArrowRight");
-    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t, pausedAt);
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 1e-6, held);
     const stepped = await numberAttribute("#frame-time", "data-t");
-    assert.ok(stepped > pausedAt && stepped <= pausedAt + 2, `one step: ${pausedAt} → ${stepped}`);
+    assert.ok(Math.abs(stepped - (held + tick)) < 1e-6, `one step is one tick: ${held} → ${stepped}`);
     await page.click("#step");
-    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t, stepped);
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 1e-6, stepped);
+    const twice = await numberAttribute("#frame-time", "data-t");
+    assert.ok(Math.abs(twice - (held + 2 * tick)) < 1e-6, `a second step, a second tick: ${stepped} → ${twice}`);
+    // Back one sample is the frame before, from the page's own buffer.
+    await page.click("#step-back");
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) < t - 1e-6, twice);
+    assert.ok(Math.abs((await numberAttribute("#frame-time", "data-t")) - stepped) < 1e-6, "step back shows the previous tick");
+    const run = (await api("GET", `api/runs/${running.id}`)).body;
+    assert.equal(run.status, "running");
     await page.locator("#arena").focus(); // space on a focused button is that button's click
     await page.keyboard.press(" ");
     assert.equal(await page.locator("#play").textContent(), "Pause");
+    await page.waitForFunction(() => !document.querySelector("[data-held]"));
+    await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 1, twice);
 
     // Wheel zoom at a point, drag pan, fit, follow.
     const box = await page.locator("#arena").boundingBox();
@@ -345,8 +334,35 @@ describe("run view and states", () => {
     await page.click("#params-details summary");
     await page.waitForSelector("#param-faps-pickup-success_probability");
     const { body: defaults } = await api("GET", "api/params/default");
-    const numbers = (o) => Object.values(o).reduce((n, v) => n + (typeof v === "number" ? 1 : v && typeof v === "object" && !Array.isArray(v) ? numbers(v) : 0), 0);
-    assert.equal(Number(await attribute("#params-form", "data-inputs")), defaults.glands.length * 2 + numbers(defaults.faps) + numbers(defaults.wander));
+    const { body: schema } = await api("GET", "api/params/schema");
+    // The inputs are the schema's: one per number field of faps and wander
+    // (optional ones too), and α and β of each gland.
+    const numberFields = (node) => Object.values(node.properties ?? {}).reduce((n, f) => n + (f.type === "number" ? 1 : f.type === "object" ? numberFields(f) : 0), 0);
+    const expected = defaults.glands.length * 2 + numberFields(schema.properties.faps) + numberFields(schema.properties.wander);
+    assert.equal(Number(await attribute("#params-form", "data-inputs")), expected);
+    assert.ok(expected >= 12 + 19 + 10, `${expected} inputs`);
+    const glandSchema = schema.properties.glands.items.properties;
+    for (const [selector, field] of [
+      ["#param-glands-0-beta", glandSchema.beta],
+      ["#param-glands-0-alpha", glandSchema.alpha],
+      ["#param-faps-drop-success_probability", schema.properties.faps.properties.drop.properties.success_probability],
+      ["#param-faps-drop-turn_after_s", schema.properties.faps.properties.drop.properties.turn_after_s],
+      ["#param-wander-look_around_every_s", schema.properties.wander.properties.look_around_every_s],
+    ]) {
+      assert.equal(await attribute(selector, "min"), field.minimum === undefined ? null : String(field.minimum), `${selector} min`);
+      assert.equal(await attribute(selector, "max"), field.maximum === undefined ? null : String(field.maximum), `${selector} max`);
+      assert.equal(await page.locator(`label[for="${selector.slice(1)}"]`).innerText().then((t) => t.endsWith(field.title)), true, `${selector} labelled with the schema's title`);
+    }
+    assert.equal(await attribute("#param-glands-0-alpha", "max"), null, "alpha is unbounded");
+    // A field the defaults leave out shows the schema's default, and sends nothing until set.
+    const still = schema.properties.wander.properties.still_fraction;
+    assert.equal(await page.locator("#param-wander-still_fraction").inputValue(), "");
+    assert.equal(await attribute("#param-wander-still_fraction", "placeholder"), `${still.default} (default)`);
+    // Outside the schema's range: marked invalid before the server is asked.
+    await page.fill("#param-glands-0-beta", String(glandSchema.beta.maximum + 0.5));
+    assert.equal(await attribute("#param-glands-0-beta", "aria-invalid"), "true");
+    await page.fill("#param-glands-0-beta", String(defaults.glands[0].beta));
+    assert.equal(await attribute("#param-glands-0-beta", "aria-invalid"), null);
     const hunger = defaults.glands.findIndex((g) => g.name === "hunger");
     await page.fill("#param-faps-pickup-success_probability", "0.5");
     await page.fill(`#param-glands-${hunger}-alpha`, "0.7");
