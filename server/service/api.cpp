@@ -12,6 +12,7 @@
 #include "endoswarm/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/stats.hpp"
+#include "service/bearer.hpp"
 #include "service/csv.hpp"
 #include "service/experiment_config.hpp"
 #include "service/imports.hpp"
@@ -127,17 +128,6 @@ Response streamed_head(const Request& request, std::string_view content_type) {
   response.set(http::field::content_type, content_type);
   response.keep_alive(request.keep_alive());
   return response;
-}
-
-bool equal_constant_time(std::string_view a, std::string_view b) {
-  unsigned char difference = a.size() == b.size() ? 0 : 1;
-  const std::size_t n = std::max(a.size(), b.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
-    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
-    difference |= static_cast<unsigned char>(x ^ y);
-  }
-  return difference == 0;
 }
 
 bool is_json_media_type(std::string_view content_type) {
@@ -314,20 +304,20 @@ std::string methods_of(std::string_view endpoint) {
 }  // namespace
 
 void Routes::require_token() {
-  const auto& token = api_.options_.token;
-  if (token.empty()) return;
-  const auto header = request_[http::field::authorization];
-  constexpr std::string_view scheme = "Bearer ";
-  if (header.size() <= scheme.size() || !boost::beast::iequals(header.substr(0, 7), scheme)) {
-    HttpError error(http::status::unauthorized,
-                    "this request changes data and needs an 'Authorization: Bearer <token>' "
-                    "header");
-    error.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"endoswarm\"");
-    throw error;
+  const auto presented = bearer_token(request_[http::field::authorization]);
+  switch (check_bearer(presented, api_.options_.token)) {
+    case BearerCheck::ok:
+      return;
+    case BearerCheck::missing: {
+      HttpError error(http::status::unauthorized,
+                      "this request changes data and needs an 'Authorization: Bearer <token>' "
+                      "header");
+      error.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"endoswarm\"");
+      throw error;
+    }
+    case BearerCheck::wrong:
+      throw HttpError(http::status::forbidden, "the bearer token is not valid");
   }
-  const std::string_view given(header.data() + scheme.size(), header.size() - scheme.size());
-  if (!equal_constant_time(given, token))
-    throw HttpError(http::status::forbidden, "the bearer token is not valid");
 }
 
 json Routes::request_json() {

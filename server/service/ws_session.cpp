@@ -20,6 +20,8 @@
 #include <sstream>
 #include <utility>
 
+#include "service/bearer.hpp"
+
 namespace endoswarm::service {
 
 namespace beast = boost::beast;
@@ -50,15 +52,6 @@ std::string query_value(std::string_view target, std::string_view name) {
     query.remove_prefix(amp + 1);
   }
   return {};
-}
-
-// Compares in time independent of where the first difference is.
-bool same_secret(std::string_view a, std::string_view b) {
-  unsigned char difference = a.size() == b.size() ? 0 : 1;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    difference |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
-  }
-  return difference == 0;
 }
 
 }  // namespace
@@ -108,23 +101,23 @@ int check_live_handshake(const http::request<http::string_body>& request,
       return 403;
     }
   }
-  if (!options.token.empty()) {
-    std::string presented;
-    const std::string_view authorization = request[http::field::authorization];
-    constexpr std::string_view bearer = "Bearer ";
-    if (authorization.substr(0, bearer.size()) == bearer) {
-      presented = std::string(authorization.substr(bearer.size()));
-    } else {
-      presented = query_value(request.target(), "token");
-    }
-    if (presented.empty()) {
+  // The token from the Authorization header, or from ?token= (a browser's
+  // WebSocket cannot set headers).
+  std::string from_query;
+  auto presented = bearer_token(request[http::field::authorization]);
+  if (!presented && !options.token.empty()) {
+    from_query = query_value(request.target(), "token");
+    if (!from_query.empty()) presented = from_query;
+  }
+  switch (check_bearer(presented, options.token)) {
+    case BearerCheck::ok:
+      break;
+    case BearerCheck::missing:
       reason = "a bearer token is required (Authorization header or ?token=)";
       return 401;
-    }
-    if (!same_secret(presented, options.token)) {
+    case BearerCheck::wrong:
       reason = "the bearer token is wrong";
       return 403;
-    }
   }
   return 0;
 }
