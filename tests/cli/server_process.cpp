@@ -63,24 +63,18 @@ HttpReply http_request(unsigned short port, const std::string& method, const std
           std::string(response[http::field::location])};
 }
 
+namespace {
+// Starts argv with stdout and stderr appended to log_path and stdin /dev/null;
+// its pid (defined below).
+int spawn_logged(std::vector<std::string> argv, const std::string& log_path);
+}  // namespace
+
 ServerProcess::ServerProcess(const std::vector<std::string>& arguments, std::string log_path,
                              std::chrono::seconds startup_deadline)
     : log_path_(std::move(log_path)) {
   std::vector<std::string> argv = {ENDOSWARM_EXE, "serve", "--bind", "127.0.0.1", "--port", "0"};
   argv.insert(argv.end(), arguments.begin(), arguments.end());
-  std::vector<char*> args;
-  for (auto& a : argv) args.push_back(a.data());
-  args.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND,
-                                   0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::system_error(rc, std::generic_category(), "posix_spawn endoswarm");
+  pid_ = spawn_logged(std::move(argv), log_path_);
 
   // The start-up line says which port the kernel picked (as text or, with
   // --log-format json, as a JSON object).

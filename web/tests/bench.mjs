@@ -12,7 +12,7 @@
 //   cd web && npm run build && ENDOSWARM_BIN=$PWD/../build/ci/endoswarm npm run bench [-- --profile]
 import { writeFileSync } from "node:fs";
 import path from "node:path";
-import { apiCall, launchBrowser, screenshotDir, startServer } from "./harness.mjs";
+import { apiCall, launchBrowser, measureInteraction, screenshotDir, startServer } from "./harness.mjs";
 
 const profile = process.argv.includes("--profile");
 const repetitions = Number(process.env.BENCH_REPETITIONS ?? 7);
@@ -101,28 +101,7 @@ try {
   await page.goto(`${server.url}#/run/${runId}`);
   await page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 3);
   const box = await page.locator("#arena").boundingBox();
-  const interaction = async (act) => {
-    await page.evaluate(() => {
-      const meter = (window.__meter = { frames: 0, longest: 0, draws0: window.endoswarm.liveStats.draws, ms0: window.endoswarm.liveStats.draw_ms, start: performance.now(), running: true });
-      let last = meter.start;
-      const step = (now) => {
-        ++meter.frames;
-        meter.longest = Math.max(meter.longest, now - last);
-        last = now;
-        if (meter.running) requestAnimationFrame(step);
-      };
-      requestAnimationFrame(step);
-    });
-    const start = Date.now();
-    for (let i = 0; Date.now() - start < 3000; ++i) await act(i);
-    return page.evaluate(() => {
-      const meter = window.__meter, live = window.endoswarm.liveStats;
-      meter.running = false;
-      const seconds = (performance.now() - meter.start) / 1000;
-      const draws = live.draws - meter.draws0;
-      return { seconds, animation_frames_per_s: meter.frames / seconds, draws_per_s: draws / seconds, mean_draw_ms: (live.draw_ms - meter.ms0) / Math.max(1, draws), longest_frame_ms: meter.longest };
-    });
-  };
+  const interaction = (act) => measureInteraction(page, act, 3000);
   await page.mouse.move(box.x + box.width * 0.45, box.y + box.height * 0.5);
   const zoom = await profiled(page, () => interaction((i) => page.mouse.wheel(0, i % 40 < 20 ? -60 : 60)));
   await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);

@@ -9,7 +9,7 @@ import { before, describe, it } from "node:test";
 import assert from "node:assert/strict";
 import { writeFileSync } from "node:fs";
 import path from "node:path";
-import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screenshotDir, screenshotPath } from "./harness.mjs";
+import { apiCall, browserSession, canvasSignature as pageCanvasSignature, measureInteraction, screenshotDir, screenshotPath } from "./harness.mjs";
 
 let server;
 let page;
@@ -350,28 +350,7 @@ describe("dashboard", () => {
     // drag), 2 s each: animation frames and canvas draws per second in the page
     // (measured and reported, not asserted: the target is 50 frames/s).
     const box = await page.locator("#arena").boundingBox();
-    const interaction = async (act) => {
-      await page.evaluate(() => {
-        const meter = (window.__meter = { frames: 0, longest: 0, draws0: window.endoswarm.liveStats.draws, ms0: window.endoswarm.liveStats.draw_ms, start: performance.now(), running: true });
-        let last = meter.start;
-        const step = (now) => {
-          ++meter.frames;
-          meter.longest = Math.max(meter.longest, now - last);
-          last = now;
-          if (meter.running) requestAnimationFrame(step);
-        };
-        requestAnimationFrame(step);
-      });
-      const start = Date.now();
-      for (let i = 0; Date.now() - start < 2000; ++i) await act(i);
-      return page.evaluate(() => {
-        const meter = window.__meter, stats = window.endoswarm.liveStats;
-        meter.running = false;
-        const seconds = (performance.now() - meter.start) / 1000;
-        const draws = stats.draws - meter.draws0;
-        return { seconds, animation_frames_per_s: meter.frames / seconds, draws_per_s: draws / seconds, mean_draw_ms: (stats.draw_ms - meter.ms0) / Math.max(1, draws), longest_frame_ms: meter.longest };
-      });
-    };
+    const interaction = (act) => measureInteraction(page, act, 2000);
     await page.mouse.move(box.x + box.width * 0.45, box.y + box.height * 0.5);
     const zoom = await interaction((i) => page.mouse.wheel(0, i % 40 < 20 ? -60 : 60));
     await page.mouse.move(box.x + box.width * 0.5, box.y + box.height * 0.5);

@@ -136,3 +136,29 @@ export function canvasSignature(page) {
     return hash;
   });
 }
+
+// Animation frames and canvas draws per second while `act(i)` runs in a loop
+// for `ms` milliseconds (real input: wheel, drag): what the zoom/pan figures of
+// docs/dashboard.md are, measured and reported, never asserted.
+export async function measureInteraction(page, act, ms) {
+  await page.evaluate(() => {
+    const meter = (window.__meter = { frames: 0, longest: 0, draws0: window.endoswarm.liveStats.draws, ms0: window.endoswarm.liveStats.draw_ms, start: performance.now(), running: true });
+    let last = meter.start;
+    const step = (now) => {
+      ++meter.frames;
+      meter.longest = Math.max(meter.longest, now - last);
+      last = now;
+      if (meter.running) requestAnimationFrame(step);
+    };
+    requestAnimationFrame(step);
+  });
+  const start = Date.now();
+  for (let i = 0; Date.now() - start < ms; ++i) await act(i);
+  return page.evaluate(() => {
+    const meter = window.__meter, stats = window.endoswarm.liveStats;
+    meter.running = false;
+    const seconds = (performance.now() - meter.start) / 1000;
+    const draws = stats.draws - meter.draws0;
+    return { seconds, animation_frames_per_s: meter.frames / seconds, draws_per_s: draws / seconds, mean_draw_ms: (stats.draw_ms - meter.ms0) / Math.max(1, draws), longest_frame_ms: meter.longest };
+  });
+}
