@@ -458,12 +458,15 @@ bool Routes::append_list_entry(std::string& out, const store::ExperimentHead& he
       return true;
     }
   }
+  const auto deletions = api_.cache_deletions();
   const auto row = api_.store_.experiment(head.id);
   if (!row) return false;  // deleted since the page was read
   std::string text = experiment_text(*row, false);
   out += text;
   if (is_terminal(row->status)) {
     std::unique_lock lock(api_.cache_mutex_);
+    // A delete since the row was read may have been of this experiment.
+    if (api_.deletions_ != deletions) return true;
     auto& cache = api_.finished_summary_cache_;
     if (cache.size() >= Api::max_cached_list_entries) cache.erase(cache.begin());  // the oldest
     cache[row->id] = std::move(text);
@@ -748,13 +751,19 @@ Reply Routes::get_experiment() {
         it != api_.finished_experiment_cache_.end())
       return json_response(request_, http::status::ok, it->second);
   }
+  const auto deletions = api_.cache_deletions();
   const auto row = api_.store_.experiment(id);
   if (!row) not_found("experiment " + std::to_string(id));
   std::string body = experiment_text(*row, true);
   if (is_terminal(row->status)) {
+    if (api_.before_cache_fill_for_testing) api_.before_cache_fill_for_testing(id);
     std::unique_lock lock(api_.cache_mutex_);
-    if (api_.finished_experiment_cache_.size() >= 1024) api_.finished_experiment_cache_.clear();
-    api_.finished_experiment_cache_[id] = body;
+    // Kept only if no delete came between the read and now: a GET racing the
+    // DELETE of the same experiment must not put it back.
+    if (api_.deletions_ == deletions) {
+      if (api_.finished_experiment_cache_.size() >= 1024) api_.finished_experiment_cache_.clear();
+      api_.finished_experiment_cache_[id] = body;
+    }
   }
   return json_response(request_, http::status::ok, std::move(body));
 }
@@ -773,6 +782,7 @@ Reply Routes::delete_experiment() {
   }
   {
     std::unique_lock lock(api_.cache_mutex_);
+    ++api_.deletions_;
     api_.finished_experiment_cache_.erase(id);
     api_.finished_summary_cache_.erase(id);
   }
@@ -1185,6 +1195,11 @@ Reply Api::route(const Request& request, std::string_view& endpoint) {
                   error.what());
     return problem_response(request, HttpError(http::status::internal_server_error, error.what()));
   }
+}
+
+std::uint64_t Api::cache_deletions() {
+  std::shared_lock lock(cache_mutex_);
+  return deletions_;
 }
 
 std::vector<std::pair<std::string, std::string>> Api::routes() {

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <shared_mutex>
@@ -79,6 +81,10 @@ class Api {
   /// Finished experiments whose list entry is kept rendered (GET /api/experiments).
   static constexpr std::size_t max_cached_list_entries = 4096;
 
+  /// Tests only: called with an experiment's id after a GET read it from the
+  /// store and before it is put in the cache (where a DELETE can race it).
+  std::function<void(std::int64_t)> before_cache_fill_for_testing;
+
  private:
   /// `endpoint` receives the route template that matched (empty: none did).
   Reply route(const Request& request, std::string_view& endpoint);
@@ -95,6 +101,10 @@ class Api {
   // Their list entries (no statistics), so that a page of finished
   // experiments costs one index range and no rendering.
   std::map<std::int64_t, std::string> finished_summary_cache_;
+  // Deletes so far: a read that started before one does not fill the caches
+  // (it may have read the deleted experiment).
+  std::uint64_t deletions_ = 0;
+  std::uint64_t cache_deletions();
   std::shared_ptr<spdlog::logger> request_log_;
 
   friend class Routes;

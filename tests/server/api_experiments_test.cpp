@@ -580,5 +580,26 @@ TEST_F(Cors, PreflightsAreAnsweredOnTheApisEndpointsOnly) {
   }
 }
 
+// A GET that read a finished experiment before its DELETE must not put it back
+// in the cache after the DELETE. The DELETE runs exactly in that window (the
+// test hook between the GET's read and its cache fill); before the fix the
+// deleted experiment then answered 200 from memory until a restart.
+TEST_F(Experiments, AGetRacingTheDeleteOfTheSameExperimentDoesNotBringItBack) {
+  auto body = valid_request();
+  body["robot_counts"] = {1};
+  body["runs_per_count"] = 1;
+  const auto id = submit_and_finish(body);
+  const std::string target = "/api/experiments/" + std::to_string(id);
+  int deletes = 0;
+  api_.before_cache_fill_for_testing = [&](std::int64_t filling) {
+    if (filling != id || deletes++) return;
+    EXPECT_EQ(call(http::verb::delete_, target).result_int(), 204);
+  };
+  EXPECT_EQ(get(target).result_int(), 200) << "read before the delete";
+  EXPECT_EQ(deletes, 1);
+  EXPECT_EQ(get(target).result_int(), 404) << "the deleted experiment came back from the cache";
+  EXPECT_EQ(json_of(get("/api/experiments"))["experiments"].size(), 0u);
+}
+
 }  // namespace
 }  // namespace endoswarm::service::testing
