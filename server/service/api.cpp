@@ -896,8 +896,9 @@ Reply Routes::results_csv() {
   return Reply(std::move(head), [&store, id, state](std::string& out) {
     if (!state->header_sent) {
       state->header_sent = true;
-      out += "experiment_id,run_id,robots,repetition,seed,t_s,collected,collected_per_robot,"
-             "per_robot\n";
+      out +=
+          "experiment_id,run_id,robots,repetition,seed,t_s,collected,collected_per_robot,"
+          "per_robot\n";
     }
     const auto rows = store.experiment_checkpoints(id, state->after, download_page_rows);
     for (const auto& row : rows) append_results_csv_row(out, id, row);
@@ -1036,9 +1037,11 @@ Reply Routes::run_trace() {
             state->first_row = false;
             append_trace_json_row(out, state->line, row, chosen, glands);
           });
-      // No sample before the end fixed at the start: the run went away.
+      // No sample before the end fixed at the start: the trace went away (its
+      // run deleted, or put back in the queue and started again).
       if (!read)
-        throw std::runtime_error("run " + std::to_string(id) + " was deleted during the download");
+        throw std::runtime_error("the trace of run " + std::to_string(id) +
+                                 " was removed during the download (run deleted or requeued)");
       state->after = read;
       if (*read < *last) return true;
     }

@@ -3,9 +3,9 @@
 // handle() on a network thread, and tests call it directly.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <cstdint>
 #include <map>
 #include <memory>
 #include <shared_mutex>

@@ -10,7 +10,8 @@ std::optional<std::string_view> bearer_token(std::string_view authorization) {
   if (authorization.size() <= scheme.size() + 1 || authorization[scheme.size()] != ' ')
     return std::nullopt;
   for (std::size_t i = 0; i < scheme.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(authorization[i])) != scheme[i]) return std::nullopt;
+    if (std::tolower(static_cast<unsigned char>(authorization[i])) != scheme[i])
+      return std::nullopt;
   auto token = authorization.substr(scheme.size() + 1);
   // Spaces around the token (RFC 9110's BWS) are not part of it.
   while (!token.empty() && token.front() == ' ') token.remove_prefix(1);

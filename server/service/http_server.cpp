@@ -2,13 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <array>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
-#include <algorithm>
-#include <array>
 #include <deque>
 #include <optional>
 #include <sstream>
@@ -87,8 +87,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     // Network threads only read the store; simulation happens on workers.
     Reply reply = handler_(request);
     // A streamed body to an HTTP/1.0 client ends with the close.
-    const bool keep_alive = reply.response.keep_alive() &&
-                            !(reply.body_source && reply.response.version() < 11);
+    const bool keep_alive =
+        reply.response.keep_alive() && !(reply.body_source && reply.response.version() < 11);
     queue_write(std::move(reply));
     if (!keep_alive) return;
     if (may_read_more())
@@ -128,13 +128,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     chunked_ = response.version() >= 11;
     if (!chunked_) response.keep_alive(false);
     head_.emplace(std::move(response.base()));
-    if (chunked_) head_->chunked(true);
-    else head_->erase(http::field::content_length);
+    if (chunked_)
+      head_->chunked(true);
+    else
+      head_->erase(http::field::content_length);
     head_serializer_.emplace(*head_);
     stream_.expires_after(options_.read_timeout);
-    http::async_write_header(stream_, *head_serializer_,
-                             beast::bind_front_handler(&HttpSession::on_piece_written,
-                                                       shared_from_this()));
+    http::async_write_header(
+        stream_, *head_serializer_,
+        beast::bind_front_handler(&HttpSession::on_piece_written, shared_from_this()));
   }
 
   void on_piece_written(beast::error_code ec, std::size_t) {
@@ -171,10 +173,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return net::async_write(stream_, net::buffer(piece_), std::move(finish));
     }
     // An empty piece that is not the last is not a chunk (a zero-size chunk ends the body).
-    if (piece_.empty()) return net::post(stream_.get_executor(),
-                                         beast::bind_front_handler(&HttpSession::on_piece_written,
-                                                                   shared_from_this(),
-                                                                   beast::error_code{}, 0));
+    if (piece_.empty())
+      return net::post(stream_.get_executor(),
+                       beast::bind_front_handler(&HttpSession::on_piece_written, shared_from_this(),
+                                                 beast::error_code{}, 0));
     auto next = beast::bind_front_handler(&HttpSession::on_piece_written, shared_from_this());
     if (chunked_)
       return net::async_write(stream_, http::make_chunk(net::buffer(piece_)), std::move(next));
@@ -461,17 +463,17 @@ void accept_loop(net::io_context& io, tcp::acceptor& acceptor, const HttpServerO
       spdlog::warn("event=accept_failed error=\"{}\"", ec.message());
       auto timer = std::make_shared<net::steady_timer>(acceptor.get_executor(),
                                                        std::chrono::milliseconds(100));
-      timer->async_wait([&io, &acceptor, &options, &handler, &upgrade, connections,
-                         timer](beast::error_code) {
-        if (acceptor.is_open()) accept_loop(io, acceptor, options, handler, upgrade, connections);
-      });
+      timer->async_wait(
+          [&io, &acceptor, &options, &handler, &upgrade, connections, timer](beast::error_code) {
+            if (acceptor.is_open())
+              accept_loop(io, acceptor, options, handler, upgrade, connections);
+          });
       return;
     }
     {
       socket.set_option(tcp::no_delay(true), ec);
       if (auto slot = take_slot(connections, options.max_connections))
-        std::make_shared<HttpSession>(std::move(socket), options, handler, upgrade,
-                                      std::move(slot))
+        std::make_shared<HttpSession>(std::move(socket), options, handler, upgrade, std::move(slot))
             ->run();
       else
         refuse(std::move(socket), connections);

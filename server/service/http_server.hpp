@@ -43,9 +43,9 @@ using ConnectionSlot = std::shared_ptr<const void>;
 /// request (a client's first WebSocket frames, sent with the upgrade).
 /// `slot` is the connection's place under --max-connections: keep it while
 /// the connection lives.
-using UpgradeHandler = std::function<void(boost::beast::tcp_stream stream, Request request,
-                                          boost::beast::flat_buffer already_read,
-                                          ConnectionSlot slot)>;
+using UpgradeHandler =
+    std::function<void(boost::beast::tcp_stream stream, Request request,
+                       boost::beast::flat_buffer already_read, ConnectionSlot slot)>;
 
 /// The answer to a request Beast's parser refused with `ec` (RFC 9112): 413
 /// and 431 for the limits, 505 for a well-formed HTTP version other than 1.0

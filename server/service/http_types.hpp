@@ -25,7 +25,8 @@ using BodySource = std::function<bool(std::string& out)>;
 /// (sent chunked to HTTP/1.1 clients, until the close to HTTP/1.0 ones).
 struct Reply {
   Reply(Response response_ = {}) : response(std::move(response_)) {}  // NOLINT: implicit on purpose
-  Reply(Response head, BodySource source) : response(std::move(head)), body_source(std::move(source)) {}
+  Reply(Response head, BodySource source)
+      : response(std::move(head)), body_source(std::move(source)) {}
   Response response;
   BodySource body_source;
 };

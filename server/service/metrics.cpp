@@ -207,8 +207,9 @@ struct Metrics::Impl {
 
   pm::Gauge& connections = pm::BuildGauge()
                                .Name("endoswarm_http_connections")
-                               .Help("Open connections, HTTP and WebSocket (at most serve "
-                                     "--max-connections).")
+                               .Help(
+                                   "Open connections, HTTP and WebSocket (at most serve "
+                                   "--max-connections).")
                                .Register(registry)
                                .Add({});
   pm::Counter& connections_refused =

@@ -442,8 +442,8 @@ UpgradeHandler live_upgrade_handler(std::shared_ptr<LiveHub> hub,
   return [hub = std::move(hub), options = std::move(options)](
              beast::tcp_stream stream, Request request, beast::flat_buffer already_read,
              ConnectionSlot slot) {
-    start_live_session(std::move(stream), std::move(request), std::move(already_read), hub,
-                       options, std::move(slot));
+    start_live_session(std::move(stream), std::move(request), std::move(already_read), hub, options,
+                       std::move(slot));
   };
 }
 

@@ -936,8 +936,8 @@ std::vector<ExperimentCheckpointRow> Store::experiment_checkpoints(
     ORDER BY r.robots, r.repetition, c.t_s
     LIMIT ?5)");
   // Without a cursor, one before every run.
-  const auto from = after.value_or(
-      ExperimentCheckpointCursor{-1, -1, -std::numeric_limits<double>::infinity()});
+  const auto from =
+      after.value_or(ExperimentCheckpointCursor{-1, -1, -std::numeric_limits<double>::infinity()});
   select->bind(1, experiment_id).bind(2, from.robots).bind(3, from.repetition).bind(4, from.t_s);
   select->bind(5, sql_limit(max_rows));
   std::vector<ExperimentCheckpointRow> rows;

@@ -197,8 +197,7 @@ class Store {
   /// time is after `after_s` (unset: from the query's from_s on). Returns the
   /// time of the page's last sample; nullopt when no sample was left.
   std::optional<double> for_each_trace_page(std::int64_t run_id, const TraceQuery& query,
-                                            std::optional<double> after_s,
-                                            std::size_t max_samples,
+                                            std::optional<double> after_s, std::size_t max_samples,
                                             const std::function<void(const TraceRowData&)>& row);
   /// The time of the last trace sample inside the query's time bounds (a
   /// download's end, fixed when it starts); nullopt when there is none.

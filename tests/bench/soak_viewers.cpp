@@ -44,10 +44,12 @@ int main(int argc, char** argv) {
     long frames = 0, fewest = -1;
     for (int i = slow; i < viewers; ++i) {
       frames += all[std::size_t(i)]->frames();
-      if (fewest < 0 || all[std::size_t(i)]->frames() < fewest) fewest = all[std::size_t(i)]->frames();
+      if (fewest < 0 || all[std::size_t(i)]->frames() < fewest)
+        fewest = all[std::size_t(i)]->frames();
     }
-    std::printf("soak_viewers: %d viewers (%d never reading) for %d s: %ld frames read, fewest %ld\n",
-                viewers, slow, seconds, frames, fewest);
+    std::printf(
+        "soak_viewers: %d viewers (%d never reading) for %d s: %ld frames read, fewest %ld\n",
+        viewers, slow, seconds, frames, fewest);
     std::fflush(stdout);
     std::_Exit(0);  // the viewers' sockets close with the process
   } catch (const std::exception& error) {

@@ -105,7 +105,8 @@ TEST(Downloads, ATraceOfManyPagesStreamsInBoundedPiecesTheBytesOfOneWholeRead) {
   ASSERT_EQ(body["rows"].size(), rows.size());
   EXPECT_EQ(body["rows"][4500][0].get<double>(), rows[4500].t_s);
   EXPECT_EQ(body["rows"][4500][1].get<int>(), rows[4500].robot);
-  EXPECT_EQ(body, json::parse(d.api.handle(Request(http::verb::get, "/api/runs/1/trace", 11)).body()));
+  EXPECT_EQ(body,
+            json::parse(d.api.handle(Request(http::verb::get, "/api/runs/1/trace", 11)).body()));
 
   // A robot and a time window that span pages: exactly its rows.
   const auto window = json::parse(

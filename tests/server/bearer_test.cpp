@@ -38,7 +38,8 @@ TEST(Bearer, CheckSaysMissingWrongOrOk) {
 TEST(Bearer, TheLiveHandshakeAcceptsTheSchemeInAnyCase) {
   LiveSessionOptions options;
   options.token = "s3cret";
-  const auto local = boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 8080);
+  const auto local =
+      boost::asio::ip::tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 8080);
   const auto handshake = [&](const std::string& target, const char* authorization) {
     http::request<http::string_body> request(http::verb::get, target, 11);
     if (authorization) request.set(http::field::authorization, authorization);

@@ -12,8 +12,8 @@
 #include <future>
 #include <iterator>
 #include <map>
-#include <mutex>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -210,11 +210,9 @@ TEST_F(HttpServerTest, AWebSocketUpgradeOnWsIsHandedOverWithTheBytesReadPastIt) 
 
 TEST_F(HttpServerTest, AnUpgradeElsewhereOrWithoutAnUpgradeHandlerGoesToTheRequestHandler) {
   std::atomic<int> upgrades{0};
-  auto& with_upgrades =
-      serve(loopback_server_options(),
-            [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer, ConnectionSlot) {
-              ++upgrades;
-            });
+  auto& with_upgrades = serve(loopback_server_options(),
+                              [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer,
+                                  ConnectionSlot) { ++upgrades; });
   auto& without_upgrades = serve();
   LoopbackConnection elsewhere(with_upgrades.port()), unhandled(without_upgrades.port());
   elsewhere.write(websocket_upgrade_request(with_upgrades.port(), "/other"));
@@ -438,12 +436,12 @@ TEST(HttpServerConnections, PastMaxConnectionsAConnectionIsAnswered503UntilOneCl
   std::mutex mutex;
   auto options = loopback_server_options();
   options.max_connections = 2;
-  HttpServer server(options, echo.handler(),
-                    [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer,
-                        ConnectionSlot slot) {
-                      std::lock_guard lock(mutex);
-                      held_by_websockets.push_back(std::move(slot));
-                    });
+  HttpServer server(
+      options, echo.handler(),
+      [&](boost::beast::tcp_stream, Request, boost::beast::flat_buffer, ConnectionSlot slot) {
+        std::lock_guard lock(mutex);
+        held_by_websockets.push_back(std::move(slot));
+      });
   server.start();
   auto first = std::make_unique<LoopbackConnection>(server.port());
   first->write("GET /one HTTP/1.1\r\nHost: x\r\n\r\n");
