@@ -84,16 +84,7 @@ TEST(Downloads, ATraceOfManyPagesStreamsInBoundedPiecesTheBytesOfOneWholeRead) {
   store_traced_run(d, rows);
 
   // The whole CSV as the rows make it, without the store.
-  const std::vector<std::string> glands = {"energy", "hunger"};
-  const auto columns = trace_columns(glands);
-  std::vector<std::size_t> all(columns.size());
-  std::string expected;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    all[i] = i;
-    expected += (i ? "," : "") + columns[i];
-  }
-  expected.push_back('\n');
-  for (const auto& row : rows) append_trace_csv_row(expected, row, all, glands.size());
+  const auto expected = expected_trace_csv(rows, {"energy", "hunger"});
 
   const auto csv = d.pieces("/api/runs/1/trace?format=csv");
   EXPECT_EQ(joined(csv), expected);

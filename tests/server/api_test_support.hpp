@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "service/api.hpp"
+#include "service/csv.hpp"
 #include "service/worker_pool.hpp"
 #include "store/temp_dir.hpp"
 
@@ -24,6 +25,22 @@ inline std::vector<std::string> error_paths(const nlohmann::json& problem) {
   std::vector<std::string> paths;
   for (const auto& e : problem["errors"]) paths.push_back(e["path"].get<std::string>());
   return paths;
+}
+
+/// The CSV of GET /api/runs/{id}/trace?format=csv for `rows` of a run with
+/// `glands`, written without any store (every column).
+inline std::string expected_trace_csv(const std::vector<store::TraceRowData>& rows,
+                                      const std::vector<std::string>& glands) {
+  const auto columns = trace_columns(glands);
+  std::vector<std::size_t> all(columns.size());
+  std::string csv;
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    all[i] = i;
+    csv += (i ? "," : "") + columns[i];
+  }
+  csv.push_back('\n');
+  for (const auto& row : rows) append_trace_csv_row(csv, row, all, glands.size());
+  return csv;
 }
 
 /// A quick, deterministic stand-in for the simulation: two checkpoints whose

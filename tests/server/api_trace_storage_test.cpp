@@ -31,20 +31,6 @@ struct TracedService {
   Api api;
 };
 
-// The CSV the rows make, written without any store.
-std::string expected_csv(const std::vector<store::TraceRowData>& rows) {
-  const auto columns = trace_columns(glands);
-  std::vector<std::size_t> all(columns.size());
-  std::string csv;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    all[i] = i;
-    csv += (i ? "," : "") + columns[i];
-  }
-  csv.push_back('\n');
-  for (const auto& row : rows) append_trace_csv_row(csv, row, all, glands.size());
-  return csv;
-}
-
 TEST(TraceStorage, AMigratedVersion3DatabaseAnswersTheSameJsonAndCsv) {
   spdlog::set_level(spdlog::level::warn);
   const auto rows = endoswarm::test::varied_trace_rows(3, 30);
@@ -79,7 +65,7 @@ TEST(TraceStorage, AMigratedVersion3DatabaseAnswersTheSameJsonAndCsv) {
 
   const auto csv = migrated.get("/api/runs/1/trace?format=csv");
   ASSERT_EQ(csv.result_int(), 200) << csv.body();
-  EXPECT_EQ(csv.body(), expected_csv(rows));
+  EXPECT_EQ(csv.body(), expected_trace_csv(rows, glands));
   EXPECT_EQ(csv[http::field::content_type], "text/csv; charset=utf-8");
 
   const auto whole = json::parse(migrated.get("/api/runs/1/trace").body());
