@@ -65,23 +65,12 @@ std::size_t largest(const std::vector<std::string>& pieces) {
   return most;
 }
 
-// 3 robots x 3000 samples (9000 rows) in the store as run 1.
-void store_traced_run(Downloads& d, const std::vector<store::TraceRowData>& rows) {
-  d.store.create_experiment("traced", "{}", std::vector<store::NewRun>{{3, 0, 7}}, 1.0);
-  const auto claimed = d.store.claim_next_run(1.0);
-  ASSERT_EQ(claimed->run.id, 1);
-  d.store.write_traces(1, rows);
-  store::RunOutput output;
-  output.gland_names_json = download_glands_json;
-  d.store.finish_run_succeeded(1, output, 2.0);
-}
-
 TEST(Downloads, ATraceOfManyPagesStreamsInBoundedPiecesTheBytesOfOneWholeRead) {
   spdlog::set_level(spdlog::level::warn);
   endoswarm::test::TempDir dir;
   Downloads d(dir.file("db.sqlite"));
   const auto rows = endoswarm::test::varied_trace_rows(3, 3000);
-  store_traced_run(d, rows);
+  store_succeeded_traced_run(d.store, rows, download_glands_json);
 
   // The whole CSV as the rows make it, without the store.
   const auto expected = expected_trace_csv(rows, {"energy", "hunger"});
@@ -114,7 +103,8 @@ TEST(Downloads, ARunDeletedDuringItsTraceDownloadEndsItInAnErrorNotAShortBody) {
   spdlog::set_level(spdlog::level::warn);
   endoswarm::test::TempDir dir;
   Downloads d(dir.file("db.sqlite"));
-  store_traced_run(d, endoswarm::test::varied_trace_rows(3, 3000));
+  store_succeeded_traced_run(d.store, endoswarm::test::varied_trace_rows(3, 3000),
+                             download_glands_json);
 
   Reply reply = d.api.reply(Request(http::verb::get, "/api/runs/1/trace?format=csv", 11));
   ASSERT_TRUE(reply.body_source);

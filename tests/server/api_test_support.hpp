@@ -43,6 +43,21 @@ inline std::string expected_trace_csv(const std::vector<store::TraceRowData>& ro
   return csv;
 }
 
+/// Stores a succeeded run of 3 robots (seed 7) with trace `rows` as run 1 of a
+/// new experiment, as a worker would have written it.
+inline void store_succeeded_traced_run(store::Store& store,
+                                       const std::vector<store::TraceRowData>& rows,
+                                       const std::string& gland_names_json) {
+  store.create_experiment("traced", "{}", std::vector<store::NewRun>{{3, 0, 7}}, 1.0);
+  const auto claimed = store.claim_next_run(1.0);
+  ASSERT_TRUE(claimed);
+  ASSERT_EQ(claimed->run.id, 1);
+  store.write_traces(1, rows);
+  store::RunOutput output;
+  output.gland_names_json = gland_names_json;
+  store.finish_run_succeeded(1, output, 2.0);
+}
+
 /// A quick, deterministic stand-in for the simulation: two checkpoints whose
 /// counts depend on the robots and the seed, and one trace row per robot.
 inline ExecutedRun fake_run(const store::ClaimedRun& claimed, RunControl& control) {

@@ -55,13 +55,7 @@ TEST(TraceStorage, AMigratedVersion3DatabaseAnswersTheSameJsonAndCsv) {
 
   // The same rows written by this endoswarm.
   TracedService fresh(dir.file("v4.sqlite"));
-  fresh.store.create_experiment("new", "{}", std::vector<store::NewRun>{{3, 0, 7}}, 1.0);
-  const auto claimed = fresh.store.claim_next_run(1.0);
-  ASSERT_EQ(claimed->run.id, 1);
-  fresh.store.write_traces(1, rows);
-  store::RunOutput output;
-  output.gland_names_json = gland_names_json;
-  fresh.store.finish_run_succeeded(1, output, 2.0);
+  store_succeeded_traced_run(fresh.store, rows, gland_names_json);
 
   const auto csv = migrated.get("/api/runs/1/trace?format=csv");
   ASSERT_EQ(csv.result_int(), 200) << csv.body();
