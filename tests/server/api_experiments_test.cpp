@@ -19,17 +19,15 @@ using ::testing::HasSubstr;
 /// Renames an experiment through a connection of its own, as another process would.
 void rename_behind_the_service(const std::filesystem::path& database, std::int64_t id,
                         const std::string& name) {
-  sqlite3* connection = nullptr;
-  ASSERT_EQ(sqlite3_open(database.c_str(), &connection), SQLITE_OK);
+  AnotherConnection connection(database);
   sqlite3_stmt* update = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(connection, "UPDATE experiments SET name = ?1 WHERE id = ?2", -1,
-                               &update, nullptr),
+  ASSERT_EQ(sqlite3_prepare_v2(connection.get(), "UPDATE experiments SET name = ?1 WHERE id = ?2",
+                               -1, &update, nullptr),
             SQLITE_OK);
   sqlite3_bind_text(update, 1, name.c_str(), -1, SQLITE_TRANSIENT);
   sqlite3_bind_int64(update, 2, id);
   EXPECT_EQ(sqlite3_step(update), SQLITE_DONE);
   sqlite3_finalize(update);
-  sqlite3_close(connection);
 }
 
 class Experiments : public ApiFixture {
@@ -153,14 +151,10 @@ TEST_F(Experiments, AConfigStoredWithNullParamsReadsWithoutThem) {
   // Experiments stored before "params" was left out have "params": null in
   // their stored configuration.
   ASSERT_EQ(post("/api/experiments", valid_request()).result_int(), 201);
-  sqlite3* connection = nullptr;
-  ASSERT_EQ(sqlite3_open(dir_.file("endoswarm.sqlite").c_str(), &connection), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(connection,
-                         "UPDATE experiments SET config_json = json_set(config_json, "
-                         "'$.params', json('null'))",
-                         nullptr, nullptr, nullptr),
+  ASSERT_EQ(AnotherConnection(dir_.file("endoswarm.sqlite"))
+                .exec("UPDATE experiments SET config_json = json_set(config_json, "
+                      "'$.params', json('null'))"),
             SQLITE_OK);
-  sqlite3_close(connection);
   ASSERT_NE(store_.experiment(1)->config_json.find("\"params\":null"), std::string::npos);
   const auto one = json_of(get("/api/experiments/1"))["config"];
   const auto listed = json_of(get("/api/experiments"))["experiments"][0]["config"];

@@ -126,11 +126,9 @@ TEST_F(Runs, HealthReadsTheSchemaVersionFromTheFile) {
   const int latest = store::latest_schema_version();
   EXPECT_EQ(json_of(get("/api/health"))["schema_version"], latest);
   // A newer endoswarm migrated the file behind this one's back.
-  sqlite3* other = nullptr;
-  ASSERT_EQ(sqlite3_open(dir_.file("endoswarm.sqlite").c_str(), &other), SQLITE_OK);
-  const auto newer = "PRAGMA user_version = " + std::to_string(latest + 1);
-  ASSERT_EQ(sqlite3_exec(other, newer.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
-  sqlite3_close(other);
+  ASSERT_EQ(AnotherConnection(dir_.file("endoswarm.sqlite"))
+                .exec("PRAGMA user_version = " + std::to_string(latest + 1)),
+            SQLITE_OK);
   const auto health = get("/api/health");
   EXPECT_EQ(health.result_int(), 503);
   const auto body = json_of(health);

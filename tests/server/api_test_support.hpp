@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
+#include <sqlite3.h>
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -19,6 +21,27 @@
 #include "store/temp_dir.hpp"
 
 namespace endoswarm::service::testing {
+
+/// A connection of its own to a store's file, as another process would open
+/// it. It waits up to 10 s for a lock the service holds (a worker's last write
+/// can still be committing when a test sees its run finished) instead of
+/// answering SQLITE_BUSY at once.
+class AnotherConnection {
+ public:
+  explicit AnotherConnection(const std::filesystem::path& file) {
+    if (sqlite3_open(file.c_str(), &db_) == SQLITE_OK) sqlite3_busy_timeout(db_, 10000);
+  }
+  ~AnotherConnection() { sqlite3_close(db_); }
+  AnotherConnection(const AnotherConnection&) = delete;
+  AnotherConnection& operator=(const AnotherConnection&) = delete;
+  sqlite3* get() const { return db_; }
+  int exec(const std::string& sql) {
+    return sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr);
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
 
 /// The JSON pointers a problem+json body's `errors` list names, in order.
 inline std::vector<std::string> error_paths(const nlohmann::json& problem) {
