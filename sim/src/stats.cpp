@@ -9,17 +9,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "endoswarm/sim/statistics.hpp"
+
 namespace endoswarm::sim {
-namespace {
-
-double quantile_type7(const std::vector<double>& sorted, double p) {
-  const double h = static_cast<double>(sorted.size() - 1) * p;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
-}
-
-}  // namespace
 
 BoxStats box_stats(std::span<const double> values) {
   BoxStats s;
@@ -29,9 +21,9 @@ BoxStats box_stats(std::span<const double> values) {
   std::sort(sorted.begin(), sorted.end());
   s.min = sorted.front();
   s.max = sorted.back();
-  s.q1 = quantile_type7(sorted, 0.25);
-  s.median = quantile_type7(sorted, 0.5);
-  s.q3 = quantile_type7(sorted, 0.75);
+  s.q1 = sorted_quantile(sorted, 0.25);
+  s.median = sorted_quantile(sorted, 0.5);
+  s.q3 = sorted_quantile(sorted, 0.75);
   const double fence = 1.5 * (s.q3 - s.q1);
   for (const double v : sorted)
     if (v < s.q1 - fence || v > s.q3 + fence) s.outliers.push_back(v);
