@@ -330,6 +330,10 @@ constexpr std::size_t limit_network_outputs = 16;
 constexpr std::size_t max_training_seed = std::size_t{1} << 31;
 constexpr std::size_t max_training_epochs = 1000000;
 constexpr std::size_t max_training_samples = 100000;
+// Provenance: study seeds as `reproduce --check-seeds` takes them, and a note.
+constexpr std::size_t max_provenance_seed = std::size_t{1} << 30;
+constexpr std::size_t max_provenance_seeds = 100000;
+constexpr std::size_t max_provenance_note = 4096;
 constexpr double min_learning_rate = 1e-9;
 constexpr double max_learning_rate = 10.0;
 constexpr double max_constant_concentration = 1e6;
@@ -509,6 +513,47 @@ std::string behaviour_list() {
     names += behaviour_name(static_cast<Behaviour>(b));
   }
   return names;
+}
+
+// "provenance": {"tuned_on_study_seeds": [seeds], "note": "..."}; both optional.
+void read_provenance(Reader& r, const json& p, Provenance& out) {
+  if (!p.is_object()) {
+    r.problem("/provenance", "must be an object, not " + type_name(p));
+    return;
+  }
+  r.only_keys(p, "/provenance", {"tuned_on_study_seeds", "note"});
+  if (auto seeds = p.find("tuned_on_study_seeds"); seeds != p.end()) {
+    if (!seeds->is_array()) {
+      r.problem("/provenance/tuned_on_study_seeds",
+                "must be an array of study seeds, not " + type_name(*seeds));
+    } else if (seeds->size() > max_provenance_seeds) {
+      r.problem("/provenance/tuned_on_study_seeds",
+                "lists more than " + std::to_string(max_provenance_seeds) + " seeds");
+    } else {
+      for (std::size_t i = 0; i < seeds->size(); ++i) {
+        const json& seed = (*seeds)[i];
+        const bool in_range =
+            seed.is_number_unsigned()  ? seed.get<std::uint64_t>() <= max_provenance_seed
+            : seed.is_number_integer() ? seed.get<std::int64_t>() >= 0 &&
+                                             seed.get<std::int64_t>() <= std::int64_t{max_provenance_seed}
+                                       : false;
+        if (!in_range) {
+          r.problem("/provenance/tuned_on_study_seeds/" + std::to_string(i),
+                    "must be a study seed from 0 to " + std::to_string(max_provenance_seed) +
+                        ", not " + seed.dump());
+          continue;
+        }
+        out.tuned_on_study_seeds.push_back(seed.get<std::uint64_t>());
+      }
+    }
+  }
+  if (auto note = p.find("note"); note != p.end()) {
+    if (!note->is_string() || note->get_ref<const std::string&>().size() > max_provenance_note)
+      r.problem("/provenance/note",
+                "must be a string of at most " + std::to_string(max_provenance_note) + " bytes");
+    else
+      out.note = note->get<std::string>();
+  }
 }
 
 // "ablation": {"disabled": [behaviour names], "constant_hormones": {gland: c}}.
@@ -793,6 +838,19 @@ json build_params_schema() {
               {"description", "Step size of backprop training."},
               {"minimum", min_learning_rate},
               {"maximum", max_learning_rate}}}}}}},
+        {"provenance",
+         {{"type", "object"},
+          {"title", "Provenance"},
+          {"description",
+           "The study seeds these values were tuned or judged on while they were chosen; "
+           "`endoswarm reproduce` does not judge the paper's claims on them."},
+          {"additionalProperties", false},
+          {"properties",
+           {{"tuned_on_study_seeds",
+             {{"type", "array"},
+              {"maxItems", max_provenance_seeds},
+              {"items", {{"type", "integer"}, {"minimum", 0}, {"maximum", max_provenance_seed}}}}},
+            {"note", {{"type", "string"}, {"maxLength", max_provenance_note}}}}}}},
         {"ablation",
          {{"type", "object"},
           {"title", "Ablation"},
@@ -867,7 +925,8 @@ std::shared_ptr<const Params> load_params(const json& document) {
     throw ValidationError("controller parameters", std::move(r.problems));
   }
   r.only_keys(document, "",
-              {"version", "glands", "wander", "taxes", "approach", "faps", "training", "ablation"});
+              {"version", "glands", "wander", "taxes", "approach", "faps", "training", "ablation",
+               "provenance"});
   auto version = document.find("version");
   if (version == document.end()) {
     r.problem("/version", "is missing (schema version " + std::to_string(params_version) + ")");
@@ -935,6 +994,9 @@ std::shared_ptr<const Params> load_params(const json& document) {
 
   if (auto a = document.find("ablation"); a != document.end())
     read_ablation(r, *a, params->glands, params->ablation);
+
+  if (auto p = document.find("provenance"); p != document.end())
+    read_provenance(r, *p, params->provenance);
 
   if (!r.problems.empty()) throw ValidationError("controller parameters", std::move(r.problems));
   params->document = document;

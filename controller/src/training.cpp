@@ -177,6 +177,13 @@ nlohmann::json network_json(const NetworkParams& net) {
           {"output_weights", rows_json(net.output_weights, net.outputs, net.hidden + 1)}};
 }
 
+// Every study seed the defaults were tuned or judged on while they were chosen.
+nlohmann::json tuned_on_study_seeds() {
+  nlohmann::json seeds = nlohmann::json::array();
+  for (int seed = 1; seed <= 32; ++seed) seeds.push_back(seed);
+  return seeds;
+}
+
 nlohmann::json hand_set_document() {
   using nlohmann::json;
   const auto gland = [](const char* name, json activation, double alpha, double beta) {
@@ -238,6 +245,12 @@ nlohmann::json hand_set_document() {
         {"yield_m", 1.0}}},
       {"faps", {{"pickup", fap}, {"drop", drop}, {"recharge", recharge}}},
       {"training", {{"seed", 1}, {"epochs", 1500}, {"samples", 256}, {"learning_rate", 0.02}}},
+      {"provenance",
+       {{"tuned_on_study_seeds", tuned_on_study_seeds()},
+        {"note",
+         "Hand-tuned in sessions 1-9 against the findings of issue 7, compared on study seeds "
+         "1-16 and judged on 17-32 (docs/model.md, calibration status); seeds 11-20 also gave "
+         "the traces behind the tuning. Judge this file on other seeds."}}},
   };
   document["taxes"]["obstacle_avoid"]["echo_hold"] = 0.9;
   return document;

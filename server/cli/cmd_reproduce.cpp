@@ -13,6 +13,8 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
+#include <set>
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -42,7 +44,9 @@ struct ReproduceOptions {
   std::string report;
   int runs = 10;
   int resample_runs = 0;  // runs per count of the resampled studies (not given: runs)
-  std::uint64_t seed = 1;
+  // The default study seed: none that the built-in parameters were tuned on
+  // (their provenance lists 1-32).
+  std::uint64_t seed = 1001;
   std::string scenario = "world1";
   std::string world2 = "world2";
   std::string robots = "1-7";
@@ -51,7 +55,8 @@ struct ReproduceOptions {
   std::string params_file;
   std::string controller = "neural_endocrine";
   bool no_ablation = false, no_baseline = false;
-  std::string check_seeds;  // e.g. "2-8": the main study again on these study seeds
+  std::string check_seeds;   // e.g. "1002-1009": the main study again on these study seeds
+  std::string tuning_seeds;  // seeds not to judge on, beside the parameters' provenance
 };
 
 double seconds_since(Clock::time_point start) {
@@ -93,11 +98,17 @@ std::vector<sim::StudyRun> study(const sim::RunConfig& base, const std::vector<i
   return sim::run_study(base, s);
 }
 
-// "  LABEL: H of N findings hold", H the findings that hold.
+// "  LABEL: H of N of the paper's claims hold; h of n of the project's checks".
 void print_held(const std::string& label, const std::vector<sim::Finding>& findings) {
-  std::size_t held = 0;
-  for (const auto& f : findings) held += f.verdict == sim::Verdict::holds ? 1 : 0;
-  std::cout << "  " << label << ": " << held << " of " << findings.size() << " findings hold\n";
+  std::size_t claims = 0, claims_held = 0, checks = 0, checks_held = 0;
+  for (const auto& f : findings) {
+    const bool held = f.verdict == sim::Verdict::holds;
+    (f.from_paper() ? claims : checks) += 1;
+    (f.from_paper() ? claims_held : checks_held) += held ? 1 : 0;
+  }
+  std::cout << "  " << label << ": " << claims_held << " of " << claims
+            << " of the paper's claims hold; " << checks_held << " of " << checks
+            << " of the project's checks\n";
 }
 
 sim::StudySummary summarize_runs(const std::vector<sim::StudyRun>& runs,
@@ -110,7 +121,7 @@ sim::StudySummary summarize_runs(const std::vector<sim::StudyRun>& runs,
 
 ReportStudy make_study(std::string key, std::string title, const sim::RunConfig& base,
                        const std::vector<int>& counts, const ReproduceOptions& o, int threads,
-                       Progress& progress, const sim::FindingThresholds& thresholds) {
+                       Progress& progress, const sim::FindingOptions& thresholds) {
   ReportStudy s;
   s.key = std::move(key);
   s.title = std::move(title);
@@ -155,7 +166,9 @@ void add_reproduce_command(CLI::App& app, Context& context) {
   cmd->add_option("--report", o->report,
                   "Report file (default: OUT/report.md); figure links are relative to it");
   cmd->add_option("--runs", o->runs, "Repetitions per robot count")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Study seed; run seeds derive from it")->capture_default_str();
+  cmd->add_option("--seed", o->seed,
+                  "Study seed of the main study (a test seed); run seeds derive from it")
+      ->capture_default_str();
   cmd->add_option("--scenario", o->scenario, "Scenario of the main study")->capture_default_str();
   cmd->add_option("--world2", o->world2, "Scenario of the second study, or 'none'")
       ->capture_default_str();
@@ -169,7 +182,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
   cmd->add_option("--controller", o->controller, controller_flag_help)->capture_default_str();
   cmd->add_option("--check-seeds", o->check_seeds,
                   "Study seeds on which to run the main study again and judge its findings, "
-                  "e.g. 2-8 (a table of which hold where)");
+                  "e.g. 1002-1009 (a table of which hold where); test seeds, like --seed");
+  cmd->add_option("--tuning-seeds", o->tuning_seeds,
+                  "Study seeds the parameters were tuned on, beside those their provenance "
+                  "lists; reproduce refuses to judge on any of them, e.g. 1-32");
   auto* resample_runs =
       cmd->add_option("--resample-runs", o->resample_runs,
                       "With --check-seeds: runs per robot count of the studies resampled from the "
@@ -181,6 +197,9 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     const auto check_seeds = o->check_seeds.empty()
                                  ? std::vector<int>{}
                                  : parse_int_set("--check-seeds", o->check_seeds, 0, 1 << 30);
+    const auto extra_tuning = o->tuning_seeds.empty()
+                                  ? std::vector<int>{}
+                                  : parse_int_set("--tuning-seeds", o->tuning_seeds, 0, 1 << 30);
     if (o->runs < 1 || o->runs > 1000)
       throw UsageError("--runs: must be from 1 to 1000 (got " + std::to_string(o->runs) + ")");
     if (resample_runs->count() == 0) o->resample_runs = o->runs;
@@ -214,6 +233,26 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     base.params = params_from_flag(o->params_file);
     base.controller = kind;
     const auto params = base.params ? base.params : controller::default_params();
+    // Seed discipline: the claims are judged only on seeds no tuning has seen.
+    std::set<std::uint64_t> tuning(params->provenance.tuned_on_study_seeds.begin(),
+                                   params->provenance.tuned_on_study_seeds.end());
+    for (const int seed : extra_tuning) tuning.insert(static_cast<std::uint64_t>(seed));
+    const std::string params_name =
+        o->params_file.empty() ? "controller/params/default.json" : o->params_file;
+    const auto refuse_tuning_seed = [&](const char* flag, std::uint64_t seed) {
+      if (!tuning.contains(seed)) return;
+      const bool from_file = std::find(params->provenance.tuned_on_study_seeds.begin(),
+                                       params->provenance.tuned_on_study_seeds.end(),
+                                       seed) != params->provenance.tuned_on_study_seeds.end();
+      throw UsageError(std::string(flag) + ": study seed " + std::to_string(seed) +
+                       " is a tuning seed (" +
+                       (from_file ? "listed in provenance.tuned_on_study_seeds of " + params_name
+                                  : std::string("given with --tuning-seeds")) +
+                       "); a claim judged on the seeds it was tuned on proves nothing: judge on "
+                       "other seeds");
+    };
+    refuse_tuning_seed("--seed", o->seed);
+    for (const int seed : check_seeds) refuse_tuning_seed("--check-seeds", seed);
     std::shared_ptr<const sim::Scenario> world2;
     if (o->world2 != "none") world2 = sim::resolve_scenario(o->world2, "--world2");
     for (const auto& scenario : {base.scenario, world2}) {
@@ -226,9 +265,10 @@ void add_reproduce_command(CLI::App& app, Context& context) {
           throw ValidationError("reproduce --robots " + std::to_string(n), problems);
       }
     }
-    sim::FindingThresholds thresholds;
+    sim::FindingOptions thresholds;
     thresholds.early_s = base.checkpoints_s.front();
     thresholds.late_s = base.checkpoints_s.back();
+    thresholds.bootstrap_seed = o->seed;
 
     const bool ablation = !o->no_ablation && kind == sim::ControllerKind::neural_endocrine;
     const bool baseline = !o->no_baseline && kind == sim::ControllerKind::neural_endocrine;
@@ -241,6 +281,7 @@ void add_reproduce_command(CLI::App& app, Context& context) {
 
     Report report;
     report.seed = o->seed;
+    report.tuning_seeds.assign(tuning.begin(), tuning.end());
     report.runs_per_count = o->runs;
     report.duration_s = o->duration_s;
     report.checkpoints_s = base.checkpoints_s;
@@ -330,9 +371,13 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     write_report(report, report_file, out_dir);
     std::cout << "reproduce: wrote " << report_file.string() << " (" << report.wall_s
               << " s wall)\n";
-    for (const auto& f : report.main.findings)
+    std::cout << "  the paper's claims on study seed " << o->seed << " (a test seed):\n";
+    for (const auto& f : report.main.findings) {
+      if (&f == &report.main.findings.front() || f.from_paper() != (&f - 1)->from_paper())
+        if (!f.from_paper()) std::cout << "  the project's own checks:\n";
       std::cout << "  " << sim::verdict_text(f.verdict) << ": " << f.id << " — " << f.evidence
                 << '\n';
+    }
     for (const auto& c : report.seed_checks)
       print_held("seed " + std::to_string(c.seed), c.findings);
     if (!report.pooled_findings.empty()) {

@@ -138,16 +138,45 @@ void draw(const fs::path& dir, const std::vector<Figure>& figures) {
   run_gnuplot(dir, "figures.gp");
 }
 
+// "1–32, 40, 45–46": sorted seeds with runs of consecutive ones joined.
+std::string seed_ranges(const std::vector<std::uint64_t>& seeds) {
+  std::string text;
+  for (std::size_t i = 0; i < seeds.size();) {
+    std::size_t j = i;
+    while (j + 1 < seeds.size() && seeds[j + 1] == seeds[j] + 1) ++j;
+    if (!text.empty()) text += ", ";
+    text += std::to_string(seeds[i]);
+    if (j > i) text += "–" + std::to_string(seeds[j]);
+    i = j + 1;
+  }
+  return text;
+}
+
 std::string box_cells(const sim::BoxStats& b) {
   return num(b.min) + " | " + num(b.q1) + " | " + num(b.median) + " | " + num(b.q3) + " | " +
          num(b.max);
 }
 
-void findings_table(std::ostream& md, const std::vector<sim::Finding>& findings) {
-  md << "| finding | verdict | numbers |\n|---|---|---|\n";
-  for (const auto& f : findings)
+// The paper's claims (with its words) or the project's own checks of `findings`.
+void findings_table(std::ostream& md, const std::vector<sim::Finding>& findings, bool paper) {
+  md << (paper ? "| claim and its test | verdict | numbers | the paper's words |\n|---|---|---|---|\n"
+               : "| check | verdict | numbers |\n|---|---|---|\n");
+  for (const auto& f : findings) {
+    if (f.from_paper() != paper) continue;
     md << "| " << f.statement << " | **" << sim::verdict_text(f.verdict) << "** | " << f.evidence
-       << " |\n";
+       << " |";
+    if (paper) md << " “" << f.quote << "” |";
+    md << "\n";
+  }
+}
+
+void both_tables(std::ostream& md, const std::vector<sim::Finding>& findings,
+                 const std::string& level) {
+  md << level << " The paper's claims\n\n";
+  findings_table(md, findings, true);
+  md << "\n" << level << " The project's own checks\n\n"
+     << "Not claims of the paper: quantities this project measures beside them.\n\n";
+  findings_table(md, findings, false);
 }
 
 // Each finding of the main study, held or not on its seed and on every --check-seeds seed.
@@ -163,7 +192,7 @@ void seed_checks_section(std::ostream& md, const Report& r) {
   md << " | holds on | pooled | in a " << r.resample_runs << "-run study |\n|---|---";
   for (std::size_t i = 0; i < r.seed_checks.size(); ++i) md << "|---";
   md << "|---|---|---|\n";
-  std::size_t all = 0, held_all = 0;
+  std::size_t all = 0, held_all = 0, all_checks = 0, held_checks = 0;
   for (std::size_t f = 0; f < r.main.findings.size(); ++f) {
     const auto mark = [](const sim::Finding& x) {
       return x.verdict == sim::Verdict::holds           ? "✓"
@@ -171,7 +200,8 @@ void seed_checks_section(std::ostream& md, const Report& r) {
                                                         : "–";
     };
     std::size_t held = r.main.findings[f].verdict == sim::Verdict::holds ? 1 : 0;
-    md << "| `" << r.main.findings[f].id << "` | " << mark(r.main.findings[f]);
+    md << "| `" << r.main.findings[f].id << "`" << (r.main.findings[f].from_paper() ? " (paper)" : "")
+       << " | " << mark(r.main.findings[f]);
     for (const auto& c : r.seed_checks) {
       const bool has = f < c.findings.size();
       md << " | " << (has ? mark(c.findings[f]) : "–");
@@ -183,10 +213,11 @@ void seed_checks_section(std::ostream& md, const Report& r) {
        << (f < r.pooled_hold_rates.size() ? num(100 * r.pooled_hold_rates[f], 0) + "%"
                                           : std::string("–"))
        << " |\n";
-    all += seeds;
-    held_all += held;
+    (r.main.findings[f].from_paper() ? all : all_checks) += seeds;
+    (r.main.findings[f].from_paper() ? held_all : held_checks) += held;
   }
-  md << "\nIn all, " << held_all << " of " << all << " verdicts hold.\n\n";
+  md << "\nIn all, " << held_all << " of " << all << " verdicts on the paper's claims hold, and "
+     << held_checks << " of " << all_checks << " on the project's checks.\n\n";
   if (r.pooled_findings.empty()) return;
   const int runs = r.pooled.counts.empty() ? 0 : r.pooled.counts.front().runs;
   md << "### The findings on all these runs pooled\n\n"
@@ -202,7 +233,7 @@ void seed_checks_section(std::ostream& md, const Report& r) {
      << r.resamples << " studies of " << r.resample_runs
      << " runs per count, drawn with replacement from the pooled runs of each count "
         "(`sim::resampled_hold_rates`, a bootstrap), in which the finding holds.\n\n";
-  findings_table(md, r.pooled_findings);
+  both_tables(md, r.pooled_findings, "####");
   md << "\n";
 }
 
@@ -326,13 +357,31 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
      << r.ablation_robots
      << " robots) runs the same seeds: the comparisons are paired. Statistics: "
         "`sim::box_stats` (quartiles as documented in sim/src/stats.cpp); the figures are "
-        "gnuplot boxplots of the same runs (gnuplot's own quartiles, whiskers at 1.5 IQR).\n\n";
+        "gnuplot boxplots of the same runs (gnuplot's own quartiles, whiskers at 1.5 IQR).\n\n"
+     << "**Seeds.** Tuning seeds (the parameters were tuned or judged on these while they were "
+        "chosen; nothing here is judged on them): "
+     << (r.tuning_seeds.empty() ? std::string("none declared") : seed_ranges(r.tuning_seeds))
+     << ". Test seeds (every verdict below): " << r.seed;
+  for (const auto& c : r.seed_checks) md << ", " << c.seed;
+  md << ".\n\n"
+     << "**How the paper's claims are judged.** Each claim is the paper's sentence (quoted beside "
+        "it) turned into a test on the runs, at a 5% significance level, one-sided where the "
+        "claim has a direction, with no tolerance chosen to make it pass (sim/src/findings.cpp, "
+        "sim/src/statistics.cpp): a rise or a fall over robot counts is a Jonckheere–Terpstra "
+        "trend test with Spearman's ρ and its bootstrap 95% interval as the effect (\"strong\" "
+        "is ρ ≥ 0.5, Cohen's \"large\"); more or fewer than five robots is a Mann–Whitney test "
+        "with the Hodges–Lehmann shift and its 95% interval; \"five robots best / most "
+        "consistent\" is the bootstrap probability that five is the arg-max of the median (the "
+        "arg-min of the interquartile range), which must be the largest of all counts; crashes "
+        "are a Fisher exact test against the three runs with a crash the paper reports in its "
+        "seventy. A \"level out\" claim holds when no gain is significant; its interval shows how "
+        "large a gain the runs cannot exclude.\n\n";
 
   auto study_section = [&](const ReportStudy& s, const std::vector<std::string>& figs) {
     md << "## " << s.title << "\n\n"
        << "Scenario `" << s.scenario << "`, controller `" << sim::controller_kind_name(s.controller)
-       << "`, " << s.runs.size() << " runs, " << num(s.wall_s, 1) << " s wall.\n\n### Findings\n\n";
-    findings_table(md, s.findings);
+       << "`, " << s.runs.size() << " runs, " << num(s.wall_s, 1) << " s wall.\n\n";
+    both_tables(md, s.findings, "###");
     md << "\n";
     if (&s == &r.main && !r.seed_checks.empty()) seed_checks_section(md, r);
     md << "### Rubbish collected\n\n";

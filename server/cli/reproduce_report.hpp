@@ -40,6 +40,9 @@ struct SeedCheck {
 
 struct Report {
   std::uint64_t seed = 1;
+  // Study seeds the parameters were tuned on (their provenance and
+  // --tuning-seeds): none of them is judged on.
+  std::vector<std::uint64_t> tuning_seeds;
   int runs_per_count = 10;
   double duration_s = 1200;
   std::vector<double> checkpoints_s;

@@ -48,10 +48,10 @@ TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
   // main study's table (the study's one checkpoint, 20 s, is early and late).
   endoswarm::sim::StudySummary no_study;
   no_study.checkpoints_s = {20};
-  endoswarm::sim::FindingThresholds thresholds;
+  endoswarm::sim::FindingOptions thresholds;
   thresholds.early_s = thresholds.late_s = 20;
   const auto findings = endoswarm::sim::evaluate_findings(no_study, thresholds);
-  EXPECT_EQ(findings.size(), 12u);
+  EXPECT_EQ(findings.size(), 15u);
   const auto main_study = md.substr(0, md.find("## Ablation"));
   const auto verdict_of = [&](const std::string& statement) -> std::string {
     const auto cell = "| " + statement + " | **";
@@ -65,15 +65,23 @@ TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
                 ::testing::AnyOf("HOLDS", "DOES NOT HOLD", "NOT EVALUATED"))
         << finding.id << ": " << finding.statement;
   // No five robots in this study: the findings about five robots are not evaluated.
-  for (const char* id : {"five_collect_most", "five_smallest_iqr", "plateau_after_five",
-                         "interference_after_five", "blocking_after_five"}) {
+  for (const char* id :
+       {"level_out_300", "drop_1200", "five_best_1200", "five_smallest_iqr_1200",
+        "five_smallest_iqr_per_robot_1200", "interference_after_five", "blocking_after_five"}) {
     const auto it = std::find_if(findings.begin(), findings.end(),
                                  [&](const auto& f) { return f.id == id; });
     ASSERT_NE(it, findings.end()) << id;
     EXPECT_EQ(verdict_of(it->statement), "NOT EVALUATED") << id;
   }
+  // The paper's claims carry its words; the seeds are stated, none a tuning seed.
+  EXPECT_NE(md.find("“Both the graphs show a strong positive correlation"), std::string::npos);
+  EXPECT_NE(md.find("Tuning seeds (the parameters were tuned or judged on these while they were "
+                    "chosen; nothing here is judged on them): 1–32. Test seeds (every verdict "
+                    "below): 1001."),
+            std::string::npos);
   // The sections: main study, ablation (11 behaviours + constant hormones), FSM, world2.
-  for (const char* needle : {"## world1, neural-endocrine", "## Ablation", "| seek_bin |",
+  for (const char* needle : {"## world1, neural-endocrine", "### The paper's claims",
+                             "### The project's own checks", "## Ablation", "| seek_bin |",
                              "| hormones constant |", "## world1, FSM baseline",
                              "## world2, neural-endocrine", "## Side by side", "## Parameters"})
     EXPECT_NE(md.find(needle), std::string::npos) << needle;
@@ -98,22 +106,25 @@ TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoi
   const auto dir = temp_dir("seeds");
   const auto r = run_process({ENDOSWARM_EXE, "reproduce", "--runs", "1", "--robots", "1,2",
                               "--duration", "320", "--threads", "2", "--ablation-robots", "2",
-                              "--world2", "none", "--no-baseline", "--check-seeds", "2-3",
+                              "--world2", "none", "--no-baseline", "--check-seeds", "1002-1003",
                               "--out", dir.string()});
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("seed 2: "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("seed 3: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("seed 1002: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("seed 1003: "), std::string::npos) << r.out;
   const std::string md = read(dir / "report.md");
   EXPECT_NE(md.find("### The findings on other seeds"), std::string::npos);
-  EXPECT_NE(md.find("| finding | seed 1 | 2 | 3 | holds on | pooled | in a 1-run study |"),
+  EXPECT_NE(md.find("| finding | seed 1001 | 1002 | 1003 | holds on | pooled | in a 1-run study |"),
             std::string::npos);
-  // Twelve findings, one row each, judged on three seeds and on their runs pooled.
-  const std::regex row(R"(\| `[a-z_0-9]+` \| [^\n]* \| [0-3] of 3 \| (✓|✗|–) \| [0-9]+% \|)");
+  // Fifteen claims and checks, one row each, judged on three seeds and on their runs pooled.
+  const std::regex row(
+      R"(\| `[a-z_0-9]+`( \(paper\))? \| [^\n]* \| [0-3] of 3 \| (✓|✗|–) \| [0-9]+% \|)");
   EXPECT_EQ(std::distance(std::sregex_iterator(md.begin(), md.end(), row), std::sregex_iterator()),
-            12);
-  EXPECT_NE(md.find(" of 36 verdicts hold."), std::string::npos);
-  // Without five robots five_collect_most is not evaluated on any seed.
-  EXPECT_NE(md.find("| `five_collect_most` | – | – | – | 0 of 3 | – | 0% |"), std::string::npos);
+            15);
+  EXPECT_NE(md.find(" of 30 verdicts on the paper's claims hold, and "), std::string::npos);
+  EXPECT_NE(md.find(" of 15 on the project's checks."), std::string::npos);
+  // Without five robots five_best_1200 is not evaluated on any seed.
+  EXPECT_NE(md.find("| `five_best_1200` (paper) | – | – | – | 0 of 3 | – | 0% |"),
+            std::string::npos);
   EXPECT_NE(r.out.find("all seeds pooled: "), std::string::npos) << r.out;
   // The ablation has its medians at 300 s as well as at 320 s.
   EXPECT_NE(md.find("| median at 300 s | Δ |"), std::string::npos);
@@ -129,7 +140,7 @@ TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
   const auto r = run_process(
       {ENDOSWARM_EXE,   "reproduce",     "--runs",        "2",   "--robots",        "1-5",
        "--duration",    "300",           "--threads",     "2",   "--world2",        "none",
-       "--no-ablation", "--no-baseline", "--check-seeds", "2-3", "--resample-runs", "4",
+       "--no-ablation", "--no-baseline", "--check-seeds", "1002-1003", "--resample-runs", "4",
        "--out",         dir.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string md = read(dir / "report.md");
@@ -144,7 +155,7 @@ TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
       << r.out;
 
   std::map<int, std::vector<double>> collected;  // robots -> collected at 300 s, all seeds
-  for (const char* seed : {"1", "2", "3"}) {
+  for (const char* seed : {"1001", "1002", "1003"}) {
     const auto s =
         run_process({ENDOSWARM_EXE, "sweep", "--scenario", "world1", "--robots", "1-5", "--runs",
                      "2", "--duration", "300", "--seed", seed, "--threads", "2", "--json"});
@@ -156,7 +167,7 @@ TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
   }
   std::smatch m;
   const std::regex medians(
-      R"(rises strictly[^\n]*medians by robot count: 1: ([0-9.]+), 2: ([0-9.]+), 3: ([0-9.]+), 4: ([0-9.]+), 5: ([0-9.]+))");
+      R"(rises strongly[^\n]*; medians 1: ([0-9.]+), 2: ([0-9.]+), 3: ([0-9.]+), 4: ([0-9.]+), 5: ([0-9.]+))");
   ASSERT_TRUE(std::regex_search(pooled, m, medians)) << pooled;
   for (int n = 1; n <= 5; ++n) {
     auto v = collected[n];
@@ -176,13 +187,48 @@ TEST(CliReproduce, BadInputExitsTwo) {
                                                                 {"--check-seeds", "two"},
                                                                 {"--check-seeds", "3-1"},
                                                                 {"--resample-runs", "0"},
-                                                                {"--resample-runs", "1001"}}) {
+                                                                {"--resample-runs", "1001"},
+                                                                {"--tuning-seeds", "x"},
+                                                                {"--seed", "7"},
+                                                                {"--check-seeds", "1002,32"},
+                                                                {"--tuning-seeds", "1001"}}) {
     std::vector<std::string> argv{ENDOSWARM_EXE, "reproduce", "--out", dir.string()};
     argv.insert(argv.end(), args.begin(), args.end());
     const auto r = run_process(argv);
     EXPECT_EQ(r.status, 2) << args[0] << ": " << r.err;
     EXPECT_NE(r.err.find(args[0]), std::string::npos) << r.err;
   }
+  fs::remove_all(dir);
+}
+
+TEST(CliReproduce, RefusesToJudgeOnTheSeedsTheParametersWereTunedOn) {
+  const auto dir = temp_dir("tuning");
+  const std::vector<std::string> tiny = {"--runs",     "1",  "--robots",      "1",
+                                         "--duration", "5",  "--world2",      "none",
+                                         "--no-ablation",    "--no-baseline", "--out",
+                                         dir.string()};
+  auto argv = std::vector<std::string>{ENDOSWARM_EXE, "reproduce", "--check-seeds", "1002,7"};
+  argv.insert(argv.end(), tiny.begin(), tiny.end());
+  const auto refused = run_process(argv);
+  EXPECT_EQ(refused.status, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--check-seeds: study seed 7 is a tuning seed (listed in "
+                             "provenance.tuned_on_study_seeds of controller/params/default.json)"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "report.md"));
+  // A parameter file whose provenance lists no seeds may be judged on seed 7.
+  auto params = nlohmann::json::parse(
+      read(fs::path(ENDOSWARM_SOURCE_DIR) / "controller/params/default.json"));
+  params.erase("provenance");
+  fs::create_directories(dir);
+  const auto file = dir / "untuned.json";
+  std::ofstream(file) << params.dump();
+  argv = {ENDOSWARM_EXE, "reproduce", "--seed", "7", "--params", file.string()};
+  argv.insert(argv.end(), tiny.begin(), tiny.end());
+  const auto judged = run_process(argv);
+  EXPECT_EQ(judged.status, 0) << judged.err;
+  EXPECT_NE(read(dir / "report.md").find("nothing here is judged on them): none declared."),
+            std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -68,11 +68,11 @@ TEST(ForagingGuard, MoreRobotsCollectMore) {
   // and five the medians are within each other's spread in this small study).
   EXPECT_LT(s.count(5)->per_robot[0].median, s.count(1)->per_robot[0].median);
   // The findings code agrees where this study can judge.
-  FindingThresholds t;
+  FindingOptions t;
   t.early_s = t.late_s = guard_duration_s;
   int judged = 0;
   for (const auto& f : evaluate_findings(s, t)) {
-    if (f.id == "beacon_used" || f.id == "flocking_dispersion_measured") {
+    if (f.id == "beacon_used" || f.id == "dispersion_grows") {
       ++judged;
       EXPECT_EQ(f.verdict, Verdict::holds) << f.id << ": " << f.evidence;
     }

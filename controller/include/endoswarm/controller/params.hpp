@@ -211,6 +211,16 @@ struct TrainingParams {
   double learning_rate = 0.01;
 };
 
+/// Where a parameter file's values come from (the optional "provenance"
+/// object): the study seeds its values were tuned or judged on while they were
+/// chosen. `endoswarm reproduce` refuses to judge the paper's claims on these
+/// seeds (issue 20): a claim judged on the seeds it was tuned on proves nothing.
+struct Provenance {
+  std::vector<std::uint64_t> tuned_on_study_seeds;
+  /// How the values were chosen, in words.
+  std::string note;
+};
+
 /// Ablation switches (the optional "ablation" object of the parameter file):
 /// the paper's further work, "the actual role of each behaviour". Absent means
 /// the full model.
@@ -240,6 +250,7 @@ struct Params {
   RechargeParams recharge;
   TrainingParams training;
   AblationParams ablation;
+  Provenance provenance;
   /// The document these parameters were loaded from.
   nlohmann::json document;
 

@@ -1,8 +1,10 @@
-// The paper's findings (issue 7, after figures 4 and 5 of Timmis, Murray & Neal)
-// evaluated by code on a study's statistics: each is HOLDS, DOES NOT HOLD, or
-// not evaluated (when the study lacks the robot counts or checkpoints it needs),
-// with the numbers behind the verdict. A plain function of plain statistics, so
-// that every finding is unit-tested on synthetic numbers.
+// The paper's claims (Timmis, Murray & Neal, after figures 4 and 5) judged by
+// statistical tests on a study's runs, and the project's own checks beside
+// them (issue 20; issue 7 before it). Each is HOLDS, DOES NOT HOLD, or not
+// evaluated (when the study lacks the robot counts or checkpoints it needs),
+// with the test, its p-value, the effect and its confidence interval behind the
+// verdict. No hand-set slack: a claim holds when its test says so at `alpha`.
+// Plain functions of plain data, unit-tested on synthetic runs.
 #pragma once
 
 #include <cstdint>
@@ -22,8 +24,13 @@ struct CountSummary {
   /// Collected rubbish in total and per robot, one entry per checkpoint.
   std::vector<BoxStats> total;
   std::vector<BoxStats> per_robot;
+  /// The values behind them: one vector per checkpoint, one value per run.
+  std::vector<std::vector<double>> total_values;
+  std::vector<std::vector<double>> per_robot_values;
   /// Means over the runs of the count.
   double crashes_per_run = 0;
+  /// Runs in which at least one robot crashed.
+  int runs_with_crash = 0;
   double recharges_per_run = 0;
   /// Fraction of runs in which at least one robot recharged.
   double runs_with_recharge = 0;
@@ -34,9 +41,10 @@ struct CountSummary {
   /// nothing was delivered).
   std::optional<double> entrance_s_per_delivery;
   /// Flocking (mean nearest-neighbour distance, m; absent for one robot) and
-  /// dispersion (fraction of arena cells visited).
+  /// dispersion (fraction of arena cells visited, the mean and one value per run).
   std::optional<double> mean_nearest_neighbour_m;
   double coverage_fraction = 0;
+  std::vector<double> coverage_values;
 };
 
 struct StudySummary {
@@ -64,45 +72,62 @@ const char* verdict_text(Verdict verdict) noexcept;
 struct Finding {
   /// Stable identifier, e.g. "rise_300" (tests and the CI guard use it).
   std::string id;
-  /// The finding in words.
+  /// The claim in words, with the test that judges it.
   std::string statement;
+  /// The paper's own words for a claim of the paper; empty for the project's checks.
+  std::string quote;
   Verdict verdict = Verdict::not_evaluated;
-  /// The numbers behind the verdict.
+  /// The numbers behind the verdict: statistic, p-value, effect and interval.
   std::string evidence;
+  bool from_paper() const { return !quote.empty(); }
 };
 
-/// Thresholds of the findings (defaults: the wording of issue 7).
-struct FindingThresholds {
-  /// Five robots' median at the late checkpoint, as a fraction of the rubbish.
-  double five_median_fraction = 0.9;
-  /// "Nearly the smallest" interquartile range: within this many pieces of the smallest.
-  double iqr_slack = 1.0;
-  /// 6- and 7-robot medians at the early checkpoint at most this fraction above 5 robots'.
-  double plateau_fraction = 0.10;
-  /// Fraction of late-checkpoint runs in which robots recharge.
-  double recharge_runs_fraction = 0.5;
-  /// Early and late checkpoints, seconds.
+/// How the claims are judged. Nothing here is slack to make a claim pass: the
+/// significance level and confidence are the conventional ones, "strong"
+/// correlation is Cohen's (1988) "large", and the crash count is the paper's.
+struct FindingOptions {
+  /// Early and late checkpoints, seconds (figures 4(a)/5(a) and 4(b)/5(b)).
   double early_s = 300;
   double late_s = 1200;
+  /// Significance level of every test, one-sided where the claim has a direction.
+  double alpha = 0.05;
+  /// Confidence of every interval.
+  double confidence = 0.95;
+  /// "A strong positive correlation": Spearman's rho at least this.
+  double strong_correlation = 0.5;
+  /// Bootstrap resamples for the intervals and the arg-max / arg-min probabilities.
+  int bootstrap_resamples = 2000;
+  std::uint64_t bootstrap_seed = 1;
+  /// The paper's world-1 crashes: runs with a crash among its runs. It reports
+  /// three (the 3-robot outlier of 4(b), and two crashes at the bin, both with
+  /// five robots) in seventy.
+  int paper_runs_with_crash = 3;
+  int paper_runs = 70;
+  /// The project's recharge check: fraction of runs of at least late_s with a recharge.
+  double recharge_runs_fraction = 0.5;
 };
 
-/// Every finding, in a fixed order:
-///   rise_300, rise_1200, five_collect_most, five_smallest_iqr, plateau_after_five,
-///   interference_after_five, blocking_after_five, per_robot_falls_300, per_robot_falls_1200,
-///   robots_recharge, beacon_used, flocking_dispersion_measured.
+/// Every claim, in a fixed order: first the paper's
+///   rise_300, rise_1200, level_out_300, drop_1200, five_best_1200,
+///   five_smallest_iqr_1200, five_smallest_iqr_per_robot_1200,
+///   per_robot_falls_300, per_robot_falls_1200, crashes_rare,
+/// then the project's own
+///   interference_after_five, blocking_after_five, robots_recharge, beacon_used,
+///   dispersion_grows.
 std::vector<Finding> evaluate_findings(const StudySummary& study,
-                                       const FindingThresholds& thresholds = {});
+                                       const FindingOptions& options = {});
 
 /// How often each finding would hold in a study of `runs_per_count` runs per
 /// robot count drawn from `runs` (a bootstrap of the study's design): for
 /// each of `resamples` draws, every robot count of `runs` gets that many of its
-/// runs picked with replacement, and the findings are judged on them. One
+/// runs picked with replacement, and the findings are judged on them (with
+/// 200 inner bootstrap resamples each, to keep the cost bounded). One
 /// fraction per finding, in the order of evaluate_findings; a finding that is
 /// not evaluated on `runs` gets 0. Deterministic for a given `seed`.
 std::vector<double> resampled_hold_rates(const std::vector<StudyRun>& runs,
                                          const std::vector<double>& checkpoints_s,
                                          int rubbish_total, double duration_s, int runs_per_count,
                                          int resamples, std::uint64_t seed,
-                                         const FindingThresholds& thresholds = {});
+                                         const FindingOptions& options = {});
 
 }  // namespace endoswarm::sim
