@@ -14,7 +14,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:14.04]
+set yrange [0:11.88]
 plot "world1-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig4b.svg"
@@ -32,7 +32,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:4.32]
+set yrange [0:6.48]
 plot "world1-fig5a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fig5b.svg"
@@ -41,7 +41,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:12.96]
+set yrange [0:15.12]
 plot "world1-fig5b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig4a.svg"
@@ -50,7 +50,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:12.96]
+set yrange [0:11.88]
 plot "world1-fsm-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig4b.svg"
@@ -68,7 +68,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:4.32]
+set yrange [0:5.4]
 plot "world1-fsm-fig5a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-fsm-fig5b.svg"
@@ -77,7 +77,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:10.8]
+set yrange [0:11.88]
 plot "world1-fsm-fig5b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig4a.svg"
@@ -86,7 +86,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:10.8]
+set yrange [0:11.88]
 plot "world2-fig4a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig4b.svg"
@@ -95,7 +95,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish collected"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:20.52]
+set yrange [0:19.44]
 plot "world2-fig4b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig5a.svg"
@@ -104,7 +104,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:6.48]
+set yrange [0:4.32]
 plot "world2-fig5a.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world2-fig5b.svg"
@@ -113,7 +113,7 @@ set xlabel "robots"
 set ylabel "pieces of rubbish per robot"
 set xtics norotate
 set xrange [0.5:7.5]
-set yrange [0:12.96]
+set yrange [0:9.72]
 plot "world2-fig5b.dat" using (1):2:(0.5):1 with boxplot
 
 set output "world1-ablation.svg"
