@@ -25,6 +25,7 @@
 #include "cli/reproduce_report.hpp"
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/addons.hpp"
 #include "endoswarm/sim/findings.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/sweep.hpp"
@@ -54,7 +55,7 @@ struct ReproduceOptions {
   int ablation_robots = 5;
   std::string params_file;
   std::string controller = "neural_endocrine";
-  bool no_ablation = false, no_baseline = false;
+  bool no_ablation = false, no_baseline = false, no_addons = false;
   std::string check_seeds;   // e.g. "1002-1009": the main study again on these study seeds
   std::string tuning_seeds;  // seeds not to judge on, beside the parameters' provenance
 };
@@ -192,6 +193,9 @@ void add_reproduce_command(CLI::App& app, Context& context) {
                       "pooled runs, to estimate how often each finding holds (default: --runs)");
   cmd->add_flag("--no-ablation", o->no_ablation, "Skip the ablation");
   cmd->add_flag("--no-baseline", o->no_baseline, "Skip the FSM baseline");
+  cmd->add_flag("--no-addons", o->no_addons,
+                "Skip the add-on ablation (the main study with each mechanism the paper does "
+                "not describe switched off, and with all of them off)");
   cmd->callback([o, resample_runs, &context] {
     const auto counts = parse_int_set("--robots", o->robots, 1, 1000);
     const auto check_seeds = o->check_seeds.empty()
@@ -272,9 +276,14 @@ void add_reproduce_command(CLI::App& app, Context& context) {
 
     const bool ablation = !o->no_ablation && kind == sim::ControllerKind::neural_endocrine;
     const bool baseline = !o->no_baseline && kind == sim::ControllerKind::neural_endocrine;
+    std::vector<const sim::AddOn*> addons;
+    if (!o->no_addons && kind == sim::ControllerKind::neural_endocrine)
+      for (const auto& a : sim::addons())
+        if (sim::addon_applies(a, base)) addons.push_back(&a);
     const std::size_t per_study = counts.size() * static_cast<std::size_t>(o->runs);
     const std::size_t total =
-        per_study * (1 + check_seeds.size() + (baseline ? 1 : 0) + (world2 ? 1 : 0)) +
+        per_study * (1 + check_seeds.size() + (baseline ? 1 : 0) + (world2 ? 1 : 0) +
+                     (addons.empty() ? 0 : addons.size() + 1)) +
         (ablation ? (controller::behaviour_count + 2) * static_cast<std::size_t>(o->runs) : 0);
     Progress progress(total);
     const auto start = Clock::now();
@@ -317,6 +326,20 @@ void add_reproduce_command(CLI::App& app, Context& context) {
       report.pooled_hold_rates = sim::resampled_hold_rates(
           pooled, base.checkpoints_s, report.pooled.rubbish_total, base.duration_s,
           o->resample_runs, report.resamples, o->seed, thresholds);
+    }
+
+    // The add-on ablation: the main study with each add-on off, then all off.
+    for (std::size_t k = 0; k <= addons.size() && !addons.empty(); ++k) {
+      const bool all = k == addons.size();
+      const auto off = all ? addons : std::vector<const sim::AddOn*>{addons[k]};
+      const auto config = sim::with_addons_off(base, off);
+      AddOnVariant v;
+      v.name = all ? "all" : addons[k]->name;
+      v.paper = all ? "every add-on at the paper's reading" : addons[k]->paper;
+      const auto runs = study(config, counts, *o, threads, progress.stage("add-on " + v.name));
+      v.summary = summarize_runs(runs, config);
+      v.findings = sim::evaluate_findings(v.summary, thresholds);
+      report.addons.push_back(std::move(v));
     }
 
     if (ablation) {
@@ -380,6 +403,7 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     }
     for (const auto& c : report.seed_checks)
       print_held("seed " + std::to_string(c.seed), c.findings);
+    for (const auto& v : report.addons) print_held("add-on " + v.name + " off", v.findings);
     if (!report.pooled_findings.empty()) {
       print_held("all seeds pooled", report.pooled_findings);
       for (std::size_t f = 0; f < report.pooled_hold_rates.size(); ++f)

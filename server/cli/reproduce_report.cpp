@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "endoswarm/sim/statistics.hpp"
+
 extern char** environ;
 
 namespace endoswarm::cli {
@@ -136,6 +138,79 @@ void draw(const fs::path& dir, const std::vector<Figure>& figures) {
   }
   write_file(dir / "figures.gp", gp.str());
   run_gnuplot(dir, "figures.gp");
+}
+
+// "2 [1, 3] | 0.012": the Hodges–Lehmann shift of a against b with its
+// interval, and the two-sided Mann–Whitney p-value.
+std::string shift_cells(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.empty() || b.empty()) return "– | –";
+  const auto shift = sim::hodges_lehmann(a, b);
+  const auto test = sim::mann_whitney(a, b, sim::Alternative::two_sided);
+  char p[32];
+  std::snprintf(p, sizeof p, test.p >= 0.001 ? "%.2g" : "%.1e", test.p);
+  return num(shift.estimate) + " [" + num(shift.interval.lower) + ", " +
+         num(shift.interval.upper) + "] | " + p;
+}
+
+std::size_t claims_held(const std::vector<sim::Finding>& findings) {
+  std::size_t held = 0;
+  for (const auto& f : findings) held += f.from_paper() && f.verdict == sim::Verdict::holds ? 1 : 0;
+  return held;
+}
+
+std::size_t claims_count(const std::vector<sim::Finding>& findings) {
+  std::size_t n = 0;
+  for (const auto& f : findings) n += f.from_paper() ? 1 : 0;
+  return n;
+}
+
+// "9 / 20" for five robots at the first and last checkpoint, and runs with a crash.
+std::string five_and_crashes(const sim::StudySummary& s) {
+  const auto* five = s.count(5);
+  std::string text = "–";
+  if (five && !five->total.empty()) {
+    text = num(five->total.front().median);
+    if (five->total.size() > 1) text += " / " + num(five->total.back().median);
+  }
+  int runs = 0, crashed = 0;
+  for (const auto& c : s.counts) {
+    runs += c.runs;
+    crashed += c.runs_with_crash;
+  }
+  return text + " | " + std::to_string(crashed) + " of " + std::to_string(runs);
+}
+
+// What comes from the paper's architecture and what from the additions.
+void addons_section(std::ostream& md, const Report& r) {
+  md << "## Add-on ablation: the paper's architecture without this project's additions\n\n"
+     << "Every mechanism the paper does not describe is a named switch (`sim::addons()`, "
+        "sim/src/addons.cpp; docs/model.md, \"Add-ons\"). The main study again, on the same "
+        "seeds, with each add-on switched to the paper's reading in turn, then with all of them "
+        "(which is `--params controller/params/paper.json --scenario world1_paper`). \"Claims\" "
+        "counts the paper's claims that hold on this one study; + marks a claim that holds only "
+        "with the add-on off, − one that no longer holds.\n\n"
+     << "| add-on off | the paper's reading | paper's claims held | changes | 5 robots, median ";
+  for (std::size_t k = 0; k < r.checkpoints_s.size(); ++k)
+    md << (k ? " / " : "") << num(r.checkpoints_s[k]) << " s";
+  md << " | runs with a crash |\n|---|---|---|---|---|---|\n"
+     << "| none (the full model) | – | " << claims_held(r.main.findings) << " of "
+     << claims_count(r.main.findings) << " | – | " << five_and_crashes(r.main.summary) << " |\n";
+  for (const auto& v : r.addons) {
+    std::string changes;
+    for (std::size_t f = 0; f < v.findings.size() && f < r.main.findings.size(); ++f) {
+      if (!v.findings[f].from_paper()) continue;
+      const bool now = v.findings[f].verdict == sim::Verdict::holds;
+      const bool before = r.main.findings[f].verdict == sim::Verdict::holds;
+      if (now == before) continue;
+      if (!changes.empty()) changes += ", ";
+      changes += std::string(now ? "+" : "−") + "`" + v.findings[f].id + "`";
+    }
+    md << "| " << (v.name == "all" ? std::string("**all**") : "`" + v.name + "`") << " | "
+       << v.paper << " | " << claims_held(v.findings) << " of " << claims_count(v.findings)
+       << " | " << (changes.empty() ? std::string("–") : changes) << " | "
+       << five_and_crashes(v.summary) << " |\n";
+  }
+  md << "\n";
 }
 
 // "1–32, 40, 45–46": sorted seeds with runs of consecutive ones joined.
@@ -400,6 +475,7 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
     seeds_list(md, s, r.duration_s);
   };
   study_section(r.main, main_figures);
+  if (!r.addons.empty()) addons_section(md, r);
 
   if (!r.ablation.empty()) {
     md << "## Ablation: the role of each behaviour (" << r.ablation_robots << " robots, "
@@ -459,7 +535,8 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
     md << "## Side by side: " << r.main.title << " vs " << s.title << "\n\n"
        << "| robots | t (s) | " << sim::controller_kind_name(r.main.controller)
        << " median (q1–q3) | " << sim::controller_kind_name(s.controller)
-       << " median (q1–q3) | crashes / run | crashes / run |\n|---|---|---|---|---|---|\n";
+       << " median (q1–q3) | shift (95% interval) | two-sided p | crashes / run | crashes / run "
+          "|\n|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : r.main.summary.counts) {
       const auto* o = s.summary.count(c.robots);
       if (!o) continue;
@@ -467,10 +544,14 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
         md << "| " << c.robots << " | " << num(r.main.summary.checkpoints_s[k]) << " | "
            << num(c.total[k].median) << " (" << num(c.total[k].q1) << "–" << num(c.total[k].q3)
            << ") | " << num(o->total[k].median) << " (" << num(o->total[k].q1) << "–"
-           << num(o->total[k].q3) << ") | " << num(c.crashes_per_run) << " | "
-           << num(o->crashes_per_run) << " |\n";
+           << num(o->total[k].q3) << ") | " << shift_cells(c.total_values[k], o->total_values[k])
+           << " | " << num(c.crashes_per_run) << " | " << num(o->crashes_per_run) << " |\n";
     }
-    md << "\n";
+    md << "\nThe shift is the Hodges–Lehmann estimate of "
+       << sim::controller_kind_name(r.main.controller) << " minus "
+       << sim::controller_kind_name(s.controller)
+       << " with its distribution-free 95% interval; p is the two-sided Mann–Whitney test "
+          "(exact for ten runs against ten).\n\n";
   }
 
   // Parameters: everything but the network weights (those are in the file itself).

@@ -32,6 +32,14 @@ struct AblationVariant {
   std::vector<sim::StudyRun> runs;
 };
 
+/// The main study with one add-on switched off (or all of them: name "all").
+struct AddOnVariant {
+  std::string name;   // the add-on's name, or "all"
+  std::string paper;  // the paper's reading that switching it off restores
+  sim::StudySummary summary;
+  std::vector<sim::Finding> findings;
+};
+
 /// The main study again on another study seed: only its findings are kept.
 struct SeedCheck {
   std::uint64_t seed = 0;
@@ -55,6 +63,7 @@ struct Report {
   std::vector<AblationVariant> ablation;  // the first is the full model
   nlohmann::json constant_hormones;       // the constants of the "hormones constant" variant
   std::vector<SeedCheck> seed_checks;     // --check-seeds: the main study's findings elsewhere
+  std::vector<AddOnVariant> addons;       // the add-on ablation (empty with --no-addons)
   // With --check-seeds: the runs of the main study and of every check seed
   // together, judged as one study (the model's curve with less sampling noise).
   sim::StudySummary pooled;

@@ -35,7 +35,16 @@ std::string p_text(double p) {
   return buffer;
 }
 
-std::string interval_text(const Interval& i) { return "[" + num(i.lower) + ", " + num(i.upper) + "]"; }
+std::string interval_text(const Interval& i) {
+  // Appended piece by piece: GCC 12 warns (-Wstringop-overflow) on the
+  // chain of operator+ once it is inlined here.
+  std::string text = "[";
+  text += num(i.lower);
+  text += ", ";
+  text += num(i.upper);
+  text += "]";
+  return text;
+}
 
 std::string seconds(double t) { return num(t) + " s"; }
 

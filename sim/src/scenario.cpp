@@ -213,11 +213,17 @@ void read_sensors(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
   }
   if (doc.contains("camera")) {
     const auto& o = doc["camera"];
-    if (r.object(o, "/camera", {"fov_deg", "range_m", "max_blobs"},
+    if (r.object(o, "/camera", {"fov_deg", "range_m", "max_blobs", "bin_seen_through_walls"},
                  {"fov_deg", "range_m", "max_blobs"})) {
       if (auto v = r.number(o, "/camera", "fov_deg", 0, 360, true)) sc.camera.fov_rad = *v * deg;
       if (auto v = r.number(o, "/camera", "range_m", 0, 1000, true)) sc.camera.range_m = *v;
       if (auto v = r.integer(o, "/camera", "max_blobs", 1, 24)) sc.camera.max_blobs = *v;
+      if (auto it = o.find("bin_seen_through_walls"); it != o.end()) {
+        if (it->is_boolean())
+          sc.camera.bin_seen_through_walls = it->get<bool>();
+        else
+          r.fail("/camera/bin_seen_through_walls", "must be true or false");
+      }
     }
   }
 }

@@ -59,6 +59,10 @@ struct CameraSpec {
   double fov_rad = M_PI / 3;
   double range_m = 8.0;
   int max_blobs = 24;
+  /// Whether a bin's own walls are transparent to the camera looking at that
+  /// bin (an add-on: the paper's robots "cannot see the inside of the bin from
+  /// the outside"; false is its reading).
+  bool bin_seen_through_walls = true;
 };
 
 struct BatterySpec {

@@ -329,7 +329,8 @@ struct World::Impl {
     const Vec2 to = c.target;
     const Vec2 lo{std::min(from.x, to.x), std::min(from.y, to.y)};
     const Vec2 hi{std::max(from.x, to.x), std::max(from.y, to.y)};
-    const int ignored_bin = c.kind == BlobKind::bin ? c.index : -1;
+    const int ignored_bin =
+        c.kind == BlobKind::bin && sc.camera.bin_seen_through_walls ? c.index : -1;
     for (const int id : nearby) {
       const auto& o = occluders[id];
       if (o.hi.x < lo.x || o.lo.x > hi.x || o.hi.y < lo.y || o.lo.y > hi.y) continue;

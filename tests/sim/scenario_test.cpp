@@ -27,7 +27,7 @@ bool has_problem(const std::vector<Problem>& problems, const std::string& path) 
 
 TEST(Scenario, BuiltinsLoad) {
   const auto names = builtin_scenario_names();
-  EXPECT_EQ(names, (std::vector<std::string>{"large1000", "world1", "world2"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"large1000", "world1", "world1_paper", "world2"}));
   for (const auto& n : names) {
     const auto s = find_builtin_scenario(n);
     ASSERT_NE(s, nullptr) << n;

@@ -220,6 +220,29 @@ TEST(Camera, BinSeenThroughItsOpeningButHiddenByAnObstacle) {
   for (std::size_t i = 0; i < p.blob_count; ++i) EXPECT_NE(p.blobs[i].kind, BlobKind::bin);
 }
 
+TEST(Camera, ABinsOwnWallsHideItUnlessTheScenarioSeesThroughThem) {
+  // East of the bin, looking west at its centre: the line of sight crosses
+  // the bin's east wall (x = 2.6), not its opening.
+  const auto bin_seen = [](const nlohmann::json& patch) {
+    World w(room(patch), 1, 1);
+    w.place_robot(0, 4.0, 8.5, pi);
+    const auto p = w.sense(0);
+    for (std::size_t i = 0; i < p.blob_count; ++i)
+      if (p.blobs[i].kind == BlobKind::bin) return p.blobs[i].distance_m;
+    return -1.0;
+  };
+  EXPECT_NEAR(bin_seen(nlohmann::json::object()), 2.5, 1e-5);  // the default: transparent
+  EXPECT_NEAR(bin_seen({{"camera", {{"bin_seen_through_walls", true}}}}), 2.5, 1e-5);
+  EXPECT_EQ(bin_seen({{"camera", {{"bin_seen_through_walls", false}}}}), -1.0);
+  // Through the opening it is still seen.
+  World w(room({{"camera", {{"bin_seen_through_walls", false}}}}), 1, 1);
+  w.place_robot(0, 1.5, 6.0, pi / 2);
+  const auto p = w.sense(0);
+  ASSERT_GE(p.blob_count, 1u);
+  EXPECT_EQ(p.blobs[0].kind, BlobKind::bin);
+  EXPECT_THROW(room({{"camera", {{"bin_seen_through_walls", "no"}}}}), ValidationError);
+}
+
 TEST(Camera, OtherRobotsAndLitBeacons) {
   World w(room(), 2, 1);
   w.place_robot(0, 2.0, 2.0, 0.0);
