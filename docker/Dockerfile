@@ -14,6 +14,7 @@ RUN rm -rf build \
     && scripts/bootstrap \
     && ENDOSWARM_TEST_PRESET=ci ENDOSWARM_SKIP_RUNTIME_CHECK=1 scripts/test \
     && install -D build/ci/endoswarm /out/usr/local/bin/endoswarm \
+    && install -D -m 644 -t /out/usr/share/endoswarm/params controller/params/default.json controller/params/paper.json \
     && if [ -d web/dist ]; then mkdir -p /out/usr/share/endoswarm && cp -r web/dist /out/usr/share/endoswarm/web; fi
 
 # --- runtime ----------------------------------------------------------------------------
