@@ -189,8 +189,18 @@ TEST(ServeMetrics, ProcessCpuMemoryAndFilesUseTheStandardNames) {
   EXPECT_GT(metrics.at("process_resident_memory_bytes"), 1e6);
   EXPECT_GE(metrics.at("process_virtual_memory_bytes"),
             metrics.at("process_resident_memory_bytes"));
-  EXPECT_GT(metrics.at("process_cpu_seconds_total"), 0);
+  // CPU time counts in clock ticks (10 ms): a server just started on a quiet
+  // machine may not have used one yet. It must advance as the server works
+  // (a bounded loop of requests).
+  const double cpu_at_start = metrics.at("process_cpu_seconds_total");
+  EXPECT_GE(cpu_at_start, 0);
   EXPECT_EQ(metrics.type("process_cpu_seconds"), "counter");
+  double cpu = cpu_at_start;
+  for (int i = 0; i < 200 && cpu <= cpu_at_start; ++i) {
+    for (int k = 0; k < 50; ++k) server.get("/api/openapi.json");
+    cpu = scrape(server).at("process_cpu_seconds_total");
+  }
+  EXPECT_GT(cpu, cpu_at_start);
   const double started = metrics.at("process_start_time_seconds");
   EXPECT_LT(std::abs(started - double(std::time(nullptr))), 600) << started;
   EXPECT_GE(metrics.at("process_open_fds"), 3);
