@@ -225,47 +225,46 @@ std::string comparisons_text(const std::vector<Comparison>& cs, const char* side
   return text;
 }
 
-Finding level_out(const StudySummary& s, const FindingOptions& o) {
-  Finding f = make("level_out_300",
-                   "At " + seconds(o.early_s) +
-                       ", more than five robots collect no more than five do (for 6 and for 7 "
-                       "robots, a one-sided Mann–Whitney test for \"more\" is not significant at " +
-                       num(o.alpha) + "; the interval shows how large a gain is not excluded)",
-                   quote_level);
-  const auto c = s.checkpoint(o.early_s);
+// Every count beyond five against five at t_s, one-sided Mann–Whitney in
+// `direction`: holds when each comparison is significant (`significant`; an
+// intersection-union test, so no correction is needed) or when none is.
+Finding against_five_at(const StudySummary& s, Finding f, double t_s, Alternative direction,
+                        bool significant, const FindingOptions& o) {
+  const auto c = s.checkpoint(t_s);
   const CountSummary* five = s.count(5);
   const auto more = beyond_five(s);
   if (!c || !five || five->runs == 0 || more.empty()) {
-    not_evaluated(f, "needs 5 robots, more than 5 and a checkpoint at " + seconds(o.early_s));
+    not_evaluated(f, "needs 5 robots, more than 5 and a checkpoint at " + seconds(t_s));
     return f;
   }
-  const auto cs = against_five(*five, more, *c, Alternative::greater, o);
+  const auto cs = against_five(*five, more, *c, direction, o);
   bool holds = true;
-  for (const auto& x : cs) holds = holds && x.test.p >= o.alpha;
-  decide(f, holds, comparisons_text(cs, "more"));
+  for (const auto& x : cs) holds = holds && (x.test.p < o.alpha) == significant;
+  decide(f, holds, comparisons_text(cs, direction == Alternative::greater ? "more" : "fewer"));
   return f;
 }
 
+Finding level_out(const StudySummary& s, const FindingOptions& o) {
+  return against_five_at(
+      s,
+      make("level_out_300",
+           "At " + seconds(o.early_s) +
+               ", more than five robots collect no more than five do (for 6 and for 7 robots, a "
+               "one-sided Mann–Whitney test for \"more\" is not significant at " +
+               num(o.alpha) + "; the interval shows how large a gain is not excluded)",
+           quote_level),
+      o.early_s, Alternative::greater, false, o);
+}
+
 Finding drop(const StudySummary& s, const FindingOptions& o) {
-  Finding f = make("drop_1200",
-                   "At " + seconds(o.late_s) +
-                       ", more than five robots collect less than five do (6 and 7 robots each "
-                       "significantly fewer, one-sided Mann–Whitney p < " +
-                       num(o.alpha) + ")",
-                   quote_drop);
-  const auto c = s.checkpoint(o.late_s);
-  const CountSummary* five = s.count(5);
-  const auto more = beyond_five(s);
-  if (!c || !five || five->runs == 0 || more.empty()) {
-    not_evaluated(f, "needs 5 robots, more than 5 and a checkpoint at " + seconds(o.late_s));
-    return f;
-  }
-  const auto cs = against_five(*five, more, *c, Alternative::less, o);
-  // An intersection-union test: each comparison at alpha, no correction needed.
-  bool holds = true;
-  for (const auto& x : cs) holds = holds && x.test.p < o.alpha;
-  decide(f, holds, comparisons_text(cs, "fewer"));
-  return f;
+  return against_five_at(s,
+                         make("drop_1200",
+                              "At " + seconds(o.late_s) +
+                                  ", more than five robots collect less than five do (6 and 7 "
+                                  "robots each significantly fewer, one-sided Mann–Whitney p < " +
+                                  num(o.alpha) + ")",
+                              quote_drop),
+                         o.late_s, Alternative::less, true, o);
 }
 
 enum class Best { highest_median, smallest_iqr };
