@@ -50,6 +50,36 @@ TEST(Params, DefaultFileLoadsAndUsesTheReducedFormEverywhere) {
   EXPECT_EQ(params_document(params), default_params_json());
 }
 
+TEST(Params, ProvenanceListsTheTuningSeedsAndRejectsWhatIsNotASeed) {
+  const auto& defaults = default_params()->provenance;
+  ASSERT_EQ(defaults.tuned_on_study_seeds.size(), 32u);
+  EXPECT_EQ(defaults.tuned_on_study_seeds.front(), 1u);
+  EXPECT_EQ(defaults.tuned_on_study_seeds.back(), 32u);
+  EXPECT_FALSE(defaults.note.empty());
+  // Optional: a file without it loads with no tuning seeds.
+  json without = default_params_json();
+  without.erase("provenance");
+  EXPECT_TRUE(load_params(without)->provenance.tuned_on_study_seeds.empty());
+  const auto problems = problems_of(patched(
+      {{"provenance",
+        {{"tuned_on_study_seeds", {3, -1, 1.5, "7", 1073741825, 1073741824}},
+         {"note", std::string(4097, 'x')},
+         {"by", "me"}}}}));
+  for (const char* path :
+       {"/provenance/tuned_on_study_seeds/1", "/provenance/tuned_on_study_seeds/2",
+        "/provenance/tuned_on_study_seeds/3", "/provenance/tuned_on_study_seeds/4",
+        "/provenance/note", "/provenance/by"})
+    EXPECT_FALSE(message_at(problems, path).empty()) << path;
+  EXPECT_EQ(message_at(problems, "/provenance/tuned_on_study_seeds/0"), "");
+  EXPECT_EQ(message_at(problems, "/provenance/tuned_on_study_seeds/5"), "");
+  EXPECT_EQ(problems.size(), 6u);
+  EXPECT_FALSE(message_at(problems_of(patched({{"provenance", {{"tuned_on_study_seeds", 5}}}})),
+                          "/provenance/tuned_on_study_seeds")
+                   .empty());
+  EXPECT_FALSE(message_at(problems_of(patched({{"provenance", "seeds 1-32"}})), "/provenance")
+                   .empty());
+}
+
 TEST(Params, NegativeAlphaIsRejectedNamingTheGland) {
   json d = default_params_json();
   d["glands"][2]["alpha"] = -0.5;
