@@ -33,7 +33,9 @@ TEST(AddOns, NamedOnceEachAndEveryPatchChangesWhatItNames) {
     EXPECT_FALSE(a.description.empty() || a.paper.empty()) << a.name;
     const auto off = with_addons_off(world1(), {&a});
     const auto& before = controller::params_document(*controller::default_params());
-    const auto& after = controller::params_document(*off.params);
+    // A scenario-only add-on leaves the parameters as they were (null: the defaults).
+    const auto& after =
+        controller::params_document(off.params ? *off.params : *controller::default_params());
     const bool params_differ = !a.params_patch.is_null() && before != after;
     const bool scenario_differs = !a.scenario_patch.is_null() &&
                                   scenario_document(*off.scenario) !=
