@@ -533,10 +533,11 @@ void read_provenance(Reader& r, const json& p, Provenance& out) {
       for (std::size_t i = 0; i < seeds->size(); ++i) {
         const json& seed = (*seeds)[i];
         const bool in_range =
-            seed.is_number_unsigned()  ? seed.get<std::uint64_t>() <= max_provenance_seed
-            : seed.is_number_integer() ? seed.get<std::int64_t>() >= 0 &&
-                                             seed.get<std::int64_t>() <= std::int64_t{max_provenance_seed}
-                                       : false;
+            seed.is_number_unsigned() ? seed.get<std::uint64_t>() <= max_provenance_seed
+            : seed.is_number_integer()
+                ? seed.get<std::int64_t>() >= 0 &&
+                      seed.get<std::int64_t>() <= std::int64_t{max_provenance_seed}
+                : false;
         if (!in_range) {
           r.problem("/provenance/tuned_on_study_seeds/" + std::to_string(i),
                     "must be a study seed from 0 to " + std::to_string(max_provenance_seed) +

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,9 +14,8 @@
 #include <iostream>
 #include <iterator>
 #include <memory>
-#include <set>
-#include <algorithm>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <thread>
 

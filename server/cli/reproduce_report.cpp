@@ -148,8 +148,8 @@ std::string shift_cells(const std::vector<double>& a, const std::vector<double>&
   const auto test = sim::mann_whitney(a, b, sim::Alternative::two_sided);
   char p[32];
   std::snprintf(p, sizeof p, test.p >= 0.001 ? "%.2g" : "%.1e", test.p);
-  return num(shift.estimate) + " [" + num(shift.interval.lower) + ", " +
-         num(shift.interval.upper) + "] | " + p;
+  return num(shift.estimate) + " [" + num(shift.interval.lower) + ", " + num(shift.interval.upper) +
+         "] | " + p;
 }
 
 std::size_t claims_held(const std::vector<sim::Finding>& findings) {
@@ -206,9 +206,9 @@ void addons_section(std::ostream& md, const Report& r) {
       changes += std::string(now ? "+" : "−") + "`" + v.findings[f].id + "`";
     }
     md << "| " << (v.name == "all" ? std::string("**all**") : "`" + v.name + "`") << " | "
-       << v.paper << " | " << claims_held(v.findings) << " of " << claims_count(v.findings)
-       << " | " << (changes.empty() ? std::string("–") : changes) << " | "
-       << five_and_crashes(v.summary) << " |\n";
+       << v.paper << " | " << claims_held(v.findings) << " of " << claims_count(v.findings) << " | "
+       << (changes.empty() ? std::string("–") : changes) << " | " << five_and_crashes(v.summary)
+       << " |\n";
   }
   md << "\n";
 }
@@ -234,8 +234,9 @@ std::string box_cells(const sim::BoxStats& b) {
 
 // The paper's claims (with its words) or the project's own checks of `findings`.
 void findings_table(std::ostream& md, const std::vector<sim::Finding>& findings, bool paper) {
-  md << (paper ? "| claim and its test | verdict | numbers | the paper's words |\n|---|---|---|---|\n"
-               : "| check | verdict | numbers |\n|---|---|---|\n");
+  md << (paper
+             ? "| claim and its test | verdict | numbers | the paper's words |\n|---|---|---|---|\n"
+             : "| check | verdict | numbers |\n|---|---|---|\n");
   for (const auto& f : findings) {
     if (f.from_paper() != paper) continue;
     md << "| " << f.statement << " | **" << sim::verdict_text(f.verdict) << "** | " << f.evidence
@@ -249,7 +250,8 @@ void both_tables(std::ostream& md, const std::vector<sim::Finding>& findings,
                  const std::string& level) {
   md << level << " The paper's claims\n\n";
   findings_table(md, findings, true);
-  md << "\n" << level << " The project's own checks\n\n"
+  md << "\n"
+     << level << " The project's own checks\n\n"
      << "Not claims of the paper: quantities this project measures beside them.\n\n";
   findings_table(md, findings, false);
 }
@@ -275,8 +277,8 @@ void seed_checks_section(std::ostream& md, const Report& r) {
                                                         : "–";
     };
     std::size_t held = r.main.findings[f].verdict == sim::Verdict::holds ? 1 : 0;
-    md << "| `" << r.main.findings[f].id << "`" << (r.main.findings[f].from_paper() ? " (paper)" : "")
-       << " | " << mark(r.main.findings[f]);
+    md << "| `" << r.main.findings[f].id << "`"
+       << (r.main.findings[f].from_paper() ? " (paper)" : "") << " | " << mark(r.main.findings[f]);
     for (const auto& c : r.seed_checks) {
       const bool has = f < c.findings.size();
       md << " | " << (has ? mark(c.findings[f]) : "–");

@@ -46,7 +46,9 @@ std::string interval_text(const Interval& i) {
   return text;
 }
 
-std::string seconds(double t) { return num(t) + " s"; }
+std::string seconds(double t) {
+  return num(t) + " s";
+}
 
 Finding make(std::string id, std::string statement, std::string quote = {}) {
   Finding f;
@@ -167,19 +169,19 @@ Trend trend(const std::vector<const CountSummary*>& counts, std::size_t checkpoi
   std::tie(t.rho, t.rho_interval) = correlation(counts, checkpoint, per_robot, o);
   t.text = "Jonckheere–Terpstra J = " + num(t.test.statistic) + ", z = " + num(t.test.z) +
            ", one-sided p = " + p_text(t.test.p) + "; Spearman ρ = " + num(t.rho) + " " +
-           interval_text(t.rho_interval) + " over " + std::to_string(runs) +
-           " runs; medians " + medians_text(counts, checkpoint, per_robot);
+           interval_text(t.rho_interval) + " over " + std::to_string(runs) + " runs; medians " +
+           medians_text(counts, checkpoint, per_robot);
   return t;
 }
 
 Finding rise(const StudySummary& s, double t_s, const char* id, const FindingOptions& o) {
-  Finding f = make(id,
-                   "At " + seconds(t_s) +
-                       ", total collected rises strongly with the number of robots from 1 to 5 "
-                       "(Jonckheere–Terpstra one-sided p < " +
-                       num(o.alpha) + ", and Spearman's ρ at least " +
-                       num(o.strong_correlation) + ")",
-                   quote_rise);
+  Finding f =
+      make(id,
+           "At " + seconds(t_s) +
+               ", total collected rises strongly with the number of robots from 1 to 5 "
+               "(Jonckheere–Terpstra one-sided p < " +
+               num(o.alpha) + ", and Spearman's ρ at least " + num(o.strong_correlation) + ")",
+           quote_rise);
   const auto c = s.checkpoint(t_s);
   const auto counts = counts_between(s, 1, 5);
   if (!c || counts.empty()) {
@@ -218,9 +220,9 @@ std::string comparisons_text(const std::vector<Comparison>& cs, const char* side
   for (const auto& c : cs) {
     if (!text.empty()) text += "; ";
     text += std::to_string(c.robots) + " vs 5: Mann–Whitney U = " + num(c.test.statistic) +
-            ", one-sided (" + side + ") p = " + p_text(c.test.p) +
-            (c.test.exact ? " exact" : "") + ", Hodges–Lehmann shift " + num(c.shift.estimate) +
-            " " + interval_text(c.shift.interval);
+            ", one-sided (" + side + ") p = " + p_text(c.test.p) + (c.test.exact ? " exact" : "") +
+            ", Hodges–Lehmann shift " + num(c.shift.estimate) + " " +
+            interval_text(c.shift.interval);
   }
   return text;
 }
@@ -297,7 +299,8 @@ std::vector<double> best_probabilities(const std::vector<const CountSummary*>& c
 
 Finding five_is_best(const StudySummary& s, const char* id, bool per_robot, Best best,
                      const FindingOptions& o) {
-  const std::string what = best == Best::highest_median ? "the highest median" : "the smallest interquartile range";
+  const std::string what =
+      best == Best::highest_median ? "the highest median" : "the smallest interquartile range";
   const std::string of = per_robot ? "collected per robot" : "total collected";
   Finding f = make(id,
                    "At " + seconds(o.late_s) + ", five robots have " + what + " of " + of +
@@ -358,13 +361,13 @@ Finding per_robot_falls(const StudySummary& s, double t_s, const char* id,
 }
 
 Finding crashes_rare(const StudySummary& s, const FindingOptions& o) {
-  Finding f = make("crashes_rare",
-                   "Crashes are as rare as in the paper: the share of runs with a crash is not "
-                   "significantly above the paper's " +
-                       std::to_string(o.paper_runs_with_crash) + " of " +
-                       std::to_string(o.paper_runs) +
-                       " (one-sided Fisher exact test at " + num(o.alpha) + ")",
-                   quote_crashes);
+  Finding f =
+      make("crashes_rare",
+           "Crashes are as rare as in the paper: the share of runs with a crash is not "
+           "significantly above the paper's " +
+               std::to_string(o.paper_runs_with_crash) + " of " + std::to_string(o.paper_runs) +
+               " (one-sided Fisher exact test at " + num(o.alpha) + ")",
+           quote_crashes);
   int runs = 0, with = 0;
   for (const auto& c : s.counts) {
     runs += c.runs;
@@ -374,8 +377,8 @@ Finding crashes_rare(const StudySummary& s, const FindingOptions& o) {
     not_evaluated(f, "no runs");
     return f;
   }
-  const double p = fisher_exact(with, runs, o.paper_runs_with_crash, o.paper_runs,
-                                Alternative::greater);
+  const double p =
+      fisher_exact(with, runs, o.paper_runs_with_crash, o.paper_runs, Alternative::greater);
   std::string by_count;
   for (const auto& c : s.counts) {
     if (!by_count.empty()) by_count += ", ";

@@ -46,7 +46,9 @@ double tie_sum(const std::vector<std::size_t>& ties, F f) {
   return sum;
 }
 
-double upper_tail(double z) { return 0.5 * std::erfc(z / std::sqrt(2.0)); }
+double upper_tail(double z) {
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
+}
 
 // The normal approximation's p-value of `statistic` with null `mean` and
 // standard deviation `sd`; `continuity` is the correction toward the mean.
@@ -79,7 +81,9 @@ double log_choose(double n, double k) {
 
 }  // namespace
 
-double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+double normal_cdf(double z) {
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
 
 double normal_quantile(double p) {
   if (!(p > 0 && p < 1)) throw std::invalid_argument("normal_quantile: p must be in (0, 1)");
@@ -109,10 +113,10 @@ TestResult mann_whitney(std::span<const double> x, std::span<const double> y,
   const double u = rank_sum - md * (md + 1) / 2;
   const double mean = md * nd / 2;
   const double variance =
-      md * nd / 12 * ((N + 1) - tie_sum(ranked.ties, [](double t) { return t * t * t - t; }) /
-                                    (N * (N - 1)));
-  if (total > exact_limit) return normal_test(u, mean, std::sqrt(std::max(0.0, variance)), 0.5,
-                                              alternative);
+      md * nd / 12 *
+      ((N + 1) - tie_sum(ranked.ties, [](double t) { return t * t * t - t; }) / (N * (N - 1)));
+  if (total > exact_limit)
+    return normal_test(u, mean, std::sqrt(std::max(0.0, variance)), 0.5, alternative);
 
   // Exact: the distribution of the doubled rank sum of m values drawn from the
   // pooled doubled midranks without replacement (every subset equally likely).
@@ -126,8 +130,7 @@ TestResult mann_whitney(std::span<const double> x, std::span<const double> y,
   count[0][0] = 1;
   for (std::size_t item = 0; item < total; ++item)
     for (std::size_t k = std::min(m, item + 1); k >= 1; --k)
-      for (int s = max_sum; s >= doubled[item]; --s)
-        count[k][s] += count[k - 1][s - doubled[item]];
+      for (int s = max_sum; s >= doubled[item]; --s) count[k][s] += count[k - 1][s - doubled[item]];
   const double subsets = std::exp(log_choose(N, md));
   const int observed = static_cast<int>(std::lround(2 * rank_sum));
   double at_least = 0, at_most = 0;

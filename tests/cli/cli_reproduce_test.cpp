@@ -80,12 +80,12 @@ TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
                     "below): 1001."),
             std::string::npos);
   // The sections: main study, ablation (11 behaviours + constant hormones), FSM, world2.
-  for (const char* needle : {"## world1, neural-endocrine", "### The paper's claims",
-                             "### The project's own checks", "## Add-on ablation",
-                             "| `bin_seen_through_walls` |", "| **all** | every add-on at the paper's reading |",
-                             "## Ablation", "| seek_bin |",
-                             "| hormones constant |", "## world1, FSM baseline",
-                             "## world2, neural-endocrine", "## Side by side", "## Parameters"})
+  for (const char* needle :
+       {"## world1, neural-endocrine", "### The paper's claims", "### The project's own checks",
+        "## Add-on ablation", "| `bin_seen_through_walls` |",
+        "| **all** | every add-on at the paper's reading |", "## Ablation", "| seek_bin |",
+        "| hormones constant |", "## world1, FSM baseline", "## world2, neural-endocrine",
+        "## Side by side", "## Parameters"})
     EXPECT_NE(md.find(needle), std::string::npos) << needle;
   // The statistics table has one row per robot count (one checkpoint: 20 s).
   EXPECT_NE(md.find("| 1 | 20 | 2 | "), std::string::npos);
@@ -106,10 +106,11 @@ TEST(CliReproduce, WritesTheReportWithFindingsTablesAndFigures) {
 
 TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoint) {
   const auto dir = temp_dir("seeds");
-  const auto r = run_process({ENDOSWARM_EXE, "reproduce", "--runs", "1", "--robots", "1,2",
-                              "--duration", "320", "--threads", "2", "--ablation-robots", "2",
-                              "--world2", "none", "--no-baseline", "--no-addons", "--check-seeds", "1002-1003",
-                              "--out", dir.string()});
+  const auto r = run_process(
+      {ENDOSWARM_EXE, "reproduce", "--runs",        "1",           "--robots",          "1,2",
+       "--duration",  "320",       "--threads",     "2",           "--ablation-robots", "2",
+       "--world2",    "none",      "--no-baseline", "--no-addons", "--check-seeds",     "1002-1003",
+       "--out",       dir.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("seed 1002: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("seed 1003: "), std::string::npos) << r.out;
@@ -139,11 +140,27 @@ TEST(CliReproduce, JudgesTheFindingsOnOtherSeedsAndTheAblationAtTheFirstCheckpoi
 // are those of the same runs taken from `endoswarm sweep` on each seed.
 TEST(CliReproduce, PoolsTheRunsOfEverySeedIntoOneStudy) {
   const auto dir = temp_dir("pooled");
-  const auto r = run_process(
-      {ENDOSWARM_EXE,   "reproduce",     "--runs",        "2",   "--robots",        "1-5",
-       "--duration",    "300",           "--threads",     "2",   "--world2",        "none",
-       "--no-ablation", "--no-baseline", "--no-addons", "--check-seeds", "1002-1003", "--resample-runs", "4",
-       "--out",         dir.string()});
+  const auto r = run_process({ENDOSWARM_EXE,
+                              "reproduce",
+                              "--runs",
+                              "2",
+                              "--robots",
+                              "1-5",
+                              "--duration",
+                              "300",
+                              "--threads",
+                              "2",
+                              "--world2",
+                              "none",
+                              "--no-ablation",
+                              "--no-baseline",
+                              "--no-addons",
+                              "--check-seeds",
+                              "1002-1003",
+                              "--resample-runs",
+                              "4",
+                              "--out",
+                              dir.string()});
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string md = read(dir / "report.md");
   const auto section = md.find("### The findings on all these runs pooled");
@@ -205,9 +222,12 @@ TEST(CliReproduce, BadInputExitsTwo) {
 
 TEST(CliReproduce, RefusesToJudgeOnTheSeedsTheParametersWereTunedOn) {
   const auto dir = temp_dir("tuning");
-  const std::vector<std::string> tiny = {"--runs",     "1",  "--robots",      "1",
-                                         "--duration", "5",  "--world2",      "none",
-                                         "--no-ablation",    "--no-baseline", "--no-addons", "--out",
+  const std::vector<std::string> tiny = {"--runs",        "1",
+                                         "--robots",      "1",
+                                         "--duration",    "5",
+                                         "--world2",      "none",
+                                         "--no-ablation", "--no-baseline",
+                                         "--no-addons",   "--out",
                                          dir.string()};
   auto argv = std::vector<std::string>{ENDOSWARM_EXE, "reproduce", "--check-seeds", "1002,7"};
   argv.insert(argv.end(), tiny.begin(), tiny.end());

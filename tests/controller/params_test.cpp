@@ -60,11 +60,11 @@ TEST(Params, ProvenanceListsTheTuningSeedsAndRejectsWhatIsNotASeed) {
   json without = default_params_json();
   without.erase("provenance");
   EXPECT_TRUE(load_params(without)->provenance.tuned_on_study_seeds.empty());
-  const auto problems = problems_of(patched(
-      {{"provenance",
-        {{"tuned_on_study_seeds", {3, -1, 1.5, "7", 1073741825, 1073741824}},
-         {"note", std::string(4097, 'x')},
-         {"by", "me"}}}}));
+  const auto problems =
+      problems_of(patched({{"provenance",
+                            {{"tuned_on_study_seeds", {3, -1, 1.5, "7", 1073741825, 1073741824}},
+                             {"note", std::string(4097, 'x')},
+                             {"by", "me"}}}}));
   for (const char* path :
        {"/provenance/tuned_on_study_seeds/1", "/provenance/tuned_on_study_seeds/2",
         "/provenance/tuned_on_study_seeds/3", "/provenance/tuned_on_study_seeds/4",
@@ -76,8 +76,8 @@ TEST(Params, ProvenanceListsTheTuningSeedsAndRejectsWhatIsNotASeed) {
   EXPECT_FALSE(message_at(problems_of(patched({{"provenance", {{"tuned_on_study_seeds", 5}}}})),
                           "/provenance/tuned_on_study_seeds")
                    .empty());
-  EXPECT_FALSE(message_at(problems_of(patched({{"provenance", "seeds 1-32"}})), "/provenance")
-                   .empty());
+  EXPECT_FALSE(
+      message_at(problems_of(patched({{"provenance", "seeds 1-32"}})), "/provenance").empty());
 }
 
 TEST(Params, NegativeAlphaIsRejectedNamingTheGland) {

@@ -37,9 +37,9 @@ TEST(AddOns, NamedOnceEachAndEveryPatchChangesWhatItNames) {
     const auto& after =
         controller::params_document(off.params ? *off.params : *controller::default_params());
     const bool params_differ = !a.params_patch.is_null() && before != after;
-    const bool scenario_differs = !a.scenario_patch.is_null() &&
-                                  scenario_document(*off.scenario) !=
-                                      scenario_document(*find_builtin_scenario("world1"));
+    const bool scenario_differs =
+        !a.scenario_patch.is_null() &&
+        scenario_document(*off.scenario) != scenario_document(*find_builtin_scenario("world1"));
     EXPECT_TRUE(params_differ || scenario_differs) << a.name;
   }
   EXPECT_EQ(names.size(), 9u);

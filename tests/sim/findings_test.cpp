@@ -19,7 +19,9 @@ using Collected = std::function<int(int robots, int rep)>;
 // at 1200 s five robots collect the most, all but one run 19, so they also
 // have the smallest spread in total and per robot; six and seven collect
 // fewer. Two runs of 70 crash (one with 6 robots, one with 7).
-int paper_early(int n, int rep) { return n <= 5 ? 2 * n + rep % 3 : 10 + rep % 3; }
+int paper_early(int n, int rep) {
+  return n <= 5 ? 2 * n + rep % 3 : 10 + rep % 3;
+}
 int paper_late(int n, int rep) {
   if (n == 5) return rep == 0 ? 20 : 19;
   return n < 5 ? 4 * n + rep % 4 : 22 - n + rep % 4 - 3;
@@ -97,7 +99,9 @@ TEST(Findings, RiseNeedsASignificantStrongTrend) {
   EXPECT_EQ(verdict(study_runs(paper_early, flat), "rise_1200"), Verdict::does_not_hold);
   // A trend that 200 runs per count make significant but that is weak
   // (rho about 0.1): not the paper's "strong positive correlation".
-  const auto weak = [](int n, int rep) { return (rep * 7) % 19 + (n <= 5 && rep % 5 == 0 ? n : 0); };
+  const auto weak = [](int n, int rep) {
+    return (rep * 7) % 19 + (n <= 5 && rep % 5 == 0 ? n : 0);
+  };
   const auto weak_rise = finding(study_runs(weak, paper_late, 200), "rise_300");
   EXPECT_EQ(weak_rise.verdict, Verdict::does_not_hold) << weak_rise.evidence;
   EXPECT_NE(weak_rise.evidence.find("p = "), std::string::npos);
@@ -200,9 +204,9 @@ TEST(Findings, RobotsRechargeInLongRuns) {
     runs[i].metrics = std::make_shared<nlohmann::json>(m);
   }
   EXPECT_EQ(verdict(runs, "robots_recharge"), Verdict::does_not_hold);
-  EXPECT_EQ(find(evaluate_findings(summarize(study_runs(), {300}, 20, 300)), "robots_recharge")
-                .verdict,
-            Verdict::not_evaluated);
+  EXPECT_EQ(
+      find(evaluate_findings(summarize(study_runs(), {300}, 20, 300)), "robots_recharge").verdict,
+      Verdict::not_evaluated);
 }
 
 TEST(Findings, BeaconUsed) {

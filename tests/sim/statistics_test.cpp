@@ -195,10 +195,8 @@ TEST(Statistics, JonckheereTerpstraFindsARiseAndNoRiseInNoise) {
   EXPECT_LT(jonckheere_terpstra(rising, Alternative::greater).p, 1e-6);
   EXPECT_GT(jonckheere_terpstra(rising, Alternative::less).p, 0.99);
   EXPECT_GT(jonckheere_terpstra(flat, Alternative::greater).p, 0.05);
-  EXPECT_DOUBLE_EQ(jonckheere_terpstra(std::vector<std::vector<double>>{{1, 2}},
-                                       Alternative::greater)
-                       .p,
-                   1.0);
+  EXPECT_DOUBLE_EQ(
+      jonckheere_terpstra(std::vector<std::vector<double>>{{1, 2}}, Alternative::greater).p, 1.0);
 }
 
 TEST(Statistics, SpearmanByTheTextbookFormula) {
