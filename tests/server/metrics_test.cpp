@@ -187,7 +187,16 @@ TEST_F(MetricsApi, StoreWritesAreTimed) {
 TEST_F(MetricsApi, ProcessMetricsUseTheStandardNames) {
   const auto text = scrape();
   EXPECT_GT(*sample(text, "process_resident_memory_bytes"), 1e6);
-  EXPECT_GT(*sample(text, "process_cpu_seconds_total"), 0);
+  // CPU time counts in 10 ms clock ticks, which a test process just started
+  // may not have used yet: it must advance as the process works (bounded).
+  const double cpu_at_start = *sample(text, "process_cpu_seconds_total");
+  EXPECT_GE(cpu_at_start, 0);
+  double cpu = cpu_at_start;
+  for (int i = 0; i < 200 && cpu <= cpu_at_start; ++i) {
+    for (int k = 0; k < 50; ++k) get("/api/openapi.json");
+    cpu = *sample(scrape(), "process_cpu_seconds_total");
+  }
+  EXPECT_GT(cpu, cpu_at_start);
   EXPECT_GE(*sample(text, "process_open_fds"), 3);
   EXPECT_NE(text.find("# TYPE process_cpu_seconds_total counter"), std::string::npos);
   EXPECT_NE(text.find("# TYPE endoswarm_runs gauge"), std::string::npos);
