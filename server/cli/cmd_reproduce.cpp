@@ -101,14 +101,9 @@ std::vector<sim::StudyRun> study(const sim::RunConfig& base, const std::vector<i
 
 // "  LABEL: H of N of the paper's claims hold; h of n of the project's checks".
 void print_held(const std::string& label, const std::vector<sim::Finding>& findings) {
-  std::size_t claims = 0, claims_held = 0, checks = 0, checks_held = 0;
-  for (const auto& f : findings) {
-    const bool held = f.verdict == sim::Verdict::holds;
-    (f.from_paper() ? claims : checks) += 1;
-    (f.from_paper() ? claims_held : checks_held) += held ? 1 : 0;
-  }
-  std::cout << "  " << label << ": " << claims_held << " of " << claims
-            << " of the paper's claims hold; " << checks_held << " of " << checks
+  const auto claims = sim::held(findings, true), checks = sim::held(findings, false);
+  std::cout << "  " << label << ": " << claims.held << " of " << claims.of
+            << " of the paper's claims hold; " << checks.held << " of " << checks.of
             << " of the project's checks\n";
 }
 
@@ -395,9 +390,12 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     std::cout << "reproduce: wrote " << report_file.string() << " (" << report.wall_s
               << " s wall)\n";
     std::cout << "  the paper's claims on study seed " << o->seed << " (a test seed):\n";
+    bool checks_begun = false;  // the paper's claims come first, then the project's checks
     for (const auto& f : report.main.findings) {
-      if (&f == &report.main.findings.front() || f.from_paper() != (&f - 1)->from_paper())
-        if (!f.from_paper()) std::cout << "  the project's own checks:\n";
+      if (!f.from_paper() && !checks_begun) {
+        checks_begun = true;
+        std::cout << "  the project's own checks:\n";
+      }
       std::cout << "  " << sim::verdict_text(f.verdict) << ": " << f.id << " — " << f.evidence
                 << '\n';
     }

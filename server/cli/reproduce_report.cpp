@@ -146,22 +146,14 @@ std::string shift_cells(const std::vector<double>& a, const std::vector<double>&
   if (a.empty() || b.empty()) return "– | –";
   const auto shift = sim::hodges_lehmann(a, b);
   const auto test = sim::mann_whitney(a, b, sim::Alternative::two_sided);
-  char p[32];
-  std::snprintf(p, sizeof p, test.p >= 0.001 ? "%.2g" : "%.1e", test.p);
   return num(shift.estimate) + " [" + num(shift.interval.lower) + ", " + num(shift.interval.upper) +
-         "] | " + p;
+         "] | " + sim::p_value_text(test.p);
 }
 
-std::size_t claims_held(const std::vector<sim::Finding>& findings) {
-  std::size_t held = 0;
-  for (const auto& f : findings) held += f.from_paper() && f.verdict == sim::Verdict::holds ? 1 : 0;
-  return held;
-}
-
-std::size_t claims_count(const std::vector<sim::Finding>& findings) {
-  std::size_t n = 0;
-  for (const auto& f : findings) n += f.from_paper() ? 1 : 0;
-  return n;
+// "H of N": the paper's claims of `findings` that hold.
+std::string claims_held(const std::vector<sim::Finding>& findings) {
+  const auto count = sim::held(findings, true);
+  return std::to_string(count.held) + " of " + std::to_string(count.of);
 }
 
 // "9 / 20" for five robots at the first and last checkpoint, and runs with a crash.
@@ -193,8 +185,7 @@ void addons_section(std::ostream& md, const Report& r) {
   for (std::size_t k = 0; k < r.checkpoints_s.size(); ++k)
     md << (k ? " / " : "") << num(r.checkpoints_s[k]) << " s";
   md << " | runs with a crash |\n|---|---|---|---|---|---|\n"
-     << "| none (the full model) | – | " << claims_held(r.main.findings) << " of "
-     << claims_count(r.main.findings) << " | – | " << five_and_crashes(r.main.summary) << " |\n";
+     << "| none (the full model) | – | " << claims_held(r.main.findings) << " | – | " << five_and_crashes(r.main.summary) << " |\n";
   for (const auto& v : r.addons) {
     std::string changes;
     for (std::size_t f = 0; f < v.findings.size() && f < r.main.findings.size(); ++f) {
@@ -206,7 +197,7 @@ void addons_section(std::ostream& md, const Report& r) {
       changes += std::string(now ? "+" : "−") + "`" + v.findings[f].id + "`";
     }
     md << "| " << (v.name == "all" ? std::string("**all**") : "`" + v.name + "`") << " | "
-       << v.paper << " | " << claims_held(v.findings) << " of " << claims_count(v.findings) << " | "
+       << v.paper << " | " << claims_held(v.findings) << " | "
        << (changes.empty() ? std::string("–") : changes) << " | " << five_and_crashes(v.summary)
        << " |\n";
   }

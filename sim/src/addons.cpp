@@ -1,5 +1,5 @@
-// The add-ons' patches. The ring obstacles' first lengths are those of
-// world1 before commit 2e0d4bb halved them (same centres and angles).
+// The add-ons' patches. The ring obstacles' first lengths are world1_paper's:
+// those of world1 before commit 2e0d4bb halved them (same centres and angles).
 #include "endoswarm/sim/addons.hpp"
 
 #include "endoswarm/controller/params.hpp"
@@ -65,35 +65,14 @@ const std::vector<AddOn>& addons() {
                  nullptr,
                  {{"camera", {{"bin_seen_through_walls", false}}}},
                  ""});
-    a.push_back(
-        {"short_ring_obstacles",
-         "the five obstacles ringing world1's bin are half their first length",
-         "the obstacles of figure 3 at the lengths first measured from it",
-         nullptr,
-         {{"obstacles",
-           json::array({{{"shape", "rectangle"}, {"center_m", {8.0, 11.2}}, {"size_m", {3.6, 0.6}}},
-                        {{"shape", "rectangle"}, {"center_m", {11.2, 8.6}}, {"size_m", {0.6, 3.2}}},
-                        {{"shape", "rectangle"}, {"center_m", {4.8, 7.4}}, {"size_m", {0.6, 3.2}}},
-                        {{"shape", "rectangle"},
-                         {"center_m", {10.9, 5.0}},
-                         {"size_m", {2.4, 0.6}},
-                         {"angle_deg", 45}},
-                        {{"shape", "rectangle"},
-                         {"center_m", {5.1, 11.0}},
-                         {"size_m", {2.4, 0.6}},
-                         {"angle_deg", 45}},
-                        {{"shape", "circle"}, {"center_m", {3.0, 4.0}}, {"radius_m", 0.6}},
-                        {{"shape", "polygon"},
-                         {"vertices_m", {{12.6, 12.0}, {13.8, 12.4}, {13.4, 13.2}, {12.2, 12.8}}}},
-                        {{"shape", "polygon"},
-                         {"vertices_m",
-                          {{12.8, 2.6},
-                           {13.6, 2.6},
-                           {14.0, 3.3},
-                           {13.6, 4.0},
-                           {12.8, 4.0},
-                           {12.4, 3.3}}}}})}},
-         "world1"});
+    // The first lengths live in one place, the world1_paper scenario file.
+    a.push_back({"short_ring_obstacles",
+                 "the five obstacles ringing world1's bin are half their first length",
+                 "the obstacles of figure 3 at the lengths first measured from it",
+                 nullptr,
+                 {{"obstacles",
+                   scenario_document(*find_builtin_scenario("world1_paper"))["obstacles"]}},
+                 "world1"});
     return a;
   }();
   return all;

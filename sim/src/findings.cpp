@@ -28,13 +28,6 @@ std::string num(double v) {
   return s == "-0" ? "0" : s;
 }
 
-// A p-value with two significant digits ("0.031", "4.2e-07").
-std::string p_text(double p) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, p >= 0.001 ? "%.2g" : "%.1e", p);
-  return buffer;
-}
-
 std::string interval_text(const Interval& i) {
   // Appended piece by piece: GCC 12 warns (-Wstringop-overflow) on the
   // chain of operator+ once it is inlined here.
@@ -96,6 +89,14 @@ std::vector<const CountSummary*> counts_between(const StudySummary& s, int from,
     if (!c || c->runs == 0) return {};
     out.push_back(c);
   }
+  return out;
+}
+
+// Every count of the study that has runs, in order.
+std::vector<const CountSummary*> counts_with_runs(const StudySummary& s) {
+  std::vector<const CountSummary*> out;
+  for (const auto& c : s.counts)
+    if (c.runs > 0) out.push_back(&c);
   return out;
 }
 
@@ -168,7 +169,7 @@ Trend trend(const std::vector<const CountSummary*>& counts, std::size_t checkpoi
   t.test = jonckheere_terpstra(groups, direction);
   std::tie(t.rho, t.rho_interval) = correlation(counts, checkpoint, per_robot, o);
   t.text = "Jonckheere–Terpstra J = " + num(t.test.statistic) + ", z = " + num(t.test.z) +
-           ", one-sided p = " + p_text(t.test.p) + "; Spearman ρ = " + num(t.rho) + " " +
+           ", one-sided p = " + p_value_text(t.test.p) + "; Spearman ρ = " + num(t.rho) + " " +
            interval_text(t.rho_interval) + " over " + std::to_string(runs) + " runs; medians " +
            medians_text(counts, checkpoint, per_robot);
   return t;
@@ -220,7 +221,7 @@ std::string comparisons_text(const std::vector<Comparison>& cs, const char* side
   for (const auto& c : cs) {
     if (!text.empty()) text += "; ";
     text += std::to_string(c.robots) + " vs 5: Mann–Whitney U = " + num(c.test.statistic) +
-            ", one-sided (" + side + ") p = " + p_text(c.test.p) + (c.test.exact ? " exact" : "") +
+            ", one-sided (" + side + ") p = " + p_value_text(c.test.p) + (c.test.exact ? " exact" : "") +
             ", Hodges–Lehmann shift " + num(c.shift.estimate) + " " +
             interval_text(c.shift.interval);
   }
@@ -310,9 +311,7 @@ Finding five_is_best(const StudySummary& s, const char* id, bool per_robot, Best
                    : per_robot                  ? quote_per_robot_iqr
                                                 : quote_best);
   const auto c = s.checkpoint(o.late_s);
-  std::vector<const CountSummary*> counts;
-  for (const auto& n : s.counts)
-    if (n.runs > 0) counts.push_back(&n);
+  const auto counts = counts_with_runs(s);
   const CountSummary* five = s.count(5);
   if (!c || !five || five->runs == 0 || counts.size() < 2) {
     not_evaluated(f, "needs 5 robots, another count and a checkpoint at " + seconds(o.late_s));
@@ -348,9 +347,7 @@ Finding per_robot_falls(const StudySummary& s, double t_s, const char* id,
                        num(o.alpha) + ")",
                    quote_per_robot);
   const auto c = s.checkpoint(t_s);
-  std::vector<const CountSummary*> counts;
-  for (const auto& n : s.counts)
-    if (n.runs > 0) counts.push_back(&n);
+  const auto counts = counts_with_runs(s);
   if (!c || counts.size() < 2) {
     not_evaluated(f, "needs two robot counts and a checkpoint at " + seconds(t_s));
     return f;
@@ -388,7 +385,7 @@ Finding crashes_rare(const StudySummary& s, const FindingOptions& o) {
          std::to_string(with) + " of " + std::to_string(runs) + " runs had a crash (" +
              num(100.0 * with / runs) + "%, paper " +
              num(100.0 * o.paper_runs_with_crash / o.paper_runs) + "%); Fisher one-sided p = " +
-             p_text(p) + "; runs with a crash by robot count: " + by_count);
+             p_value_text(p) + "; runs with a crash by robot count: " + by_count);
   return f;
 }
 
@@ -497,7 +494,7 @@ Finding dispersion_grows(const StudySummary& s, const FindingOptions& o) {
   }
   const auto t = jonckheere_terpstra(groups, Alternative::greater);
   decide(f, t.p < o.alpha,
-         "Jonckheere–Terpstra z = " + num(t.z) + ", one-sided p = " + p_text(t.p) +
+         "Jonckheere–Terpstra z = " + num(t.z) + ", one-sided p = " + p_value_text(t.p) +
              "; mean arena visited " + text);
   return f;
 }
@@ -571,6 +568,22 @@ StudySummary summarize(const std::vector<StudyRun>& runs, const std::vector<doub
     s.counts.push_back(std::move(c));
   }
   return s;
+}
+
+std::string p_value_text(double p) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, p >= 0.001 ? "%.2g" : "%.1e", p);
+  return buffer;
+}
+
+HeldCount held(const std::vector<Finding>& findings, bool from_paper) {
+  HeldCount count;
+  for (const auto& f : findings) {
+    if (f.from_paper() != from_paper) continue;
+    ++count.of;
+    count.held += f.verdict == Verdict::holds ? 1 : 0;
+  }
+  return count;
 }
 
 const char* verdict_text(Verdict verdict) noexcept {

@@ -2,7 +2,8 @@
 // describe, as a named switch with the paper's reading. Each is a merge patch
 // over the parameter document or the scenario document that turns it off;
 // controller/params/paper.json and the world1_paper scenario are default.json
-// and world1 with all of them off (tests/sim/addons_test.cpp checks that).
+// and world1 with all of them off (tests/sim/addons_test.cpp checks that; the
+// ring obstacles' patch takes world1_paper's obstacles, so they are written once).
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -82,6 +82,15 @@ struct Finding {
   bool from_paper() const { return !quote.empty(); }
 };
 
+/// A p-value with two significant digits, as the reports print it ("0.031", "4.2e-07").
+std::string p_value_text(double p);
+
+/// How many of the paper's claims (`from_paper`) or of the project's checks hold.
+struct HeldCount {
+  std::size_t held = 0, of = 0;
+};
+HeldCount held(const std::vector<Finding>& findings, bool from_paper);
+
 /// How the claims are judged. Nothing here is slack to make a claim pass: the
 /// significance level and confidence are the conventional ones, "strong"
 /// correlation is Cohen's (1988) "large", and the crash count is the paper's.
