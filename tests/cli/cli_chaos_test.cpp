@@ -15,6 +15,7 @@
 #include <memory>
 #include <random>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -342,7 +343,19 @@ TEST(Chaos, ADiskThatFillsMidSweepLeavesEveryRunDefinedAndTheServiceRecovers) {
   EXPECT_EQ(succeeded + failed, 8);
   EXPECT_GT(failed, 0);
   EXPECT_EQ(server.get("/api/health").json()["unrecorded_runs"], 0);
-  EXPECT_NE(server.log().find("event=run_store_failed"), std::string::npos);
+  // The refusals are in the log. Traces are stored in batches while a run runs,
+  // so the full disk meets a run either while it runs (the run fails:
+  // event=run_failed with the store's error) or when its outcome is stored
+  // (event=run_store_failed); which one depends on timing.
+  {
+    std::istringstream log(server.log());
+    int refusals_logged = 0;
+    for (std::string line; std::getline(log, line);)
+      refusals_logged += line.find("event=run_store_failed") != std::string::npos ||
+                         (line.find("event=run_failed") != std::string::npos &&
+                          line.find("full") != std::string::npos);
+    EXPECT_GE(refusals_logged, failed) << server.log();
+  }
 
   const json light = {{"scenario", "world1"}, {"robot_counts", {2}},       {"runs_per_count", 2},
                       {"duration_s", 20},     {"checkpoints_s", {10, 20}}, {"seed", 4},
