@@ -255,6 +255,9 @@ TEST(Health, ExitsOneWithTheCauseWhileTheServiceIsDegraded) {
   // the submission cannot be stored, and health answers 503 with the cause.
   sqlite3* other = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &other), SQLITE_OK);
+  // Taking the lock waits for a write of the server's own (start-up, a
+  // worker's claim) instead of failing with SQLITE_BUSY.
+  sqlite3_busy_timeout(other, 10000);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
   const json request = {{"scenario", "world1"}, {"robot_counts", {1}},   {"runs_per_count", 1},
                         {"duration_s", 5},      {"checkpoints_s", {5}}};
