@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "cli/commands.hpp"
+#include "store/temp_dir.hpp"
 
 namespace endoswarm::cli {
 namespace {
@@ -177,7 +178,6 @@ class TokenFrom : public ::testing::Test {
     unsetenv("ENDOSWARM_TOKEN");
   }
   void TearDown() override {
-    std::remove(path_.c_str());
     if (saved_)
       setenv("ENDOSWARM_TOKEN", saved_->c_str(), 1);
     else
@@ -188,7 +188,10 @@ class TokenFrom : public ::testing::Test {
     return path_;
   }
 
-  std::string path_ = ::testing::TempDir() + "endoswarm_token_from_test.txt";
+  // Each test a directory of its own: ctest runs these tests as parallel
+  // processes, and a shared file name let one test's write meet another's.
+  endoswarm::test::TempDir dir_;
+  std::string path_ = dir_.file("token.txt");
   std::optional<std::string> saved_;
 };
 
@@ -200,7 +203,7 @@ TEST_F(TokenFrom, TheFilesFirstLineTrimmed) {
 TEST_F(TokenFrom, AnEmptyOrMissingFileIsAUsageError) {
   EXPECT_THROW(token_from(write(" \r\n")), UsageError);
   EXPECT_THROW(token_from(write("")), UsageError);
-  EXPECT_THROW(token_from(::testing::TempDir() + "no_such_endoswarm_token_file"), UsageError);
+  EXPECT_THROW(token_from(dir_.file("no_such_token_file")), UsageError);
 }
 
 TEST_F(TokenFrom, WithoutAFileTheEnvironment) {
