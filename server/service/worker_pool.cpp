@@ -74,13 +74,27 @@ int WorkerPool::stop(std::chrono::milliseconds grace) {
   }
   recovery_wake_.notify_all();
   if (recovery_thread_.joinable()) recovery_thread_.join();
-  std::lock_guard lock(mutex_);
-  for (const auto& left : unrecorded_)
-    spdlog::error(
-        "event=run_left_unrecorded run={} experiment={} tries={} error=\"{}\" note=\"still "
-        "running in the database; the next start requeues it\"",
-        left.run_id, left.experiment_id, left.tries, one_line(left.cause));
-  unrecorded_.clear();
+  // One last try for each outcome still unrecorded: space may have come back
+  // since its last retry. What is still refused stays `running` in the file,
+  // and the next start counts it as a crash (nothing else can be written).
+  std::vector<Unrecorded> left;
+  {
+    std::lock_guard lock(mutex_);
+    left.swap(unrecorded_);
+  }
+  for (const auto& run : left) {
+    try {
+      write_fallback(run);
+      spdlog::info("event=run_recorded_at_stop run={} experiment={} tries={}", run.run_id,
+                   run.experiment_id, run.tries + 1);
+    } catch (const std::exception& e) {
+      count_store_failure();
+      spdlog::error(
+          "event=run_left_unrecorded run={} experiment={} tries={} error=\"{}\" note=\"still "
+          "running in the database; the next start counts a crash and requeues it\"",
+          run.run_id, run.experiment_id, run.tries + 1, one_line(e.what()));
+    }
+  }
   return requeued;
 }
 

@@ -13,6 +13,7 @@
 
 #include "api_test_support.hpp"
 #include "service/api.hpp"
+#include "service/metrics.hpp"
 #include "store/sqlite.hpp"
 
 namespace endoswarm::service::testing {
@@ -196,6 +197,8 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
         return fake_run(claimed, control);
       },
       RecoveryBackoff{10ms, 40ms});
+  const auto metrics = std::make_shared<Metrics>();
+  pool.set_metrics(metrics);
   Api api(store, pool, {});
   const auto health = [&] {
     Request request(http::verb::get, "/api/health", 11);
@@ -213,6 +216,14 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
   EXPECT_EQ(pool.busy(), 0);
   EXPECT_EQ(pool.unrecorded().cause, "database is locked");
   EXPECT_GE(pool.store_failures(), 2u);
+  // Each refused write is counted in the scrape too, as many as the pool saw.
+  const auto failures_scraped = [&] {
+    const std::string text = metrics->scrape(store);
+    const std::string series = "endoswarm_store_write_failures_total ";
+    const auto at = text.find("\n" + series);
+    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + 1 + series.size()));
+  };
+  EXPECT_GE(failures_scraped(), 2.0);
   const auto [stuck_status, stuck] = health();
   EXPECT_EQ(stuck_status, 503);
   // Unhealthy: the lock is also a write failure (degraded when that is all).
@@ -233,6 +244,51 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
   const auto [well_status, well] = health();
   EXPECT_EQ(well_status, 200) << well.dump();
   EXPECT_EQ(well["unrecorded_runs"], 0);
+}
+
+TEST_F(WorkerPoolTest, AnOutcomeStillUnrecordedAtStopIsTriedOnceMoreBeforeTheProcessEnds) {
+  const auto ids = queue_runs(1);
+  std::atomic<bool> locked{false};
+  // A retry far beyond the test: only stop() can record the outcome.
+  WorkerPool pool(
+      store, 1,
+      [&](const store::ClaimedRun& claimed, RunControl& control) {
+        ++started;
+        wait_until([&] { return locked.load(); }, 10s);
+        return fake_run(claimed, control);
+      },
+      RecoveryBackoff{1h, 1h});
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return started.load() == 1; }));
+  auto blocker = std::make_unique<store::Connection>(dir.file("endoswarm.sqlite"),
+                                                     store::OpenMode::read_write);
+  blocker->exec("BEGIN IMMEDIATE");
+  locked = true;
+  ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 1; }, 30s));
+  blocker.reset();
+  // The store takes writes again (a new experiment is stored) while the run's
+  // outcome waits for its retry: no write is failing, but the run's state is
+  // still undefined, so the service says degraded, with the cause.
+  Api api(store, pool, {});
+  queue_runs(1);
+  Request request(http::verb::get, "/api/health", 11);
+  const auto response = api.handle(request);
+  const auto health = nlohmann::json::parse(response.body());
+  EXPECT_EQ(response.result_int(), 503);
+  EXPECT_EQ(health["status"], "degraded") << health.dump();
+  EXPECT_EQ(health["database"], "ok");
+  EXPECT_EQ(health["unrecorded_runs"], 1);
+  EXPECT_THAT(health["cause"].get<std::string>(), ::testing::HasSubstr("database is locked"));
+  pool.stop(0ms);
+  // Recorded at stop, so the next start finds nothing running to count as a crash.
+  const auto run = store.run(ids[0]);
+  EXPECT_EQ(run->status, "failed");
+  EXPECT_EQ(run->error, "storing results failed: database is locked");
+  EXPECT_EQ(pool.unrecorded().count, 0);
+  store.cancel_experiment(experiment_id, store::unix_now());  // the second, never started
+  const auto recovered = store.recover_abandoned_runs(3, store::unix_now());
+  EXPECT_EQ(recovered.requeued, 0);
+  EXPECT_EQ(recovered.failed, 0);
 }
 
 }  // namespace
