@@ -88,11 +88,27 @@ std::string shell_word(const std::string& word) {
 }
 
 // The Slurm submission that runs exactly `missing` (docker/slurm/sweep.sbatch
-// runs the list's entries, spread over the array's tasks).
-std::string resubmit_line(const std::vector<std::size_t>& missing, const CollectOptions& o) {
+// runs the list's entries, spread over the array's tasks). When the results
+// present carry traces or events, the line passes sweep.sbatch the same
+// `run --plan` flags (ENDOSWARM_RUN_ARGS), so the reruns match the others and
+// an import does not refuse them for lacking what the rest have.
+std::string resubmit_line(const std::vector<std::size_t>& missing, std::size_t runs,
+                          const CollectOptions& o) {
+  const auto any_has = [&](const std::string& suffix) {
+    for (std::size_t i = 0; i < runs; ++i)
+      if (std::filesystem::is_regular_file(std::filesystem::path(o.dir) / run_file_name(i, suffix)))
+        return true;
+    return false;
+  };
+  std::string run_args;
+  if (any_has(".trace.csv")) run_args = "--trace";
+  if (any_has(".events.csv")) run_args += run_args.empty() ? "--events" : " --events";
+  std::string line;
+  if (!run_args.empty()) line = "ENDOSWARM_RUN_ARGS=" + shell_word(run_args) + " ";
   const std::size_t tasks = std::min<std::size_t>(missing.size(), 16);
-  return "sbatch --array=0-" + std::to_string(tasks - 1) + " sweep.sbatch " +
-         shell_word(o.plan_file) + " " + shell_word(o.dir) + " " + ranges(missing, ",");
+  line += "sbatch --array=0-" + std::to_string(tasks - 1) + " sweep.sbatch ";
+  line += shell_word(o.plan_file) + " " + shell_word(o.dir) + " " + ranges(missing, ",");
+  return line;
 }
 
 struct Collected {
@@ -177,7 +193,8 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
   list("corrupted", corrupted);
   list("foreign", foreign);
   list("mismatched", mismatched);
-  if (!missing.empty()) text += "\n  resubmit the missing runs: " + resubmit_line(missing, o);
+  const std::string resubmit = missing.empty() ? "" : resubmit_line(missing, plan.runs.size(), o);
+  if (!missing.empty()) text += "\n  resubmit the missing runs: " + resubmit;
   if (o.json) {
     // The report on stdout too, for scripts (docker/slurm/collect.sbatch).
     const json report = {{"plan_id", plan.id},
@@ -189,8 +206,7 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
                          {"corrupted", corrupted},
                          {"foreign", foreign},
                          {"mismatched", mismatched},
-                         {"resubmit", missing.empty() ? json(nullptr)
-                                                      : json(resubmit_line(missing, o))}};
+                         {"resubmit", missing.empty() ? json(nullptr) : json(resubmit)}};
     std::cout << report.dump(2) << "\n" << std::flush;
   }
   throw UsageError(text);

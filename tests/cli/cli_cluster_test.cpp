@@ -233,6 +233,32 @@ TEST(Cluster, CollectListsMissingDuplicatedForeignAndCorruptedResults) {
   EXPECT_NE(m.err.find("mismatched: run-2.json (run 2: seed is not"), std::string::npos) << m.err;
 }
 
+// Runs resubmitted for traced results are rerun traced too: the resubmit line
+// hands sweep.sbatch the same flags, so an import does not refuse the reruns.
+TEST(Cluster, TheResubmitLineOfTracedResultsAsksForTheSameFiles) {
+  TempDir dir;
+  const auto out = dir.file("results");
+  const auto plan = dir.file("plan.json");
+  ASSERT_EQ(endoswarm({"plan", "--scenario", "world1", "--robots", "1", "--runs", "2",
+                       "--duration", "5", "--seed", "3", "--out", plan})
+                .status,
+            0);
+  const auto ran =
+      endoswarm({"run", "--plan", plan, "--shard", "0/1", "--trace", "--events", "--out", out});
+  ASSERT_EQ(ran.status, 0) << ran.err;
+  for (const char* suffix : {".json", ".trace.csv", ".events.csv"})
+    fs::remove(out + "/run-1" + suffix);
+  const auto j = endoswarm({"collect", "--plan", plan, out, "--json"});
+  EXPECT_EQ(j.status, 2);
+  EXPECT_EQ(json::parse(j.out)["resubmit"],
+            "ENDOSWARM_RUN_ARGS='--trace --events' sbatch --array=0-0 sweep.sbatch " + plan +
+                " " + out + " 1");
+  fs::remove(out + "/run-0.events.csv");
+  EXPECT_EQ(json::parse(endoswarm({"collect", "--plan", plan, out, "--json"}).out)["resubmit"],
+            "ENDOSWARM_RUN_ARGS=--trace sbatch --array=0-0 sweep.sbatch " + plan + " " + out +
+                " 1");
+}
+
 TEST(Cluster, BadIndicesPlansAndFlagsExit2) {
   TempDir dir;
   const auto out = dir.file("results");
