@@ -211,9 +211,10 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
                                                      store::OpenMode::read_write);
   blocker->exec("BEGIN IMMEDIATE");
   locked = true;
-  ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 1; }, 30s));
+  // The worker is free again (it leaves the outcome to the recovery thread):
+  // it counts itself idle just after handing the outcome over, so wait for both.
+  ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 1 && pool.busy() == 0; }, 30s));
   EXPECT_EQ(status_of(ids[0]), "running");
-  EXPECT_EQ(pool.busy(), 0);
   EXPECT_EQ(pool.unrecorded().cause, "database is locked");
   EXPECT_GE(pool.store_failures(), 2u);
   // Each refused write is counted in the scrape too, as many as the pool saw.
