@@ -56,8 +56,9 @@ export function showExperiments(root: HTMLElement): ListHandle {
     new Promise<boolean>((resolve) => {
       const p = experiment.progress;
       confirmText.textContent =
-        `Experiment ${experiment.id}${experiment.name ? ` (${experiment.name})` : ""}: its ${p.runs_total} runs, ` +
-        `their results, events and traces are removed for good.`;
+        `Experiment ${experiment.id}${experiment.name ? ` (${experiment.name})` : ""}: ` +
+        (p.runs_total === 1 ? "its run, its results, events and trace" : `its ${p.runs_total} runs, their results, events and traces`) +
+        " are removed for good.";
       confirmDialog.returnValue = "";
       confirmDialog.addEventListener("close", () => resolve(confirmDialog.returnValue === "delete"), { once: true });
       confirmDialog.showModal();

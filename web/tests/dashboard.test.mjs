@@ -67,6 +67,18 @@ describe("dashboard", () => {
     assert.match(checkpointError, /within the duration/);
     assert.equal(await page.locator('[data-field="runs_per_count"] .field-error').textContent(), "");
     assert.ok(await page.locator('[data-field="robot_counts"]').evaluate((n) => n.classList.contains("invalid")));
+    // For assistive technology: the rejected fields are marked invalid and
+    // described by their error (and their hint); the accepted ones are not marked.
+    for (const field of ["robot_counts", "checkpoints_s"]) {
+      const input = page.locator(`#field-${field}`);
+      assert.equal(await input.getAttribute("aria-invalid"), "true", `${field} is aria-invalid`);
+      const describedBy = (await input.getAttribute("aria-describedby")).split(/\s+/);
+      assert.ok(describedBy.includes(`error-${field}`) && describedBy.includes(`hint-${field}`), `${field} described by ${describedBy}`);
+      assert.match(await page.locator(`#error-${field}`).textContent(), /\S/, `#error-${field} holds the server's message`);
+    }
+    for (const field of ["runs_per_count", "duration_s"]) {
+      assert.equal(await page.locator(`#field-${field}`).getAttribute("aria-invalid"), null, `${field} is not aria-invalid`);
+    }
     await page.screenshot({ path: screenshotPath("01-validation-error"), fullPage: true });
   });
 
@@ -134,6 +146,12 @@ describe("dashboard", () => {
     const laterPoints = Number(await page.locator("#hormones-mean").getAttribute("data-points"));
     assert.ok(laterPoints > firstPoints, `hormone chart gains points (${firstPoints} → ${laterPoints})`);
     assert.ok(Number(await page.locator("#hormones-robot").getAttribute("data-points")) > 0);
+    // Each chart's legend shows the newest values (uPlot shows "--" until it is told an index).
+    for (const chart of ["#hormones-mean", "#hormones-robot"]) {
+      const values = await page.locator(`${chart} .u-legend .u-series .u-value`).allTextContents();
+      assert.equal(values.length, 1 + 6, `${chart}: t and six glands in the legend`);
+      for (const value of values) assert.match(value, /^-?\d+(\.\d+)?(e-?\d+)?$/, `${chart}'s legend shows "${value}"`);
+    }
     await page.screenshot({ path: screenshotPath("04-live"), fullPage: true });
 
     // Paced at 6x, the run's frames advance six simulated seconds per wall second:

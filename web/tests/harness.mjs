@@ -13,17 +13,20 @@ export const screenshotDir = path.resolve(webDir, "../build/web-screenshots");
 
 /**
  * Starts the server; resolves once its log names the port it listens on.
- * `token` starts it with ENDOSWARM_TOKEN set; `name` names its log file.
+ * `token` starts it with ENDOSWARM_TOKEN set; `name` names its log file;
+ * `scratch` is the directory of its database (one a crashed server left, to
+ * start again on it; a fresh one when not given), removed by `stop()`; `args`
+ * are more `serve` flags. `crash()` kills it (SIGKILL) and leaves `scratch`.
  */
-export async function startServer({ token, name = "server" } = {}) {
+export async function startServer({ token, name = "server", scratch: given, args = [] } = {}) {
   const binary = process.env.ENDOSWARM_BIN;
   if (!binary) throw new Error("set ENDOSWARM_BIN to the endoswarm executable");
-  const scratch = mkdtempSync(path.join(tmpdir(), "endoswarm-web-"));
+  const scratch = given ?? mkdtempSync(path.join(tmpdir(), "endoswarm-web-"));
   mkdirSync(screenshotDir, { recursive: true });
   const child = spawn(
     binary,
     ["serve", "--bind", "127.0.0.1", "--port", "0", "--db", path.join(scratch, "test.sqlite"),
-     "--web-root", path.join(webDir, "dist"), "--workers", "2", "--grace-s", "1"],
+     "--web-root", path.join(webDir, "dist"), "--workers", "2", "--grace-s", "1", ...args],
     { stdio: ["ignore", "pipe", "pipe"], env: token ? { ...process.env, ENDOSWARM_TOKEN: token } : process.env },
   );
   const log = createWriteStream(path.join(screenshotDir, `${name}.log`));
@@ -45,6 +48,13 @@ export async function startServer({ token, name = "server" } = {}) {
   });
   return {
     url: `http://127.0.0.1:${port}/`,
+    scratch,
+    async crash() {
+      const exited = new Promise((resolve) => child.once("exit", resolve));
+      child.kill("SIGKILL");
+      await exited;
+      log.end();
+    },
     async stop() {
       const exited = new Promise((resolve) => child.once("exit", resolve));
       child.kill("SIGTERM");

@@ -3,14 +3,16 @@
 // a message with its controls disabled and no polling; a replay agrees with the
 // stored run (collected, rubbish, events up to the slider, charts broken at a
 // seek); the view is controlled by wheel, drag, buttons and keys, and a live run's
-// speed really changes; Delete asks first; no page is wider than a 390 px phone
-// and axe-core finds no violation on any view.
+// speed really changes; a failed run (its server killed under it) says why; the
+// run view backs off on network errors and stops when left; Delete asks first;
+// no page is wider than a 390 px phone and axe-core finds no violation on any
+// view, dialogs open and runs in every state included.
 import { before, describe, it } from "node:test";
 import assert from "node:assert/strict";
-import { writeFileSync } from "node:fs";
+import { rmSync, writeFileSync } from "node:fs";
 import path from "node:path";
 import AxeBuilder from "@axe-core/playwright";
-import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screenshotDir, screenshotPath } from "./harness.mjs";
+import { apiCall, browserSession, canvasSignature as pageCanvasSignature, screenshotDir, screenshotPath, startServer } from "./harness.mjs";
 
 let server;
 let page;
@@ -47,6 +49,16 @@ async function assertAccessible(name) {
   const found = results.violations.map((v) => `${v.id} (${v.impact}, ${v.nodes.length}): ${v.nodes.map((n) => n.target.join(" ")).slice(0, 3).join("; ")}`);
   assert.deepEqual(found, [], `axe-core violations on ${name}`);
 }
+
+// The page is no wider than the screen and axe-core finds nothing; returns its width.
+async function assertFitsAndAccessible(name, width) {
+  const pageWidth = await page.evaluate(() => document.documentElement.scrollWidth);
+  assert.ok(pageWidth <= width, `${name} is ${pageWidth} px wide on a ${width} px screen`);
+  await assertAccessible(`${name} at ${width} px`);
+  return pageWidth;
+}
+
+const runControls = ["#play", "#speed", "#time-slider", "#step", "#step-back", "#fit", "#zoom-in", "#zoom-out", "#follow", "#follow-robot"];
 
 async function seek(t) {
   const drawn = Number(await page.locator("#arena").getAttribute("data-frames"));
@@ -270,6 +282,114 @@ describe("run view and states", () => {
     await page.waitForFunction(() => Number(document.querySelector("#frame-time").dataset.t) === 200);
   });
 
+  it("a single-run experiment's results draw a dot per robot count, not a box", async () => {
+    const experimentId = (await api("GET", `api/runs/${replayRun}`)).body.experiment_id;
+    await page.goto(`${server.url}#/results/${experimentId}`);
+    await page.waitForSelector('section[data-figure="collected_per_robot"] .boxplot svg');
+    const plots = page.locator(".boxplot");
+    assert.equal(await plots.count(), 4, "two figures at two checkpoints");
+    for (let i = 0; i < 4; ++i) {
+      const svg = plots.nth(i).locator("svg[role=img]");
+      assert.equal(await svg.locator('g[data-mark="dot"] circle').count(), 1, "one run of one robot count: one dot");
+      assert.equal(await svg.locator('g[data-mark="bar"] rect').count(), 0, "and no box");
+    }
+  });
+
+  it("the run view backs off 0.5, 1, 2, 4 s while the server cannot be reached, gives up after 5 tries, and stops when the page is left", async () => {
+    // The run's GET refused by the browser (the schedule is live.ts's fetchWithBackoff).
+    const target = `**/api/runs/${replayRun}`;
+    let tries = [];
+    await page.route(target, (route) => {
+      tries.push(Date.now());
+      return route.abort("connectionrefused");
+    });
+    try {
+      await page.goto(`${server.url}#/experiments`);
+      await page.waitForSelector("tr[data-experiment]");
+      await page.goto(`${server.url}#/run/${replayRun}`);
+      const message = page.locator("#run-message");
+      await message.filter({ hasText: `Could not load run ${replayRun}` }).waitFor({ timeout: 20000 });
+      assert.equal(tries.length, 5, "five tries, then the view gives up");
+      assert.equal(await page.evaluate(() => window.endoswarm.liveStats.requests), 5);
+      assert.match(await message.getAttribute("class"), /\berror\b/);
+      assert.equal(await page.locator("#run-state").textContent(), "error");
+      for (const control of runControls) assert.equal(await page.locator(control).isDisabled(), true, `${control} is disabled`);
+      const gaps = tries.slice(1).map((t, i) => t - tries[i]);
+      console.log(`run view back-off: tries ${gaps.map((g) => `${g} ms`).join(", ")} apart`);
+      [500, 1000, 2000, 4000].forEach((expected, i) => {
+        assert.ok(gaps[i] >= expected * 0.9 && gaps[i] <= expected * 1.25 + 150, `try ${i + 2} came ${gaps[i]} ms after the one before, not about ${expected} ms`);
+      });
+      // Given up: nothing more (a bounded look; a sixth try would have come 8 s later,
+      // and the message would not have been shown at five).
+      await page.waitForTimeout(2000);
+      assert.equal(tries.length, 5, "no try after giving up");
+
+      // Left while it waits to try again: nothing more is asked (the third try was due 1 s later).
+      await page.goto(`${server.url}#/experiments`);
+      await page.waitForSelector("tr[data-experiment]");
+      tries = [];
+      await page.goto(`${server.url}#/run/${replayRun}`);
+      await page.locator("#run-state").filter({ hasText: "retrying in 1 s" }).waitFor();
+      assert.equal(tries.length, 2);
+      await page.goto(`${server.url}#/experiments`);
+      await page.waitForSelector("tr[data-experiment]");
+      await page.waitForTimeout(3000);
+      assert.equal(tries.length, 2, "no try once the page is left");
+    } finally {
+      await page.unroute(target);
+    }
+  });
+
+  it("a failed run says why it failed, with every control disabled (a real failure: its server killed while it ran, started again with --max-crashes 1)", async () => {
+    // A run fails for real when the server dies under it --max-crashes times
+    // (docs/api.md); the API rejects any configuration a run could fail on.
+    const crashed = await startServer({ name: "server-views-crashed" });
+    let restarted = null, killed = false;
+    try {
+      const submitted = await apiCall(crashed, "POST", "api/experiments", {
+        name: "killed under it", scenario: "world1", robot_counts: [2], runs_per_count: 1,
+        duration_s: 600, checkpoints_s: [600], speed: 1, trace_interval_s: 1,
+      });
+      assert.equal(submitted.status, 201, JSON.stringify(submitted.body));
+      const runId = await waitFor(async () => {
+        const [run] = (await apiCall(crashed, "GET", `api/experiments/${submitted.body.id}/runs`)).body.runs;
+        return run.status === "running" ? run.id : null;
+      }, "the run to start");
+      await crashed.crash();
+      killed = true;
+      restarted = await startServer({ name: "server-views-restarted", scratch: crashed.scratch, args: ["--max-crashes", "1"] });
+      const { body: run } = await apiCall(restarted, "GET", `api/runs/${runId}`);
+      assert.equal(run.status, "failed");
+      assert.match(run.error, /crashed the server 1 time/);
+
+      await page.goto(`${restarted.url}#/run/${runId}`);
+      const message = page.locator("#run-message");
+      await message.filter({ hasText: /failed/ }).waitFor();
+      assert.equal(await message.textContent(), `Run ${runId} failed (${run.error}): a failed run keeps no world or trace to replay.`);
+      assert.match(await message.getAttribute("class"), /\berror\b/);
+      assert.equal(await page.locator("#run-state").textContent(), "failed");
+      assert.equal(await page.locator("main").getAttribute("data-mode"), "none");
+      for (const control of runControls) assert.equal(await page.locator(control).isDisabled(), true, `${control} is disabled`);
+      assert.equal(await page.evaluate(() => window.endoswarm.liveStats.requests), 2, "the run and its world, once each");
+      await page.screenshot({ path: screenshotPath("v10-failed-run"), fullPage: true });
+      await assertFitsAndAccessible("a failed run", 1360);
+      await page.setViewportSize({ width: 390, height: 844 });
+      try {
+        await assertFitsAndAccessible("a failed run", 390);
+        await page.screenshot({ path: screenshotPath("v07-phone-failed-run"), fullPage: true });
+      } finally {
+        await page.setViewportSize({ width: 1360, height: 1000 });
+      }
+      await page.goto(`${restarted.url}#/results/${submitted.body.id}`);
+      await page.locator("#results-empty").filter({ hasText: "Every run failed (1 of 1)" }).waitFor();
+    } finally {
+      await page.goto("about:blank");
+      if (restarted) await restarted.stop();
+      else if (!killed) await crashed.stop();
+      else rmSync(crashed.scratch, { recursive: true, force: true });
+    }
+  });
+
   it("a cancelled run says so and polls nothing; the experiment's results say why there are none", async () => {
     await api("POST", `api/experiments/${liveExperiment}/cancel`);
     await waitFor(async () => (await api("GET", `api/experiments/${liveExperiment}`)).body.status === "cancelled", "the cancel");
@@ -448,29 +568,86 @@ describe("run view and states", () => {
   });
 
   it("fits a 390 px phone and has no axe-core violation on any view", async () => {
-    const views = [
-      ["submit", "#/submit", "#field-scenario option[value=world1]"],
-      ["experiments", "#/experiments", "tr[data-experiment]"],
-      ["replay", `#/run/${replayRun}`, 'main[data-mode="replay"]'],
-      ["results", `#/results/${(await api("GET", `api/runs/${replayRun}`)).body.experiment_id}`, ".boxplot svg"],
-      ["unknown run", "#/run/999999", "#run-message:not([hidden])"],
-      ...(compareHash ? [["compare", compareHash, "#compare-over-time svg"]] : []),
-    ];
-    const widths = {};
-    for (const [width, height] of [[390, 844], [1360, 1000]]) {
-      await page.setViewportSize({ width, height });
-      for (const [name, hash, ready] of views) {
-        await page.goto(`${server.url}${hash}`);
-        await page.waitForSelector(ready, { state: "attached" });
-        if (name === "replay") await page.click("#play");
-        const pageWidth = await page.evaluate(() => document.documentElement.scrollWidth);
-        widths[`${name} at ${width}`] = pageWidth;
-        assert.ok(pageWidth <= width, `${name} is ${pageWidth} px wide on a ${width} px screen`);
-        await assertAccessible(`${name} at ${width} px`);
-        if (width === 390) await page.screenshot({ path: screenshotPath(`v07-phone-${name.replace(" ", "-")}`), fullPage: true });
+    // A run in every state: paced runs holding both workers (two running, one
+    // queued), then two experiments queued behind them and cancelled, one of
+    // them deleted.
+    const paced = await api("POST", "api/experiments", {
+      name: "views running", scenario: "world1", robot_counts: [3], runs_per_count: 3,
+      duration_s: 1200, checkpoints_s: [1200], seed: 6, speed: 1, trace_interval_s: 1,
+    });
+    assert.equal(paced.status, 201, JSON.stringify(paced.body));
+    try {
+      const pacedRuns = await waitFor(async () => {
+        const runs = await runsOf(paced.body.id);
+        return runs.filter((r) => r.status === "running").length === 2 ? runs : null;
+      }, "two running runs");
+      const running = pacedRuns.find((r) => r.status === "running").id;
+      const queued = pacedRuns.find((r) => r.status === "queued").id;
+      const stopped = [];
+      for (const name of ["views cancelled", "views deleted"]) {
+        const submitted = await api("POST", "api/experiments", { name, scenario: "world1", robot_counts: [2], runs_per_count: 1, duration_s: 60, checkpoints_s: [60] });
+        assert.equal(submitted.status, 201, JSON.stringify(submitted.body));
+        assert.equal((await api("POST", `api/experiments/${submitted.body.id}/cancel`)).status, 202);
+        await waitFor(async () => (await api("GET", `api/experiments/${submitted.body.id}`)).body.status === "cancelled", `${name}: the cancel`);
+        stopped.push({ experiment: submitted.body.id, run: (await runsOf(submitted.body.id))[0].id });
       }
+      const [cancelled, deleted] = stopped;
+      assert.equal((await api("GET", `api/runs/${cancelled.run}`)).body.status, "cancelled");
+      assert.equal((await api("DELETE", `api/experiments/${deleted.experiment}`)).status, 204);
+
+      const liveReady = () => page.waitForFunction(() => Number(document.querySelector("#frame-time")?.dataset.t ?? 0) > 0 && document.querySelector("#hormones-mean .u-legend"));
+      const messageReady = (text) => () => page.locator("#run-message").filter({ hasText: text }).waitFor();
+      const selector = (css) => () => page.waitForSelector(css, { state: "attached" });
+      const views = [
+        ["submit", "#/submit", selector("#field-scenario option[value=world1]")],
+        ["parameter form", "#/submit", async () => {
+          await page.waitForSelector("#field-scenario option[value=world1]", { state: "attached" });
+          await page.click("#params-details summary");
+          await page.waitForSelector("#param-faps-pickup-success_probability");
+        }],
+        ["experiments", "#/experiments", selector("tr[data-experiment]")],
+        ["delete dialog", "#/experiments", async () => {
+          await page.locator(`tr[data-experiment="${cancelled.experiment}"] button.action-delete`).click();
+          await page.waitForSelector("#confirm-delete[open]");
+          assert.match(await page.locator("#confirm-text").textContent(), /^Experiment \d+ \(views cancelled\): its run, its results, events and trace are removed for good\.$/);
+        }],
+        ["replay", `#/run/${replayRun}`, async () => {
+          await page.waitForSelector('main[data-mode="replay"]');
+          await page.click("#play");
+        }],
+        ["live run", `#/run/${running}`, liveReady],
+        ["help overlay", `#/run/${running}`, async () => {
+          await liveReady();
+          await page.click("#help");
+          await page.waitForSelector("#help-dialog[open]");
+        }],
+        ["queued run", `#/run/${queued}`, messageReady("Queued: waiting for a worker")],
+        ["cancelled run", `#/run/${cancelled.run}`, messageReady("was cancelled")],
+        ["deleted run", `#/run/${deleted.run}`, messageReady("its experiment was deleted")],
+        ["results", `#/results/${(await api("GET", `api/runs/${replayRun}`)).body.experiment_id}`, selector(".boxplot svg")],
+        ["unknown run", "#/run/999999", selector("#run-message:not([hidden])")],
+        ...(compareHash ? [["compare", compareHash, selector("#compare-over-time svg")]] : []),
+      ];
+      const widths = {};
+      for (const [width, height] of [[390, 844], [1360, 1000]]) {
+        await page.setViewportSize({ width, height });
+        for (const [name, hash, ready] of views) {
+          // From another page, so that each view starts afresh (and a dialog is closed).
+          await page.goto(`${server.url}#/compare`);
+          await page.goto(`${server.url}${hash}`);
+          await ready();
+          widths[`${name} at ${width}`] = await assertFitsAndAccessible(name, width);
+          const file = name.replaceAll(" ", "-");
+          if (width === 390) await page.screenshot({ path: screenshotPath(`v07-phone-${file}`), fullPage: true });
+          else if (name === "help overlay") await page.screenshot({ path: screenshotPath("v11-help-overlay"), fullPage: true });
+          if (name === "delete dialog") await page.click("#confirm-cancel");
+        }
+      }
+      writeFileSync(path.join(screenshotDir, "page-widths.json"), JSON.stringify(widths, null, 2));
+      assert.equal((await api("GET", `api/experiments/${cancelled.experiment}`)).status, 200, "the dialog deleted nothing");
+    } finally {
+      await api("POST", `api/experiments/${paced.body.id}/cancel`);
     }
-    writeFileSync(path.join(screenshotDir, "page-widths.json"), JSON.stringify(widths, null, 2));
   });
 
   it("logged no errors in the page", () => {
