@@ -66,18 +66,21 @@ endif()
 # again with their traffic through Stoplight Prism (`prism proxy --errors`,
 # tests/contract, installed by scripts/bootstrap), which checks every request
 # and response against the served OpenAPI document; any violation fails the
-# test (tests/cli/server_process.hpp). Tests about restarts, signals and raw
-# bytes (Chaos, Abuse, Serve's kill -9, SIGTERM and 413) are left out: each
-# Prism takes seconds to start, and they are not about the document; so are the
-# import tests that send invalid batches on purpose (Prism answers those itself).
-# Only the ci preset
-# (scripts/test) runs them: the sanitizer presets add nothing to a contract.
+# test (tests/cli/server_process.hpp). Left out, each for its reason: Chaos
+# (dozens of server restarts, each a Prism start of seconds; about faults, not
+# the document), Abuse (raw bytes, sent to the server's own port anyway) and
+# ServeLogs (it counts the server's access lines, and Prism adds its own fetch
+# of /api/openapi.json). Requests a test makes invalid on purpose go to the
+# server's own port (server_port()), since Prism would answer them itself.
+# Only the ci preset (scripts/test) runs them: the sanitizer presets add
+# nothing to a contract.
 option(ENDOSWARM_CONTRACT_TESTS "Run the HTTP suites again through Prism (tests/contract)" OFF)
 if(TARGET cli_tests AND ENDOSWARM_CONTRACT_TESTS)
   set(prism ${PROJECT_SOURCE_DIR}/tests/contract/node_modules/.bin/prism)
-  foreach(suite Serve.RunsEqual Serve.ManyConcurrent Serve.Token Health Readme Cluster.ImportInto
-                Db.ABackup Load)
-    add_test(NAME contract.${suite} COMMAND cli_tests --gtest_filter=${suite}*)
+  foreach(filter Serve.* Health.* Readme.* Cluster.Import* Cluster.TenThousand* Db.ABackup* Load.*
+                 ServeMetrics.*)
+    string(REGEX REPLACE "\\.?\\*$" "" suite "${filter}")
+    add_test(NAME contract.${suite} COMMAND cli_tests --gtest_filter=${filter})
     set_tests_properties(contract.${suite} PROPERTIES LABELS contract
       ENVIRONMENT "ENDOSWARM_CONTRACT_PROXY=${prism};SCARF_ANALYTICS=false")
   endforeach()

@@ -553,7 +553,10 @@ TEST(Cluster, ImportCarriesEventsTracesAndACustomScenario) {
       << orphan_trace.body;
   const auto gone = server.post("/api/imports/999", json{{"commit", true}});
   EXPECT_EQ(gone.status, 404) << gone.body;
-  const auto unknown = server.post(session, json{{"rows", 1}});
+  // Not the document's shape at all: straight to the server (a contract proxy
+  // would answer it itself).
+  const auto unknown = http_request(server.server_port(), "POST", session,
+                                                     json{{"rows", 1}}.dump());
   EXPECT_EQ(unknown.status, 422) << unknown.body;
   EXPECT_EQ(experiment_count(server), 1u);
 }
