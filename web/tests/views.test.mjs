@@ -131,20 +131,30 @@ describe("run view and states", () => {
     assert.equal(await page.locator("#speed").inputValue(), "2", "the selector shows the speed the run was submitted with");
     assert.match(await page.locator("h2").textContent(), /live states, 3 robots/);
 
-    // Simulated seconds per wall second from the frames, timed in the page.
+    // Simulated seconds per wall second from the frames, timed in the page: the
+    // least-squares slope of simulated time over wall time across every frame of
+    // `span_s` simulated seconds, so that one frame drawn late (a busy page or
+    // machine) does not stand for the whole window as its first or last would.
     const rate = (span_s) =>
       page.evaluate(
         (span) =>
           new Promise((resolve) => {
             const time = document.querySelector("#frame-time");
-            let t0, wall0;
+            const points = [];
             const observer = new MutationObserver(() => {
-              const t = Number(time.dataset.t), now = performance.now();
-              if (t0 === undefined) [t0, wall0] = [t, now];
-              else if (t >= t0 + span) {
-                observer.disconnect();
-                resolve((t - t0) / ((now - wall0) / 1000));
+              const t = Number(time.dataset.t), wall = performance.now() / 1000;
+              points.push([wall, t]);
+              if (t < points[0][1] + span) return;
+              observer.disconnect();
+              const n = points.length;
+              const mean = (k) => points.reduce((sum, p) => sum + p[k], 0) / n;
+              const [w, s] = [mean(0), mean(1)];
+              let covariance = 0, variance = 0;
+              for (const [wall_i, t_i] of points) {
+                covariance += (wall_i - w) * (t_i - s);
+                variance += (wall_i - w) ** 2;
               }
+              resolve(covariance / variance);
             });
             observer.observe(time, { attributes: true, attributeFilter: ["data-t"] });
           }),
@@ -154,7 +164,7 @@ describe("run view and states", () => {
     await page.selectOption("#speed", "16");
     await page.waitForSelector('#speed[data-applied="16"]');
     await page.waitForFunction((t) => Number(document.querySelector("#frame-time").dataset.t) > t + 2, await numberAttribute("#frame-time", "data-t"));
-    const after = await rate(24);
+    const after = await rate(48);
     console.log(`live speed: ${before.toFixed(2)} simulated s per wall s at 2x, ${after.toFixed(2)} after set_speed 16`);
     assert.ok(before <= 2 * 1.25, `at 2x: ${before.toFixed(2)}`);
     assert.ok(after >= 0.75 * 16 && after <= 1.25 * 16, `at 16x: ${after.toFixed(2)}`);
