@@ -111,10 +111,20 @@ std::string resubmit_line(const std::vector<std::size_t>& missing, std::size_t r
   return line;
 }
 
+// What collect keeps of each run while it checks them: the file that holds it
+// and the few numbers the statistics need, never the whole result (a 100,000-run
+// plan's results are about 1 GB as JSON documents; --into reads each file again
+// when it sends it).
 struct Collected {
-  std::vector<json> results;  // by plan index
+  std::vector<std::filesystem::path> files;  // by plan index
+  std::vector<SweepRun> runs;                // by plan index
   double wall_s = 0;
 };
+
+// The result file at `path`, as `endoswarm run --plan` wrote it.
+json read_result(const std::filesystem::path& path) {
+  return sim::read_json_file(path.string(), path.filename().string(), std::size_t{64} << 20);
+}
 
 Collected gather(const Plan& plan, const CollectOptions& o) {
   namespace fs = std::filesystem;
@@ -135,12 +145,13 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
   std::vector<std::string> corrupted, foreign, mismatched;
   std::map<std::size_t, std::vector<std::string>> by_index;
   Collected collected;
-  collected.results.resize(plan.runs.size());
+  collected.files.resize(plan.runs.size());
+  collected.runs.resize(plan.runs.size());
   for (const auto& path : files) {
     const auto name = path.filename().string();
     json r;
     try {
-      r = sim::read_json_file(path.string(), name, std::size_t{64} << 20);
+      r = read_result(path);
     } catch (const std::exception&) {
       corrupted.push_back(name + " (not a readable JSON file)");
       continue;
@@ -165,7 +176,13 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
     }
     by_index[index].push_back(name);
     collected.wall_s += r["wall_s"].get<double>();
-    collected.results[index] = std::move(r);
+    SweepRun& run = collected.runs[index];
+    run = {plan.runs[index].robots, plan.runs[index].repetition, plan.runs[index].seed, {},
+           r["metrics"]["crashes"].get<int>()};
+    for (const auto& c : r["checkpoints"])
+      run.checkpoints.push_back({c["t_s"].get<double>(), c["collected"].get<int>(),
+                                 c["per_robot"].get<std::vector<int>>()});
+    collected.files[index] = path;
   }
   std::vector<std::size_t> missing;
   std::vector<std::string> duplicated;
@@ -365,7 +382,7 @@ void import_into(const Plan& plan, const Collected& collected, const CollectOpti
     batch_bytes += bytes;
   };
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
-    auto result = collected.results[i];
+    auto result = read_result(collected.files[i]);
     for (const char* key : {"plan_id", "plan_index", "repetition"}) result.erase(key);
     json run = {{"index", i},
                 {"robots", plan.runs[i].robots},
@@ -412,19 +429,6 @@ void add_collect_command(CLI::App& app, Context& context) {
   cmd->callback([o, &context] {
     const Plan plan = load_plan(o->plan_file);
     const auto collected = gather(plan, *o);
-    std::vector<SweepRun> runs;
-    for (std::size_t i = 0; i < plan.runs.size(); ++i) {
-      const auto& r = collected.results[i];
-      SweepRun run{plan.runs[i].robots,
-                   plan.runs[i].repetition,
-                   plan.runs[i].seed,
-                   {},
-                   r["metrics"]["crashes"].get<int>()};
-      for (const auto& c : r["checkpoints"])
-        run.checkpoints.push_back({c["t_s"].get<double>(), c["collected"].get<int>(),
-                                   c["per_robot"].get<std::vector<int>>()});
-      runs.push_back(std::move(run));
-    }
     if (!o->into.empty()) import_into(plan, collected, *o);
     const SweepHeader header{plan.scenario,   plan.robot_counts, plan.runs_per_count,
                              plan.duration_s, plan.seed,         plan.checkpoints_s};
@@ -432,7 +436,7 @@ void add_collect_command(CLI::App& app, Context& context) {
                        o->json  ? ReportFormat::json
                        : o->csv ? ReportFormat::csv
                                 : ReportFormat::table,
-                       header, runs, collected.wall_s);
+                       header, collected.runs, collected.wall_s);
     context.exit_code = exit_ok;
   });
 }

@@ -21,6 +21,7 @@
 
 #include "cli/run_process.hpp"
 #include "cli/server_process.hpp"
+#include "sanitized_build.hpp"
 #include "store/temp_dir.hpp"
 
 extern char** environ;
@@ -444,6 +445,12 @@ TEST(Cluster, TenThousandRunPlanImportsAsOneExperimentOnce) {
   const auto url = "http://127.0.0.1:" + std::to_string(server.port());
   const auto r = endoswarm({"collect", "--plan", plan, out, "--json", "--into", url});
   ASSERT_EQ(r.status, 0) << r.err;
+  // collect keeps a few numbers per run and reads each file again to send it:
+  // 23 MB here, where holding every result as JSON took 99 MB (about 1 GB at
+  // 100,000 runs). Sanitizers inflate memory; the bound is for plain builds.
+  if (!sanitized_build) {
+    EXPECT_LT(r.peak_rss_kb, 64 * 1024) << "collect --into of 10,000 runs";
+  }
   const auto id = imported_id(r.err, "imported as");
   ASSERT_GT(id, 0) << r.err;
   // About 2 KB per run: far more than one 1 MiB request holds.

@@ -11,6 +11,7 @@ struct ProcessResult {
   int status = -1;  // exit status, or 128 + signal number
   std::string out;
   std::string err;
+  long peak_rss_kb = 0;  // the child's peak resident memory (ru_maxrss), KiB
 };
 
 /// `stdin_text` is written to the child's standard input, which is then closed.

@@ -17,6 +17,7 @@
 
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
+#include "sanitized_build.hpp"
 #include "ws_test_support.hpp"
 #include "ws_viewer.hpp"
 
@@ -62,20 +63,7 @@ class TimedObserver final : public sim::RunObserver {
   double seconds_inside_ = 0.0;
 };
 
-// Whether this build is instrumented by AddressSanitizer or ThreadSanitizer (the
-// dev and tsan presets), which makes Beast's and the hub's code 10-20 times slower.
-constexpr bool sanitized =
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-    true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-    true;
-#else
-    false;
-#endif
-#else
-    false;
-#endif
+constexpr bool sanitized = endoswarm::test::sanitized_build;
 
 sim::RunConfig load_config(double speed, double paced_duration_s = 120.0) {
   sim::RunConfig config;
