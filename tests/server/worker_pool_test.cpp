@@ -51,11 +51,34 @@ class WorkerPoolTest : public ::testing::Test {
     };
   }
 
+  /// An executor that marks the run started and ends it (as fake_run) only once
+  /// lock_the_store() has taken the database's write lock on another connection,
+  /// so that storing its outcome meets that lock.
+  RunExecutor ends_once_the_store_is_locked() {
+    return [this](const store::ClaimedRun& claimed, RunControl& control) {
+      ++started;
+      wait_until([&] { return store_locked.load(); }, 10s);
+      return fake_run(claimed, control);
+    };
+  }
+  /// Waits for the run to start, then holds the write lock until the returned
+  /// connection is reset: SQLite answers "database is locked" after the store's
+  /// 5 s busy timeout.
+  std::unique_ptr<store::Connection> lock_the_store() {
+    EXPECT_TRUE(wait_until([&] { return started.load() == 1; }));
+    auto blocker = std::make_unique<store::Connection>(dir.file("endoswarm.sqlite"),
+                                                       store::OpenMode::read_write);
+    blocker->exec("BEGIN IMMEDIATE");
+    store_locked = true;
+    return blocker;
+  }
+
   endoswarm::test::TempDir dir;
   store::Store store{dir.file("endoswarm.sqlite")};
   std::int64_t experiment_id = 0;
   std::atomic<int> started{0};
   std::atomic<bool> requeue_seen{false};
+  std::atomic<bool> store_locked{false};
 };
 
 TEST_F(WorkerPoolTest, ExecutesEveryQueuedRunAndCommitsItsResults) {
@@ -188,15 +211,7 @@ TEST_F(WorkerPoolTest, AfterRecordedIsCalledOnceTheOutcomeIsStored) {
 // "database is locked" after the store's 5 s busy timeout, twice).
 TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWithTheReason) {
   const auto ids = queue_runs(1);
-  std::atomic<bool> locked{false};
-  WorkerPool pool(
-      store, 1,
-      [&](const store::ClaimedRun& claimed, RunControl& control) {
-        ++started;
-        wait_until([&] { return locked.load(); }, 10s);
-        return fake_run(claimed, control);
-      },
-      RecoveryBackoff{10ms, 40ms});
+  WorkerPool pool(store, 1, ends_once_the_store_is_locked(), RecoveryBackoff{10ms, 40ms});
   const auto metrics = std::make_shared<Metrics>();
   pool.set_metrics(metrics);
   Api api(store, pool, {});
@@ -206,11 +221,7 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
     return std::pair{response.result_int(), nlohmann::json::parse(response.body())};
   };
   pool.start();
-  ASSERT_TRUE(wait_until([&] { return started.load() == 1; }));
-  auto blocker = std::make_unique<store::Connection>(dir.file("endoswarm.sqlite"),
-                                                     store::OpenMode::read_write);
-  blocker->exec("BEGIN IMMEDIATE");
-  locked = true;
+  auto blocker = lock_the_store();
   // The worker is free again (it leaves the outcome to the recovery thread):
   // it counts itself idle just after handing the outcome over, so wait for both.
   ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 1 && pool.busy() == 0; }, 30s));
@@ -249,22 +260,10 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
 
 TEST_F(WorkerPoolTest, AnOutcomeStillUnrecordedAtStopIsTriedOnceMoreBeforeTheProcessEnds) {
   const auto ids = queue_runs(1);
-  std::atomic<bool> locked{false};
   // A retry far beyond the test: only stop() can record the outcome.
-  WorkerPool pool(
-      store, 1,
-      [&](const store::ClaimedRun& claimed, RunControl& control) {
-        ++started;
-        wait_until([&] { return locked.load(); }, 10s);
-        return fake_run(claimed, control);
-      },
-      RecoveryBackoff{1h, 1h});
+  WorkerPool pool(store, 1, ends_once_the_store_is_locked(), RecoveryBackoff{1h, 1h});
   pool.start();
-  ASSERT_TRUE(wait_until([&] { return started.load() == 1; }));
-  auto blocker = std::make_unique<store::Connection>(dir.file("endoswarm.sqlite"),
-                                                     store::OpenMode::read_write);
-  blocker->exec("BEGIN IMMEDIATE");
-  locked = true;
+  auto blocker = lock_the_store();
   ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 1; }, 30s));
   blocker.reset();
   // The store takes writes again (a new experiment is stored) while the run's
