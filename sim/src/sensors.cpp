@@ -77,10 +77,6 @@ bool occluded(const WorldState& state, Vec2 from, const Candidate& c,
 double sonar_range_m(const WorldState& state, int i, double angle_rad, double lateral_m) {
   const Scenario& sc = state.sc;
   const auto& robots = state.robots;
-  const auto& occluders = state.occluders;
-  const auto& occluder_grid = state.occluder_grid;
-  const auto& robot_grid = state.robot_grid;
-  const auto& robot_boxes = state.robot_boxes;
   const auto& r = robots[i];
   const double front = sc.robot.length_m / 2;
   const double cs = std::cos(r.theta_rad), sn = std::sin(r.theta_rad);
@@ -97,22 +93,22 @@ double sonar_range_m(const WorldState& state, int i, double angle_rad, double la
   auto hit = [&](double t) {
     if (t >= 0 && t < nearest) nearest = t;
   };
-  occluder_grid.for_each_near_segment(origin, end, 0.0, [&](int id) {
-    const auto& o = occluders[id];
+  state.occluder_grid.for_each_near_segment(origin, end, 0.0, [&](int id) {
+    const auto& o = state.occluders[id];
     if (!apart(o.lo, o.hi)) hit(ray_entry(origin, end, o.shape));
   });
   // Robots are in the grid by their centres: a box the ray meets before its
   // nearest hit so far has its centre within half a diagonal (reach) of that part.
   const double reach = std::hypot(sc.robot.length_m, sc.robot.width_m) / 2 + 1e-6;
   const Vec2 d = end - origin;
-  robot_grid.for_each_near_segment(origin, end, reach, [&](int id) {
+  state.robot_grid.for_each_near_segment(origin, end, reach, [&](int id) {
     if (id == i) return;
     const Vec2 c = Vec2{robots[id].x_m, robots[id].y_m} - origin;
     const double along = dot(c, d);
     if (along < -reach * max || along > (nearest * max + reach) * max ||
         std::abs(cross(d, c)) > reach * max)
       return;
-    hit(ray_entry(origin, end, std::span<const Vec2>(robot_boxes[id])));
+    hit(ray_entry(origin, end, std::span<const Vec2>(state.robot_boxes[id])));
   });
   return std::clamp(nearest * max, sc.sonar.min_range_m, max);
 }
@@ -120,11 +116,6 @@ double sonar_range_m(const WorldState& state, int i, double angle_rad, double la
 void camera_blobs(const WorldState& state, int i, Perception& p) {
   const Scenario& sc = state.sc;
   const auto& robots = state.robots;
-  const auto& occluders = state.occluders;
-  const auto& pieces = state.pieces;
-  const auto& occluder_grid = state.occluder_grid;
-  const auto& robot_grid = state.robot_grid;
-  const auto& free_pieces = state.free_pieces;
   thread_local std::vector<Candidate> candidates;
   candidates.clear();
   const auto& r = robots[i];
@@ -172,10 +163,10 @@ void camera_blobs(const WorldState& state, int i, Perception& p) {
              (dot(left_out, d) <= slack && dot(right_out, d) <= slack);
     };
   };
-  free_pieces.for_each_in_kept(view_lo, view_hi, near_view(free_pieces), [&](int id) {
-    consider(BlobKind::rubbish, id, pieces[id].position);
+  state.free_pieces.for_each_in_kept(view_lo, view_hi, near_view(state.free_pieces), [&](int id) {
+    consider(BlobKind::rubbish, id, state.pieces[id].position);
   });
-  robot_grid.for_each_in_kept(view_lo, view_hi, near_view(robot_grid), [&](int id) {
+  state.robot_grid.for_each_in_kept(view_lo, view_hi, near_view(state.robot_grid), [&](int id) {
     if (id == i) return;
     const Vec2 q{robots[id].x_m, robots[id].y_m};
     consider(BlobKind::robot, id, q);
@@ -195,12 +186,13 @@ void camera_blobs(const WorldState& state, int i, Perception& p) {
   thread_local std::vector<int> nearby, seen_stamp;
   thread_local int stamp = 0;
   nearby.clear();
-  if (seen_stamp.size() < occluders.size()) seen_stamp.assign(occluders.size(), 0);
+  if (seen_stamp.size() < state.occluders.size()) seen_stamp.assign(state.occluders.size(), 0);
   ++stamp;
-  occluder_grid.for_each_in_kept(view_lo, view_hi, near_view(occluder_grid), [&](int id) {
-    if (seen_stamp[id] != stamp && !occluders[id].arena_wall)
-      seen_stamp[id] = stamp, nearby.push_back(id);
-  });
+  state.occluder_grid.for_each_in_kept(
+      view_lo, view_hi, near_view(state.occluder_grid), [&](int id) {
+        if (seen_stamp[id] != stamp && !state.occluders[id].arena_wall)
+          seen_stamp[id] = stamp, nearby.push_back(id);
+      });
   const std::size_t limit = std::min<std::size_t>(sc.camera.max_blobs, controller::max_blobs);
   for (const auto& c : candidates) {
     if (p.blob_count == limit) break;

@@ -70,6 +70,9 @@ struct WorldState {
   WorldState(const WorldState&) = delete;
   WorldState& operator=(const WorldState&) = delete;
 
+  // The immutable scenario every run of it shares (sc is *scenario). No RNG
+  // is kept: the seed's stream places the rubbish and the start headings at
+  // construction, and the world draws nothing after that.
   std::shared_ptr<const Scenario> scenario;
   const Scenario& sc;
   // Box2D: the world (gravity zero), its contact listener (crashes.cpp), and

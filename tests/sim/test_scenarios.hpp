@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "endoswarm/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
@@ -41,6 +42,29 @@ inline nlohmann::json room_document() {
       {"spacing_m", 0.7},
       {"heading_deg", 0}};
   return d;
+}
+
+/// The room of room_document() with `patch` merged in (JSON merge patch), loaded.
+inline std::shared_ptr<const Scenario> room(
+    const nlohmann::json& patch = nlohmann::json::object()) {
+  auto d = room_document();
+  d.merge_patch(patch);
+  return load_scenario(d);
+}
+
+/// Steps the world `ticks` times with the same action for every robot; the events.
+inline std::vector<Event> run_ticks(World& w, int ticks, const controller::Action& a = {}) {
+  std::vector<Event> events;
+  const std::vector<controller::Action> actions(w.robot_count(), a);
+  for (int i = 0; i < ticks; ++i) w.step(actions, events);
+  return events;
+}
+
+/// How many of `events` are of `kind` with this success.
+inline int count_events(const std::vector<Event>& events, EventKind kind, bool success) {
+  int n = 0;
+  for (const auto& e : events) n += e.kind == kind && e.success == success;
+  return n;
 }
 
 /// The smallest distance between two robots' centres, in metres.

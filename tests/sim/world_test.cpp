@@ -21,25 +21,9 @@ using controller::GripperCommand;
 constexpr double pi = std::numbers::pi;
 constexpr double sonar_angle_rad = 12 * pi / 180;
 
-std::shared_ptr<const Scenario> room(nlohmann::json patch = nlohmann::json::object()) {
-  auto d = test::room_document();
-  d.merge_patch(patch);
-  return load_scenario(d);
-}
-
-// Steps the world `ticks` times with the same action for every robot.
-std::vector<Event> run_ticks(World& w, int ticks, const Action& a = {}) {
-  std::vector<Event> events;
-  const std::vector<Action> actions(w.robot_count(), a);
-  for (int i = 0; i < ticks; ++i) w.step(actions, events);
-  return events;
-}
-
-int count(const std::vector<Event>& events, EventKind kind, bool success) {
-  int n = 0;
-  for (const auto& e : events) n += e.kind == kind && e.success == success;
-  return n;
-}
+using test::count_events;
+using test::room;
+using test::run_ticks;
 
 TEST(Sonar, RangeToAnObstacleFace) {
   World w(room(), 1, 1);
@@ -286,13 +270,13 @@ TEST(Battery, RechargesOnlyWhileDocked) {
   Action dock;
   dock.dock = true;
   auto events = run_ticks(w, 1, dock);  // too far from the charger
-  EXPECT_EQ(count(events, EventKind::dock, false), 1);
+  EXPECT_EQ(count_events(events, EventKind::dock, false), 1);
   EXPECT_EQ(w.sense(0).last_dock, AttemptOutcome::failed);
   EXPECT_FALSE(w.robot(0).docked);
   w.place_robot(0, 8.5, 7.9, pi / 2);
   w.set_battery(0, 1000.0);
   events = run_ticks(w, 1, dock);
-  EXPECT_EQ(count(events, EventKind::dock, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::dock, true), 1);
   EXPECT_TRUE(w.robot(0).docked);
   EXPECT_EQ(w.sense(0).last_dock, AttemptOutcome::succeeded);
   events = run_ticks(w, 99);  // 100 ticks docked in all: (40 W - 2 W) x 10 s
@@ -301,7 +285,7 @@ TEST(Battery, RechargesOnlyWhileDocked) {
   Action undock;
   undock.undock = true;
   events = run_ticks(w, 1, undock);
-  EXPECT_EQ(count(events, EventKind::undock, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::undock, true), 1);
   run_ticks(w, 10);
   EXPECT_NEAR(w.robot(0).battery_j, 1380.0 - 2.0 * 1.1, 1e-6);
   EXPECT_EQ(w.robot(0).recharges, 1);
@@ -314,7 +298,7 @@ TEST(Battery, EmptyStopsTheRobotForGood) {
   Action forward;
   forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
   auto events = run_ticks(w, 1, forward);
-  EXPECT_EQ(count(events, EventKind::battery_empty, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::battery_empty, true), 1);
   EXPECT_TRUE(w.robot(0).battery_empty);
   const double x = w.robot(0).x_m;
   events = run_ticks(w, 20, forward);
@@ -330,15 +314,15 @@ TEST(Gripper, PickupAndDropChangeCountsExactlyOnce) {
   close.gripper = GripperCommand::close;
   open.gripper = GripperCommand::open;
   auto events = run_ticks(w, 1, close);
-  EXPECT_EQ(count(events, EventKind::pickup, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::pickup, true), 1);
   EXPECT_TRUE(w.robot(0).carrying);
   EXPECT_TRUE(w.free_rubbish().empty());
   EXPECT_EQ(w.sense(0).last_gripper, AttemptOutcome::succeeded);
   events = run_ticks(w, 1, close);  // already holding one
-  EXPECT_EQ(count(events, EventKind::pickup, false), 1);
+  EXPECT_EQ(count_events(events, EventKind::pickup, false), 1);
   // Dropped outside the bin: the piece falls to the floor.
   events = run_ticks(w, 1, open);
-  EXPECT_EQ(count(events, EventKind::drop, false), 1);
+  EXPECT_EQ(count_events(events, EventKind::drop, false), 1);
   EXPECT_FALSE(w.robot(0).carrying);
   EXPECT_EQ(w.free_rubbish().size(), 1u);
   EXPECT_EQ(w.collected(), 0);
@@ -347,11 +331,11 @@ TEST(Gripper, PickupAndDropChangeCountsExactlyOnce) {
   // Inside the bin: collected once, by this robot.
   w.place_robot(0, 1.5, 8.5, 0.0);
   events = run_ticks(w, 1, open);
-  EXPECT_EQ(count(events, EventKind::drop, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::drop, true), 1);
   EXPECT_EQ(w.collected(), 1);
   EXPECT_EQ(w.robot(0).collected, 1);
   events = run_ticks(w, 1, open);
-  EXPECT_EQ(count(events, EventKind::drop, false), 1);
+  EXPECT_EQ(count_events(events, EventKind::drop, false), 1);
   EXPECT_EQ(w.collected(), 1);
   EXPECT_TRUE(w.free_rubbish().empty());
 }
@@ -363,7 +347,7 @@ TEST(Gripper, NothingWithinReach) {
   Action close;
   close.gripper = GripperCommand::close;
   const auto events = run_ticks(w, 1, close);
-  EXPECT_EQ(count(events, EventKind::pickup, false), 1);
+  EXPECT_EQ(count_events(events, EventKind::pickup, false), 1);
   EXPECT_EQ(w.free_rubbish().size(), 3u);
 }
 
@@ -373,7 +357,7 @@ TEST(Crash, DrivingIntoAnObstacleDisablesTheRobot) {
   Action forward;
   forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
   auto events = run_ticks(w, 40, forward);
-  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 1);
   EXPECT_TRUE(w.robot(0).crashed);
   EXPECT_NEAR(w.robot(0).x_m, 4.5 - 0.225, 0.02);
   const double x = w.robot(0).x_m;
@@ -390,7 +374,7 @@ TEST(Crash, TwoRobotsMeetingHeadOnBothCrash) {
   Action forward;
   forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
   const auto events = run_ticks(w, 40, forward);
-  EXPECT_EQ(count(events, EventKind::crash, true), 2);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 2);
   EXPECT_TRUE(w.robot(0).crashed);
   EXPECT_TRUE(w.robot(1).crashed);
 }
@@ -410,14 +394,14 @@ TEST(Crash, AContactIsACrashOnlyOnceItLastsStuckSeconds) {
   ASSERT_EQ(brief.robot(0).contacts, 1);
   for (int i = 0; i < 5; ++i) brief.step(go, events);  // 0.5 s pushing
   for (int i = 0; i < 20; ++i) brief.step(away, events);
-  EXPECT_EQ(count(events, EventKind::crash, true), 0);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 0);
   EXPECT_FALSE(brief.robot(0).crashed);
   EXPECT_LT(brief.robot(0).x_m, 4.5 - 0.225 - 0.3);  // it drove away
   // ... pushing on for 2 s disables it; with stuck_s 0 the first touch does.
   World stuck(room({{"crash", {{"policy", "disable"}, {"stall_s", 5.0}, {"stuck_s", 2.0}}}}), 1, 1);
   stuck.place_robot(0, 3.5, 5.0, 0.0);
   events = run_ticks(stuck, 60, forward);
-  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 1);
   EXPECT_TRUE(stuck.robot(0).crashed);
   World first(room({{"crash", {{"policy", "disable"}, {"stall_s", 5.0}, {"stuck_s", 0.0}}}}), 1, 1);
   first.place_robot(0, 3.5, 5.0, 0.0);
@@ -425,7 +409,7 @@ TEST(Crash, AContactIsACrashOnlyOnceItLastsStuckSeconds) {
   events.clear();
   while (first.robot(0).contacts == 0 && ticks++ < 100) first.step(go, events);
   EXPECT_TRUE(first.robot(0).crashed);
-  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 1);
 }
 
 TEST(Crash, OnlyTheRobotThatPushesCrashes) {
@@ -442,7 +426,7 @@ TEST(Crash, OnlyTheRobotThatPushesCrashes) {
   EXPECT_GE(w.robot(1).contacts, 1);  // it was touched ...
   EXPECT_FALSE(w.robot(1).crashed);   // ... but never pushed
   EXPECT_TRUE(w.robot(0).crashed);
-  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 1);
 }
 
 TEST(Crash, StallAndRecoverPolicy) {
@@ -452,7 +436,7 @@ TEST(Crash, StallAndRecoverPolicy) {
   forward.left_wheel_mps = forward.right_wheel_mps = 0.5;
   back.left_wheel_mps = back.right_wheel_mps = -0.5;
   auto events = run_ticks(w, 40, forward);
-  EXPECT_EQ(count(events, EventKind::crash, true), 1);
+  EXPECT_EQ(count_events(events, EventKind::crash, true), 1);
   EXPECT_FALSE(w.robot(0).crashed);
   const double x = w.robot(0).x_m;
   run_ticks(w, 30, back);
