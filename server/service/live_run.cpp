@@ -19,18 +19,6 @@ std::optional<nlohmann::json> get_json(Api& api, const std::string& target) {
   return body;
 }
 
-const char* status_name(ExecutedRun::Status status) {
-  switch (status) {
-    case ExecutedRun::Status::succeeded:
-      return "succeeded";
-    case ExecutedRun::Status::failed:
-      return "failed";
-    case ExecutedRun::Status::cancelled:
-      return "cancelled";
-  }
-  return "failed";
-}
-
 }  // namespace
 
 RunExecutor live_simulation_executor(std::shared_ptr<LiveHub> hub) {
@@ -48,10 +36,10 @@ RunExecutor live_simulation_executor(std::shared_ptr<LiveHub> hub) {
             {"robots", run.robots},
             {"repetition", run.repetition},
             {"seed", run.seed},
-            {"status", status_name(executed.status)},
+            {"status", to_string(store::run_status(executed.status))},
             {"error",
              executed.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(executed.error)}};
-        if (control.requeue.load()) final_state["status"] = "queued";
+        if (control.requeue.load()) final_state["status"] = to_string(store::RunStatus::queued);
         if (!executed.output.result_json.empty()) {
           auto result = nlohmann::json::parse(executed.output.result_json, nullptr, false);
           if (!result.is_discarded()) final_state["result"] = std::move(result);

@@ -67,6 +67,11 @@ void add_gauge(pm::MetricFamily& family, double value,
   family.metric.push_back(std::move(metric));
 }
 
+// The series of endoswarm_runs_finished_total for runs that ended with `status`.
+pm::Counter& finished_counter(pm::Family<pm::Counter>& family, store::RunStatus status) {
+  return family.Add({{"status", to_string(status)}});
+}
+
 std::uintmax_t file_bytes(const std::filesystem::path& path) {
   std::error_code error;
   const auto size = std::filesystem::file_size(path, error);
@@ -174,9 +179,9 @@ struct Metrics::Impl {
           .Name("endoswarm_runs_finished_total")
           .Help("Runs this process finished and recorded, by outcome.")
           .Register(registry);
-  pm::Counter& succeeded = runs_finished.Add({{"status", "succeeded"}});
-  pm::Counter& failed = runs_finished.Add({{"status", "failed"}});
-  pm::Counter& cancelled = runs_finished.Add({{"status", "cancelled"}});
+  pm::Counter& succeeded = finished_counter(runs_finished, store::RunStatus::succeeded);
+  pm::Counter& failed = finished_counter(runs_finished, store::RunStatus::failed);
+  pm::Counter& cancelled = finished_counter(runs_finished, store::RunStatus::cancelled);
   pm::Histogram& run_wall = pm::BuildHistogram()
                                 .Name("endoswarm_run_wall_seconds")
                                 .Help("Wall time of a succeeded run, seconds.")
@@ -359,14 +364,12 @@ std::string Metrics::scrape(store::Store& store) {
   // Runs per status, as the store holds them (every process's runs, since the
   // database was created): a gauge, read now.
   auto runs = gauge_family("endoswarm_runs", "Runs in the database, by status.");
-  std::map<std::string, std::int64_t> counts = {{store::status_queued, 0},
-                                                {store::status_running, 0},
-                                                {store::status_succeeded, 0},
-                                                {store::status_failed, 0},
-                                                {store::status_cancelled, 0}};
+  // Keyed by the text, so that the series come in its alphabetical order.
+  std::map<std::string, std::int64_t> counts;
+  for (const auto status : store::all_run_statuses) counts[to_string(status)] = 0;
   bool readable = true;
   try {
-    for (const auto& [status, count] : store.run_counts()) counts[status] = count;
+    for (const auto& [status, count] : store.run_counts()) counts[to_string(status)] = count;
   } catch (const std::exception&) {
     readable = false;  // the gauge is left out, and endoswarm_sqlite_up says why
   }

@@ -12,6 +12,8 @@
 #include <string>
 #include <string_view>
 
+#include "store/run_status.hpp"
+
 namespace endoswarm::store {
 class Store;
 }
@@ -43,7 +45,7 @@ class Metrics {
 
   // ---- runs (WorkerPool) ----
 
-  enum class RunOutcome { succeeded, failed, cancelled };
+  using RunOutcome = store::RunOutcome;
   /// A run this process finished and recorded. `wall_s` and `simulated_s` are
   /// observed (and `robots` × `simulated_s` counted) for succeeded runs.
   void run_finished(RunOutcome outcome, int robots, double wall_s, double simulated_s);

@@ -39,7 +39,7 @@ struct RunControl {
 
 /// What executing a run produced.
 struct ExecutedRun {
-  enum class Status { succeeded, failed, cancelled };
+  using Status = store::RunOutcome;
   Status status = Status::succeeded;
   store::RunOutput output;
   /// Trace rows not yet in the store (an executor that streamed them through

@@ -9,6 +9,8 @@
 #include <limits>
 #include <utility>
 
+#include "store/run_status.hpp"
+
 namespace endoswarm::service {
 
 namespace {
@@ -201,7 +203,7 @@ class ChannelObserver final : public sim::RunObserver {
     }
     nlohmann::json body = {{"run", channel_->run_id},
                            {"experiment", channel_->experiment_id},
-                           {"status", "running"},
+                           {"status", to_string(store::RunStatus::running)},
                            {"progress", fraction},
                            {"finished", false}};
     auto message = make_message("status", body);
@@ -226,15 +228,15 @@ bool is_finished_status(const nlohmann::json& state) {
   if (!state.is_object() || !state.contains("status") || !state["status"].is_string()) {
     return false;
   }
-  const auto status = state["status"].get<std::string>();
-  return status == "succeeded" || status == "failed" || status == "cancelled";
+  const auto status = store::parse_run_status(state["status"].get<std::string>());
+  return status && store::is_terminal(*status);
 }
 
 SharedMessage final_run_message(std::int64_t run_id, std::int64_t experiment_id,
                                 const nlohmann::json& state) {
   nlohmann::json body = {{"run", run_id},
                          {"experiment", experiment_id},
-                         {"status", state.value("status", "succeeded")},
+                         {"status", state.value("status", to_string(store::RunStatus::succeeded))},
                          {"progress", 1.0},
                          {"finished", true},
                          {"result", state}};
@@ -272,7 +274,7 @@ std::unique_ptr<sim::RunObserver> LiveHub::run_started(std::int64_t run_id,
   }
   nlohmann::json body = {{"run", run_id},
                          {"experiment", experiment_id},
-                         {"status", "running"},
+                         {"status", to_string(store::RunStatus::running)},
                          {"progress", 0.0},
                          {"finished", false}};
   auto status = make_message("status", body);
@@ -313,10 +315,11 @@ void LiveHub::run_finished(std::int64_t run_id, std::int64_t experiment_id,
     channel->subscribers.clear();
     channel->watchers.store(0);
   }
-  nlohmann::json body = {{"run", run_id},
-                         {"experiment", experiment_id},
-                         {"status", final_state.value("status", "succeeded")},
-                         {"finished", true}};
+  nlohmann::json body = {
+      {"run", run_id},
+      {"experiment", experiment_id},
+      {"status", final_state.value("status", to_string(store::RunStatus::succeeded))},
+      {"finished", true}};
   // Experiment subscribers see its runs start and end too (messages with "run").
   publish_experiment(experiment_id, make_message("status", body));
   body["lifecycle"] = true;
@@ -393,10 +396,12 @@ std::optional<std::string> LiveHub::subscribe_run(
     channel->watchers.fetch_add(1);
   }
   if (!channel->started) {
-    nlohmann::json body = {{"run", run_id},
-                           {"status", stored ? stored->value("status", "queued") : "queued"},
-                           {"progress", 0.0},
-                           {"finished", false}};
+    const char* const queued = to_string(store::RunStatus::queued);
+    nlohmann::json body = {
+        {"run", run_id},
+        {"status", stored ? stored->value("status", queued) : std::string(queued)},
+        {"progress", 0.0},
+        {"finished", false}};
     if (stored && stored->contains("experiment_id"))
       body["experiment"] = (*stored)["experiment_id"];
     subscriber->deliver_message(make_message("status", body));

@@ -7,21 +7,16 @@
 #include <string>
 #include <vector>
 
-namespace endoswarm::store {
+#include "store/run_status.hpp"
 
-/// Run and experiment statuses as stored.
-inline constexpr const char* status_queued = "queued";
-inline constexpr const char* status_running = "running";
-inline constexpr const char* status_succeeded = "succeeded";
-inline constexpr const char* status_failed = "failed";
-inline constexpr const char* status_cancelled = "cancelled";
+namespace endoswarm::store {
 
 struct ExperimentRow {
   std::int64_t id = 0;
   std::string name;
   /// The validated request, as JSON text.
   std::string config_json;
-  std::string status = status_queued;
+  ExperimentStatus status = ExperimentStatus::queued;
   bool cancel_requested = false;
   int runs_total = 0;
   /// Unix seconds.
@@ -35,7 +30,7 @@ struct ExperimentRow {
 /// What a list page needs first: an experiment's id and status.
 struct ExperimentHead {
   std::int64_t id = 0;
-  std::string status;
+  ExperimentStatus status = ExperimentStatus::queued;
 };
 
 /// One run to create with its experiment.
@@ -51,7 +46,7 @@ struct RunRow {
   int robots = 0;
   int repetition = 0;
   std::uint64_t seed = 0;
-  std::string status = status_queued;
+  RunStatus status = RunStatus::queued;
   double progress = 0;
   int attempts = 0;
   double queued_at = 0;

@@ -28,12 +28,19 @@ constexpr const char* run_columns = R"(
          started_at, finished_at, wall_s, simulated_s, error, metrics_json, result_json,
          gland_names_json FROM runs )";
 
+// A status column's text as the enum; the schema's CHECK admits no other text.
+RunStatus read_status(Statement& s, int column) {
+  const auto text = s.text(column);
+  if (const auto status = parse_run_status(text)) return *status;
+  throw StoreError("unknown status '" + text + "' in the database");
+}
+
 ExperimentRow read_experiment(Statement& s) {
   ExperimentRow row;
   row.id = s.int64(0);
   row.name = s.text(1);
   row.config_json = s.text(2);
-  row.status = s.text(3);
+  row.status = read_status(s, 3);
   row.cancel_requested = s.int64(4) != 0;
   row.runs_total = static_cast<int>(s.int64(5));
   row.created_at = s.real(6);
@@ -55,7 +62,7 @@ RunRow read_run(Statement& s) {
   row.robots = static_cast<int>(s.int64(2));
   row.repetition = static_cast<int>(s.int64(3));
   row.seed = static_cast<std::uint64_t>(s.int64(4));
-  row.status = s.text(5);
+  row.status = read_status(s, 5);
   row.progress = s.real(6);
   row.attempts = static_cast<int>(s.int64(7));
   row.queued_at = s.real(8);
@@ -794,9 +801,9 @@ CancelResult Store::cancel_experiment(std::int64_t experiment_id, double now) {
       auto select = writer_->prepare("SELECT status FROM experiments WHERE id = ?");
       select->bind(1, experiment_id);
       if (!select->step()) return result;
-      result.status = select->text(0);
+      result.status = read_status(*select, 0);
     }
-    if (result.status != status_queued && result.status != status_running) {
+    if (is_terminal(result.status)) {
       result.outcome = CancelOutcome::already_finished;
       return result;
     }
@@ -817,7 +824,8 @@ CancelResult Store::cancel_experiment(std::int64_t experiment_id, double now) {
     update_experiment_status(experiment_id, now);
     transaction.commit();
     result.outcome = CancelOutcome::cancelled;
-    result.status = result.running_run_ids.empty() ? status_cancelled : status_running;
+    result.status =
+        result.running_run_ids.empty() ? ExperimentStatus::cancelled : ExperimentStatus::running;
     return result;
   });
 }
@@ -850,17 +858,22 @@ std::string page_of_experiments(const char* columns, bool with_status) {
          (with_status ? " AND status = ?2" : " AND ?2 IS NULL") + " ORDER BY id DESC LIMIT ?3";
 }
 constexpr std::int64_t no_cursor = std::numeric_limits<std::int64_t>::max();
+// The filter's text for ?2 (NULL: every status).
+std::optional<std::string_view> status_text(std::optional<ExperimentStatus> status) {
+  if (!status) return std::nullopt;
+  return to_string(*status);
+}
 }  // namespace
 
 std::vector<ExperimentRow> Store::list_experiments(int limit, std::optional<std::int64_t> before_id,
-                                                   const std::optional<std::string>& status) {
+                                                   std::optional<ExperimentStatus> status) {
   auto connection = reader();
   // The page first, then its runs counted: the join never sees other experiments.
   auto select = connection->prepare(std::string(experiment_columns) + "FROM (" +
                                     page_of_experiments("*", status.has_value()) +
                                     ") e LEFT JOIN runs r ON r.experiment_id = e.id "
                                     "GROUP BY e.id ORDER BY e.id DESC");
-  select->bind(1, before_id.value_or(no_cursor)).bind(2, status).bind(3, limit);
+  select->bind(1, before_id.value_or(no_cursor)).bind(2, status_text(status)).bind(3, limit);
   std::vector<ExperimentRow> rows;
   while (select->step()) rows.push_back(read_experiment(*select));
   return rows;
@@ -868,12 +881,12 @@ std::vector<ExperimentRow> Store::list_experiments(int limit, std::optional<std:
 
 std::vector<ExperimentHead> Store::list_experiment_heads(int limit,
                                                          std::optional<std::int64_t> before_id,
-                                                         const std::optional<std::string>& status) {
+                                                         std::optional<ExperimentStatus> status) {
   auto connection = reader();
   auto select = connection->prepare(page_of_experiments("id, status", status.has_value()));
-  select->bind(1, before_id.value_or(no_cursor)).bind(2, status).bind(3, limit);
+  select->bind(1, before_id.value_or(no_cursor)).bind(2, status_text(status)).bind(3, limit);
   std::vector<ExperimentHead> heads;
-  while (select->step()) heads.push_back({select->int64(0), select->text(1)});
+  while (select->step()) heads.push_back({select->int64(0), read_status(*select, 1)});
   return heads;
 }
 
@@ -1032,11 +1045,11 @@ double Store::held_robot_seconds() {
   return select->step() ? select->real(0) : 0.0;
 }
 
-std::vector<std::pair<std::string, std::int64_t>> Store::run_counts() {
+std::vector<std::pair<RunStatus, std::int64_t>> Store::run_counts() {
   auto connection = reader();
   auto select = connection->prepare("SELECT status, count(*) FROM runs GROUP BY status");
-  std::vector<std::pair<std::string, std::int64_t>> counts;
-  while (select->step()) counts.emplace_back(select->text(0), select->int64(1));
+  std::vector<std::pair<RunStatus, std::int64_t>> counts;
+  while (select->step()) counts.emplace_back(read_status(*select, 0), select->int64(1));
   return counts;
 }
 

@@ -25,7 +25,9 @@ struct CancelResult {
   CancelOutcome outcome = CancelOutcome::not_found;
   /// Runs that were running when the cancel arrived (their workers must stop).
   std::vector<std::int64_t> running_run_ids;
-  std::string status;  // the experiment's status when already finished
+  /// The experiment's status when already finished; after a cancel, running
+  /// until its running runs stop, else cancelled.
+  ExperimentStatus status = ExperimentStatus::queued;
 };
 
 enum class DeleteOutcome { not_found, still_running, deleted };
@@ -173,12 +175,12 @@ class Store {
 
   /// Newest first; `before_id` is the paging cursor (ids below it).
   std::vector<ExperimentRow> list_experiments(int limit, std::optional<std::int64_t> before_id,
-                                              const std::optional<std::string>& status);
+                                              std::optional<ExperimentStatus> status);
   /// The ids and statuses of the same page, without the run counts: an index
   /// range, no join (GET /api/experiments renders finished ones from memory).
   std::vector<ExperimentHead> list_experiment_heads(int limit,
                                                     std::optional<std::int64_t> before_id,
-                                                    const std::optional<std::string>& status);
+                                                    std::optional<ExperimentStatus> status);
   std::optional<ExperimentRow> experiment(std::int64_t id);
   std::vector<RunRow> runs_of(std::int64_t experiment_id);
   std::optional<RunRow> run(std::int64_t id);
@@ -207,7 +209,7 @@ class Store {
   /// Robot-seconds of the queued and running runs (the work a budget counts).
   double held_robot_seconds();
   /// Runs per status (only the statuses that have runs), for GET /metrics.
-  std::vector<std::pair<std::string, std::int64_t>> run_counts();
+  std::vector<std::pair<RunStatus, std::int64_t>> run_counts();
   /// The file's schema version as the file says it (PRAGMA user_version), read
   /// on a reader connection; nullopt if the database cannot be read.
   std::optional<int> schema_version() noexcept;

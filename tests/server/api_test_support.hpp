@@ -167,7 +167,8 @@ class ApiFixture : public ::testing::Test {
     workers_.start();
     EXPECT_TRUE(wait_until([&] {
       const auto row = store_.experiment(id);
-      return row && row->status != "queued" && row->status != "running";
+      return row && row->status != store::RunStatus::queued &&
+             row->status != store::RunStatus::running;
     }));
     return id;
   }

@@ -77,7 +77,8 @@ class MetricsFixture : public ::testing::Test {
     workers_.start();
     ASSERT_TRUE(testing::wait_until([&] {
       const auto row = store_.experiment(id);
-      return row && row->status != "queued" && row->status != "running";
+      return row && row->status != store::RunStatus::queued &&
+             row->status != store::RunStatus::running;
     }));
   }
 

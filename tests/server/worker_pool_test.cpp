@@ -35,7 +35,7 @@ class WorkerPoolTest : public ::testing::Test {
     for (const auto& run : store.runs_of(experiment_id)) ids.push_back(run.id);
     return ids;
   }
-  std::string status_of(std::int64_t run_id) { return store.run(run_id)->status; }
+  std::string status_of(std::int64_t run_id) { return to_string(store.run(run_id)->status); }
 
   /// An executor that marks the run started, sets its progress to 0.25 per robot
   /// and runs until cancelled (at most 5 s), then ends cancelled.
@@ -74,7 +74,7 @@ TEST_F(WorkerPoolTest, ExecutesEveryQueuedRunAndCommitsItsResults) {
     store.for_each_trace(ids[i], {}, [&](const store::TraceRowData&) { ++trace_rows; });
     EXPECT_EQ(trace_rows, robots);
   }
-  EXPECT_EQ(store.experiment(experiment_id)->status, "succeeded");
+  EXPECT_EQ(store.experiment(experiment_id)->status, store::RunStatus::succeeded);
   EXPECT_TRUE(wait_until([&] { return pool.busy() == 0; }));
 }
 
@@ -235,9 +235,9 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
   blocker.reset();  // the lock is released: the next retry records the failure
   ASSERT_TRUE(wait_until([&] { return pool.unrecorded().count == 0; }, 30s));
   const auto run = store.run(ids[0]);
-  EXPECT_EQ(run->status, "failed");
+  EXPECT_EQ(run->status, store::RunStatus::failed);
   EXPECT_EQ(run->error, "storing results failed: database is locked");
-  EXPECT_EQ(store.experiment(experiment_id)->status, "failed");
+  EXPECT_EQ(store.experiment(experiment_id)->status, store::RunStatus::failed);
   // Storing data again (a new experiment) clears the write failure: healthy.
   queue_runs(1);
   pool.notify();
@@ -283,7 +283,7 @@ TEST_F(WorkerPoolTest, AnOutcomeStillUnrecordedAtStopIsTriedOnceMoreBeforeThePro
   pool.stop(0ms);
   // Recorded at stop, so the next start finds nothing running to count as a crash.
   const auto run = store.run(ids[0]);
-  EXPECT_EQ(run->status, "failed");
+  EXPECT_EQ(run->status, store::RunStatus::failed);
   EXPECT_EQ(run->error, "storing results failed: database is locked");
   EXPECT_EQ(pool.unrecorded().count, 0);
   store.cancel_experiment(experiment_id, store::unix_now());  // the second, never started

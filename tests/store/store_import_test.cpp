@@ -37,7 +37,7 @@ TEST(StoreImport, StoresAFinishedExperimentWithSucceededRuns) {
   ASSERT_TRUE(row);
   EXPECT_EQ(row->name, "from the cluster");
   EXPECT_EQ(row->config_json, R"({"seed":5})");
-  EXPECT_EQ(row->status, status_succeeded);
+  EXPECT_EQ(row->status, RunStatus::succeeded);
   EXPECT_EQ(row->runs_total, 3);
   EXPECT_EQ(row->runs_succeeded, 3);
   EXPECT_EQ(row->runs_queued, 0);
@@ -52,7 +52,7 @@ TEST(StoreImport, StoresAFinishedExperimentWithSucceededRuns) {
     EXPECT_EQ(stored[i].robots, runs[i].run.robots);
     EXPECT_EQ(stored[i].repetition, runs[i].run.repetition);
     EXPECT_EQ(stored[i].seed, runs[i].run.seed);
-    EXPECT_EQ(stored[i].status, status_succeeded);
+    EXPECT_EQ(stored[i].status, RunStatus::succeeded);
     EXPECT_EQ(stored[i].attempts, 1);
     EXPECT_EQ(stored[i].metrics_json, runs[i].output.metrics_json);
     EXPECT_EQ(stored[i].result_json, runs[i].output.result_json);

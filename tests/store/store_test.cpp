@@ -46,7 +46,7 @@ TEST_F(StoreTest, CreatesAnExperimentWithAllItsRunsQueued) {
   const auto experiment = store.experiment(id);
   ASSERT_TRUE(experiment);
   EXPECT_EQ(experiment->name, "sweep");
-  EXPECT_EQ(experiment->status, "queued");
+  EXPECT_EQ(experiment->status, RunStatus::queued);
   EXPECT_EQ(experiment->runs_total, 4);
   EXPECT_EQ(experiment->runs_queued, 4);
   const auto runs = store.runs_of(id);
@@ -71,10 +71,10 @@ TEST_F(StoreTest, ClaimsEachRunOnceTakingTurnsAcrossExperiments) {
   EXPECT_EQ(r3->run.experiment_id, first);
   EXPECT_NE(r1->run.id, r3->run.id);
   EXPECT_EQ(r1->experiment_config_json, "{}");
-  EXPECT_EQ(r1->run.status, "running");
+  EXPECT_EQ(r1->run.status, RunStatus::running);
   EXPECT_EQ(r1->run.attempts, 1);
   EXPECT_FALSE(store.claim_next_run(3.0));
-  EXPECT_EQ(store.experiment(first)->status, "running");
+  EXPECT_EQ(store.experiment(first)->status, RunStatus::running);
   EXPECT_EQ(store.queue_stats().running, 3);
 }
 
@@ -83,17 +83,17 @@ TEST_F(StoreTest, SucceededRunsCarryAllTheirResultsAndFinishTheExperiment) {
   const auto a = store.claim_next_run(2.0);
   const auto b = store.claim_next_run(2.0);
   store.finish_run_succeeded(a->run.id, output_with(6), 3.0);
-  EXPECT_EQ(store.experiment(id)->status, "running");
+  EXPECT_EQ(store.experiment(id)->status, RunStatus::running);
   store.finish_run_succeeded(b->run.id, output_with(8), 4.0);
   const auto experiment = store.experiment(id);
-  EXPECT_EQ(experiment->status, "succeeded");
+  EXPECT_EQ(experiment->status, RunStatus::succeeded);
   EXPECT_EQ(experiment->runs_succeeded, 2);
   ASSERT_TRUE(experiment->finished_at);
   EXPECT_DOUBLE_EQ(*experiment->finished_at, 4.0);
   EXPECT_DOUBLE_EQ(*experiment->mean_run_wall_s, 0.5);
 
   const auto run = store.run(b->run.id);
-  EXPECT_EQ(run->status, "succeeded");
+  EXPECT_EQ(run->status, RunStatus::succeeded);
   EXPECT_DOUBLE_EQ(run->progress, 1.0);
   EXPECT_EQ(*run->metrics_json, R"({"collected":8})");
   const auto checkpoints = store.checkpoints(b->run.id);
@@ -114,7 +114,7 @@ TEST_F(StoreTest, AFailedRunFailsTheExperiment) {
   const auto id = store.create_experiment("a", "{}", runs_for({1}, 1), 1.0);
   const auto a = store.claim_next_run(2.0);
   store.finish_run_failed(a->run.id, "boom", 3.0);
-  EXPECT_EQ(store.experiment(id)->status, "failed");
+  EXPECT_EQ(store.experiment(id)->status, RunStatus::failed);
   EXPECT_EQ(*store.run(a->run.id)->error, "boom");
 }
 
@@ -201,10 +201,10 @@ TEST_F(StoreTest, CancelStopsQueuedRunsAndReportsRunningOnes) {
   ASSERT_EQ(result.running_run_ids.size(), 1u);
   EXPECT_EQ(result.running_run_ids[0], running->run.id);
   EXPECT_EQ(store.experiment(id)->runs_cancelled, 2);
-  EXPECT_EQ(store.experiment(id)->status, "running");
+  EXPECT_EQ(store.experiment(id)->status, RunStatus::running);
   EXPECT_FALSE(store.claim_next_run(4.0));
   store.finish_run_cancelled(running->run.id, 5.0);
-  EXPECT_EQ(store.experiment(id)->status, "cancelled");
+  EXPECT_EQ(store.experiment(id)->status, RunStatus::cancelled);
   EXPECT_EQ(store.cancel_experiment(id, 6.0).outcome, CancelOutcome::already_finished);
   EXPECT_EQ(store.cancel_experiment(id + 10, 6.0).outcome, CancelOutcome::not_found);
 }
@@ -234,7 +234,7 @@ TEST_F(StoreTest, RequeuesRunsLeftRunningAndDropsTheirPartialTraces) {
   EXPECT_EQ(recovered.requeued, 1);
   EXPECT_EQ(recovered.failed, 0);
   const auto again = store.run(run->run.id);
-  EXPECT_EQ(again->status, "queued");
+  EXPECT_EQ(again->status, RunStatus::queued);
   int traces = 0;
   store.for_each_trace(run->run.id, {}, [&](const TraceRowData&) { ++traces; });
   EXPECT_EQ(traces, 0);
@@ -258,7 +258,7 @@ TEST_F(StoreTest, ARunThatKeepsCrashingTheServerIsFailedAndItsExperimentGoesOn) 
   EXPECT_EQ(third.requeued, 0);
   EXPECT_EQ(third.failed, 1);
   const auto failed = store.run(poison);
-  EXPECT_EQ(failed->status, "failed");
+  EXPECT_EQ(failed->status, RunStatus::failed);
   EXPECT_EQ(failed->error,
             "crashed the server 3 times (it was running when the process died); not tried again");
   EXPECT_EQ(failed->attempts, 3);
@@ -266,7 +266,7 @@ TEST_F(StoreTest, ARunThatKeepsCrashingTheServerIsFailedAndItsExperimentGoesOn) 
   ASSERT_TRUE(next);
   EXPECT_NE(next->run.id, poison);
   store.finish_run_succeeded(next->run.id, output_with(2), 8.0);
-  EXPECT_EQ(store.experiment(id)->status, "failed");  // one run failed, none left
+  EXPECT_EQ(store.experiment(id)->status, RunStatus::failed);  // one run failed, none left
   // Nothing is left running: a later start changes nothing.
   const auto later = store.recover_abandoned_runs(3, 9.0);
   EXPECT_EQ(later.requeued + later.failed, 0);
@@ -284,7 +284,7 @@ TEST_F(StoreTest, ListsNewestFirstWithCursorAndStatusFilter) {
   ASSERT_EQ(next.size(), 3u);
   EXPECT_EQ(next[0].id, ids[2]);
   store.claim_next_run(9.0);
-  const auto running = store.list_experiments(10, std::nullopt, std::string("running"));
+  const auto running = store.list_experiments(10, std::nullopt, RunStatus::running);
   ASSERT_EQ(running.size(), 1u);
   EXPECT_EQ(running[0].id, ids[0]);
 }
