@@ -77,7 +77,7 @@ endif()
 option(ENDOSWARM_CONTRACT_TESTS "Run the HTTP suites again through Prism (tests/contract)" OFF)
 if(TARGET cli_tests AND ENDOSWARM_CONTRACT_TESTS)
   set(prism ${PROJECT_SOURCE_DIR}/tests/contract/node_modules/.bin/prism)
-  foreach(filter Serve.* Health.* Readme.* Cluster.Import* Cluster.TenThousand* Db.ABackup* Load.*
+  foreach(filter Serve.* Health.* Readme.* Cluster.Import* Cluster.ALargePlan* Db.ABackup* Load.*
                  ServeMetrics.*)
     string(REGEX REPLACE "\\.?\\*$" "" suite "${filter}")
     add_test(NAME contract.${suite} COMMAND cli_tests --gtest_filter=${filter})

@@ -424,14 +424,17 @@ std::int64_t imported_id(const std::string& err, const std::string& how) {
   return std::stoll(err.substr(at + how.size() + 12));
 }
 
-TEST(Cluster, TenThousandRunPlanImportsAsOneExperimentOnce) {
+// 10,000 runs (2,000 under the sanitizers, whose JSON parsing at -O0 would make
+// the test take many minutes; they check the same code paths).
+TEST(Cluster, ALargePlanImportsAsOneExperimentOnce) {
+  const int per_count = sanitized_build ? 400 : 2000, runs = 5 * per_count;
   TempDir dir;
   const auto plan = dir.file("plan.json"), out = dir.file("results");
   const auto planned = endoswarm({"plan", "--scenario", "world1", "--robots", "1-5", "--runs",
-                                  "2000", "--duration", "1", "--checkpoints", "1", "--seed", "9",
+                                  std::to_string(per_count), "--duration", "1", "--checkpoints", "1", "--seed", "9",
                                   "--out", plan});
   ASSERT_EQ(planned.status, 0) << planned.err;
-  ASSERT_EQ(planned.out.rfind("10000 runs", 0), 0u) << planned.out;
+  ASSERT_EQ(planned.out.rfind(std::to_string(runs) + " runs", 0), 0u) << planned.out;
   ProcessResult other_half;
   std::thread other([&] {
     other_half = endoswarm({"run", "--plan", plan, "--shard", "1/2", "--out", out});
@@ -453,15 +456,16 @@ TEST(Cluster, TenThousandRunPlanImportsAsOneExperimentOnce) {
   }
   const auto id = imported_id(r.err, "imported as");
   ASSERT_GT(id, 0) << r.err;
-  // About 2 KB per run: far more than one 1 MiB request holds.
-  const auto sent = r.err.find("sent 10000 runs in ");
+  // About 1.4 KB per run: many requests of at most 768 KiB (18 for 10,000 runs).
+  const std::string sent_line = "sent " + std::to_string(runs) + " runs in ";
+  const auto sent = r.err.find(sent_line);
   ASSERT_NE(sent, std::string::npos) << r.err;
-  EXPECT_GE(std::stoi(r.err.substr(sent + 19)), 10) << r.err;
+  EXPECT_GE(std::stoi(r.err.substr(sent + sent_line.size())), runs * 1000 / (768 * 1024)) << r.err;
 
   const auto imported = server.get("/api/experiments/" + std::to_string(id)).json();
   EXPECT_EQ(imported["status"], "succeeded");
-  EXPECT_EQ(imported["progress"]["runs_total"], 10000);
-  EXPECT_EQ(imported["progress"]["runs_succeeded"], 10000);
+  EXPECT_EQ(imported["progress"]["runs_total"], runs);
+  EXPECT_EQ(imported["progress"]["runs_succeeded"], runs);
   EXPECT_EQ(imported["config"]["plan_id"], json::parse(read_bytes(plan))["id"]);
   const auto collected = json::parse(r.out);
   ASSERT_EQ(collected["results"].size(), 5u);
@@ -481,7 +485,7 @@ TEST(Cluster, TenThousandRunPlanImportsAsOneExperimentOnce) {
       "/api/imports",
       json{{"plan_id", imported["config"]["plan_id"]},
            {"experiment", {{"scenario", "world1"}, {"robot_counts", {1, 2, 3, 4, 5}},
-                           {"runs_per_count", 2000}, {"duration_s", 1}, {"checkpoints_s", {1}},
+                           {"runs_per_count", per_count}, {"duration_s", 1}, {"checkpoints_s", {1}},
                            {"seed", 9}}}});
   EXPECT_EQ(reopened.status, 200) << reopened.body;
   EXPECT_EQ(reopened.location, "/api/experiments/" + std::to_string(id));
