@@ -10,6 +10,7 @@
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "service/experiment_config.hpp"
+#include "service/frames.hpp"
 
 namespace endoswarm::service {
 namespace {
@@ -36,15 +37,15 @@ class RecordingObserver final : public sim::RunObserver {
     return live_ ? live_->speed(configured) : configured;
   }
   // And a viewer's pause and steps.
-  sim::Hold hold(double t_s, const std::function<const nlohmann::json&()>& frame,
+  sim::Hold hold(double t_s, const std::function<const sim::Frame&()>& frame,
                  const std::atomic<bool>* cancel) override {
     return live_ ? live_->hold(t_s, frame, cancel) : sim::Hold::none;
   }
-  void on_world(const nlohmann::json& world) override {
-    world_json_ = world.dump();
+  void on_world(const sim::WorldView& world) override {
+    world_json_ = to_json(world).dump();
     if (live_) live_->on_world(world);
   }
-  void on_frame(const nlohmann::json& frame) override {
+  void on_frame(const sim::Frame& frame) override {
     if (live_) live_->on_frame(frame);
   }
   void on_event(const sim::Event& event) override {

@@ -9,6 +9,8 @@
 #include <limits>
 #include <utility>
 
+#include "service/frames.hpp"
+
 namespace endoswarm::service {
 
 namespace {
@@ -99,7 +101,7 @@ class ChannelObserver final : public sim::RunObserver {
             std::chrono::duration<double>(options.max_pause_s))),
         max_pause_s_(options.max_pause_s) {}
 
-  sim::Hold hold(double t_s, const std::function<const nlohmann::json&()>& frame,
+  sim::Hold hold(double t_s, const std::function<const sim::Frame&()>& frame,
                  const std::atomic<bool>* cancel) override {
     if (!channel_->paused.load(std::memory_order_relaxed)) return sim::Hold::none;
     const auto cancelled = [&] { return cancel && cancel->load(std::memory_order_relaxed); };
@@ -110,7 +112,7 @@ class ChannelObserver final : public sim::RunObserver {
       held_ = true;
       auto message = make_message(
           "paused", {{"run", channel_->run_id}, {"t_s", t_s}, {"max_pause_s", max_pause_s_}});
-      auto state = splice_message("frame", channel_->run_id, frame().dump());
+      auto state = splice_message("frame", channel_->run_id, frame_json_.update(frame()).dump());
       channel_->latest_frame = state;
       deliver_to_all(channel_->subscribers, [&](LiveSubscriber& subscriber) {
         subscriber.deliver_message(message);
@@ -151,15 +153,15 @@ class ChannelObserver final : public sim::RunObserver {
     return channel_->watchers.load(std::memory_order_relaxed) > 0;
   }
 
-  void on_world(const nlohmann::json& world) override {
-    auto message = splice_message("world", channel_->run_id, world.dump());
+  void on_world(const sim::WorldView& world) override {
+    auto message = splice_message("world", channel_->run_id, to_json(world).dump());
     std::lock_guard lock(channel_->mutex);
     channel_->world = message;
     deliver_to_all(channel_->subscribers,
                    [&](LiveSubscriber& subscriber) { subscriber.deliver_message(message); });
   }
 
-  void on_frame(const nlohmann::json& frame) override {
+  void on_frame(const sim::Frame& frame) override {
     const auto now = Clock::now();
     {
       std::lock_guard lock(channel_->mutex);
@@ -170,7 +172,7 @@ class ChannelObserver final : public sim::RunObserver {
       channel_->last_frame = now;
     }
     // Serialise outside the lock: the only costly step, done once for every viewer.
-    auto message = splice_message("frame", channel_->run_id, frame.dump());
+    auto message = splice_message("frame", channel_->run_id, frame_json_.update(frame).dump());
     std::lock_guard lock(channel_->mutex);
     channel_->latest_frame = message;
     deliver_to_all(channel_->subscribers, [&](LiveSubscriber& subscriber) {
@@ -220,6 +222,8 @@ class ChannelObserver final : public sim::RunObserver {
   // Worker-thread state: the viewers were told the run is held; the next frame is a step's.
   bool held_ = false;
   bool stepping_ = false;
+  // The run's frame document, rewritten in place for each frame sent.
+  FrameJson frame_json_;
 };
 
 bool is_finished_status(const nlohmann::json& state) {

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <thread>
 
 #include "endoswarm/controller/fsm.hpp"
@@ -27,98 +26,35 @@ long long ticks_for(double t_s, double tick_s) {
 
 using Controllers = std::vector<std::unique_ptr<controller::RobotController>>;
 
-// A live frame's numbers, rounded to what a viewer can see (1 mm, 1 mrad, 0.1 %
-// of battery, 1e-4 of a concentration): they print in a few digits instead of
-// 17, which halves a 1000-robot frame and its serialisation. Frames are a view;
-// results and traces keep full precision.
-double rounded(double value, double per_unit) {
-  return std::round(value * per_unit) / per_unit;
+// Fills a run's one Frame (frame.hpp) in place: the first call sizes its robots
+// and names its glands, later ones overwrite numbers, flags and behaviours, and
+// the free rubbish reuses its capacity. Nothing is rounded here: the wire
+// format is the service's (server/service/frames.cpp).
+void fill_frame(Frame& frame, const World& world, const Controllers& controllers,
+                const std::vector<std::string>& glands) {
+  if (frame.robots.size() != static_cast<std::size_t>(world.robot_count())) {
+    frame.robots.resize(static_cast<std::size_t>(world.robot_count()));
+    frame.glands = glands;
+  }
+  for (std::size_t i = 0; i < frame.robots.size(); ++i) {
+    const auto& r = world.robot(static_cast<int>(i));
+    const auto& s = controllers[i]->snapshot();
+    auto& robot = frame.robots[i];
+    robot.x_m = r.x_m;
+    robot.y_m = r.y_m;
+    robot.theta_rad = r.theta_rad;
+    robot.battery = r.battery_fraction;
+    robot.carrying = r.carrying;
+    robot.beacon = r.beacon_on;
+    robot.docked = r.docked;
+    robot.crashed = r.crashed || r.battery_empty;
+    robot.behaviour = s.active_fap;
+    robot.concentration = s.concentration;
+  }
+  frame.t_s = world.time_s();
+  frame.collected = world.collected();
+  world.free_rubbish(frame.rubbish);
 }
-
-// Builds live frames (the WebSocket frame format, docs/live.md) into one document
-// kept from frame to frame: the first frame allocates every robot's object, later
-// ones overwrite its numbers, flags and behaviour name in place. At 1000 robots a
-// frame built afresh was ~20 000 allocations (and as many frees) on the run's thread.
-class FrameBuilder {
- public:
-  FrameBuilder(const World& world, const std::vector<std::string>& glands) {
-    using nlohmann::json;
-    auto robots = json::array();
-    for (int i = 0; i < world.robot_count(); ++i) {
-      json hormones = json::object();
-      for (std::size_t g = 0; g < glands.size() && g < controller::max_glands; ++g)
-        hormones[glands[g]] = 0.0;
-      robots.push_back({{"id", i},
-                        {"x", 0.0},
-                        {"y", 0.0},
-                        {"theta", 0.0},
-                        {"carrying", false},
-                        {"beacon", false},
-                        {"battery", 0.0},
-                        {"behaviour", ""},
-                        {"hormones", std::move(hormones)},
-                        {"docked", false},
-                        {"crashed", false}});
-    }
-    frame_ = {{"t_s", 0.0},
-              {"collected", 0},
-              {"robots", std::move(robots)},
-              {"rubbish", json::array()}};
-    // Pointers to the values, stable from now on: nothing is added or removed.
-    for (auto& robot : frame_["robots"]) {
-      Slots slots{&robot["x"].get_ref<double&>(),
-                  &robot["y"].get_ref<double&>(),
-                  &robot["theta"].get_ref<double&>(),
-                  &robot["battery"].get_ref<double&>(),
-                  &robot["carrying"].get_ref<bool&>(),
-                  &robot["beacon"].get_ref<bool&>(),
-                  &robot["docked"].get_ref<bool&>(),
-                  &robot["crashed"].get_ref<bool&>(),
-                  &robot["behaviour"].get_ref<std::string&>(),
-                  {}};
-      auto& hormones = robot["hormones"];
-      for (std::size_t g = 0; g < glands.size() && g < controller::max_glands; ++g)
-        slots.hormones.push_back(&hormones[glands[g]].get_ref<double&>());
-      slots_.push_back(std::move(slots));
-    }
-  }
-
-  const nlohmann::json& build(const World& world, const Controllers& ctl) {
-    for (std::size_t i = 0; i < slots_.size(); ++i) {
-      const auto& r = world.robot(static_cast<int>(i));
-      const auto& s = ctl[i]->snapshot();
-      auto& slot = slots_[i];
-      *slot.x = rounded(r.x_m, 1e3);
-      *slot.y = rounded(r.y_m, 1e3);
-      *slot.theta = rounded(r.theta_rad, 1e3);
-      *slot.battery = rounded(r.battery_fraction, 1e3);
-      *slot.carrying = r.carrying;
-      *slot.beacon = r.beacon_on;
-      *slot.docked = r.docked;
-      *slot.crashed = r.crashed || r.battery_empty;
-      *slot.behaviour = controller::fap_name(s.active_fap);
-      for (std::size_t g = 0; g < slot.hormones.size(); ++g)
-        *slot.hormones[g] = rounded(s.concentration[g], 1e4);
-    }
-    frame_["t_s"] = world.time_s();
-    frame_["collected"] = world.collected();
-    auto rubbish = nlohmann::json::array();
-    for (const auto& p : world.free_rubbish())
-      rubbish.push_back({rounded(p[0], 1e3), rounded(p[1], 1e3)});
-    frame_["rubbish"] = std::move(rubbish);
-    return frame_;
-  }
-
- private:
-  struct Slots {
-    double *x, *y, *theta, *battery;
-    bool *carrying, *beacon, *docked, *crashed;
-    std::string* behaviour;
-    std::vector<double*> hormones;
-  };
-  nlohmann::json frame_;
-  std::vector<Slots> slots_;
-};
 
 TraceRow trace_row(const World& world, int i, const controller::Snapshot& s) {
   const auto& r = world.robot(i);
@@ -275,18 +211,18 @@ RunResult run(const RunConfig& config, RunObserver* observer, const std::atomic<
   double pace_speed = config.speed;
   auto pace_start = wall_start;
   long long pace_done = 0;
-  std::optional<FrameBuilder> frames;
-  const auto frame = [&]() -> const nlohmann::json& {
-    if (!frames) frames.emplace(world, result.gland_names);
-    return frames->build(world, controllers);
+  Frame live_frame;
+  const auto frame = [&]() -> const Frame& {
+    fill_frame(live_frame, world, controllers, result.gland_names);
+    return live_frame;
   };
   if (observer) {
-    auto w = world.world_json();
-    w["glands"] = result.gland_names;
-    observer->on_world(w);
+    auto view = world.view();
+    view.glands = result.gland_names;
+    observer->on_world(view);
   }
 
-  const std::function<const nlohmann::json&()> current_frame = frame;
+  const std::function<const Frame&()> current_frame = frame;
   long long tick = 0;
   for (; tick < total_ticks; ++tick) {
     // A viewer's pause holds the run here; a step lets this one tick through.

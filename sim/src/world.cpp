@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -272,9 +271,14 @@ int World::collected() const noexcept {
 
 std::vector<std::array<double, 2>> World::free_rubbish() const {
   std::vector<std::array<double, 2>> out;
+  free_rubbish(out);
+  return out;
+}
+
+void World::free_rubbish(std::vector<std::array<double, 2>>& out) const {
+  out.clear();
   for (const auto& p : impl_->state.pieces)
     if (p.state == PieceState::free) out.push_back({p.position.x, p.position.y});
-  return out;
 }
 
 void World::place_robot(int index, double x_m, double y_m, double theta_rad) {
@@ -313,43 +317,45 @@ void World::step_physics_only() {
   refresh_robots(impl_->state);
 }
 
-nlohmann::json World::world_json() const {
+WorldView World::view() const {
   const auto& sc = impl_->state.sc;
-  auto points = [](const std::vector<Vec2>& vs) {
-    auto a = nlohmann::json::array();
-    for (const auto v : vs) a.push_back({v.x, v.y});
-    return a;
+  const auto point = [](Vec2 v) { return Point{v.x, v.y}; };
+  const auto points = [&](const std::vector<Vec2>& vs) {
+    std::vector<Point> out;
+    out.reserve(vs.size());
+    for (const auto v : vs) out.push_back(point(v));
+    return out;
   };
-  auto obstacles = nlohmann::json::array();
+  WorldView view;
+  view.scenario = sc.name;
+  view.arena_width_m = sc.arena_width_m;
+  view.arena_height_m = sc.arena_height_m;
   for (const auto& o : sc.obstacles) {
     if (o.kind == Shape::Kind::circle)
-      obstacles.push_back(
-          {{"shape", "circle"}, {"center_m", {o.center.x, o.center.y}}, {"radius_m", o.radius_m}});
+      view.obstacles.push_back({.shape = ObstacleView::Shape::circle,
+                                .center_m = point(o.center),
+                                .radius_m = o.radius_m,
+                                .vertices_m = {}});
     else
-      obstacles.push_back({{"shape", "polygon"}, {"vertices_m", points(o.vertices)}});
+      view.obstacles.push_back(
+          {.shape = ObstacleView::Shape::polygon, .vertices_m = points(o.vertices)});
   }
-  auto bins = nlohmann::json::array();
   for (const auto& b : sc.bins) {
-    auto walls = nlohmann::json::array();
-    for (const auto& w : b.walls) walls.push_back(points(w.vertices));
-    bins.push_back({{"center_m", {b.center.x, b.center.y}},
-                    {"size_m", b.size_m},
-                    {"zone_min_m", {b.zone_min.x, b.zone_min.y}},
-                    {"zone_max_m", {b.zone_max.x, b.zone_max.y}},
-                    {"walls_m", walls}});
+    BinView bin{.center_m = point(b.center),
+                .size_m = b.size_m,
+                .zone_min_m = point(b.zone_min),
+                .zone_max_m = point(b.zone_max),
+                .walls_m = {}};
+    for (const auto& w : b.walls) bin.walls_m.push_back(points(w.vertices));
+    view.bins.push_back(std::move(bin));
   }
-  auto chargers = nlohmann::json::array();
   for (const auto& c : sc.chargers)
-    chargers.push_back({{"center_m", {c.center.x, c.center.y}}, {"radius_m", c.radius_m}});
-  return {{"scenario", sc.name},
-          {"arena", {{"width_m", sc.arena_width_m}, {"height_m", sc.arena_height_m}}},
-          {"obstacles", obstacles},
-          {"bin", bins.empty() ? nlohmann::json() : bins[0]},
-          {"bins", bins},
-          {"chargers", chargers},
-          {"rubbish", points(impl_->state.initial_rubbish)},
-          {"robots", robot_count()},
-          {"robot_size_m", {sc.robot.length_m, sc.robot.width_m}}};
+    view.chargers.push_back({.center_m = point(c.center), .radius_m = c.radius_m});
+  view.rubbish = points(impl_->state.initial_rubbish);
+  view.robots = robot_count();
+  view.robot_length_m = sc.robot.length_m;
+  view.robot_width_m = sc.robot.width_m;
+  return view;
 }
 
 }  // namespace endoswarm::sim

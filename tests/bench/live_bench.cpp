@@ -1,8 +1,9 @@
 // The live view's cost on the worker at 1000 robots (large1000): per frame, the
-// CPU time to build it in the simulator, to serialise it and hand it to the hub's
-// subscribers, and its size; and the CPU time of a tick without a frame. Every
-// tick builds a frame here (the hub's 20/s limit is lifted), so the numbers are
-// per frame. Thread CPU time, so a loaded machine inflates them less than wall time.
+// CPU time to build it in the simulator (the plain sim::Frame), to serialise it
+// in the hub's observer (rounding into the kept JSON document, then the text,
+// service/frames.cpp) and hand it to the hub's subscribers, and its size; and the CPU time of a
+// tick without a frame. Every tick builds a frame here (the hub's 20/s limit is lifted), so the
+// numbers are per frame. Thread CPU time, so a loaded machine inflates them less than wall time.
 //   build/release/tests/bench/bench_live
 #include <benchmark/benchmark.h>
 
@@ -50,8 +51,8 @@ class CostObserver final : public sim::RunObserver {
     asked_at_ = thread_cpu_s();
     return true;
   }
-  void on_world(const nlohmann::json& world) override { inner_->on_world(world); }
-  void on_frame(const nlohmann::json& frame) override {
+  void on_world(const sim::WorldView& world) override { inner_->on_world(world); }
+  void on_frame(const sim::Frame& frame) override {
     const double built = thread_cpu_s();
     build_s += built - asked_at_;
     inner_->on_frame(frame);

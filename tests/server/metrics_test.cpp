@@ -251,10 +251,10 @@ TEST(LiveMetrics, ViewersAndFramesSentAndDropped) {
     EXPECT_EQ(viewers(), 1);
     std::thread worker([&] {
       auto observer = hub->run_started(9, 1);
-      observer->on_world(nlohmann::json{{"robots", 0}});
-      nlohmann::json frame = {{"t_s", 0.0}, {"robots", nlohmann::json::array()}};
+      observer->on_world(sim::WorldView{});
+      sim::Frame frame;
       for (int i = 1; i <= frames_published; ++i) {
-        frame["t_s"] = 0.1 * i;
+        frame.t_s = 0.1 * i;
         observer->on_frame(frame);
       }
       hub->run_finished(9, 1, {{"status", "succeeded"}});

@@ -36,8 +36,8 @@ store::ClaimedRun claimed_world1_run(const json& changes = json::object()) {
 class CountingObserver final : public sim::RunObserver {
  public:
   bool frames_wanted() const override { return false; }
-  void on_world(const json&) override { ++worlds; }
-  void on_frame(const json&) override {}
+  void on_world(const sim::WorldView&) override { ++worlds; }
+  void on_frame(const sim::Frame&) override {}
   void on_event(const sim::Event&) override { ++events; }
   void on_progress(double fraction) override { last_progress = fraction; }
   int worlds = 0, events = 0;

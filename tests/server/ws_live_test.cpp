@@ -15,6 +15,7 @@
 
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
+#include "service/frames.hpp"
 #include "ws_test_support.hpp"
 #include "ws_viewer.hpp"
 
@@ -28,32 +29,38 @@ namespace net = boost::asio;
 namespace websocket = boost::beast::websocket;
 using Clock = std::chrono::steady_clock;
 
-nlohmann::json small_world() {
-  return {{"arena", {{"width_m", 10.0}, {"height_m", 8.0}}},
-          {"obstacles", nlohmann::json::array()},
-          {"bins", {{{"x", 1.0}, {"y", 1.0}, {"radius_m", 0.5}}}},
-          {"chargers", nlohmann::json::array()},
-          {"rubbish", {{2.0, 3.0}, {4.0, 5.0}}},
-          {"robots", 2},
-          {"glands", {"boredom", "hunger"}}};
+sim::WorldView small_world() {
+  sim::WorldView world;
+  world.arena_width_m = 10.0;
+  world.arena_height_m = 8.0;
+  world.bins.push_back({});
+  world.bins[0].center_m = {1.0, 1.0};
+  world.bins[0].size_m = 0.5;
+  world.rubbish = {{2.0, 3.0}, {4.0, 5.0}};
+  world.robots = 2;
+  world.glands = {"boredom", "hunger"};
+  return world;
 }
 
 // A frame of `robots` robots at simulated time t_s.
-nlohmann::json frame_at(double t_s, int robots) {
-  nlohmann::json list = nlohmann::json::array();
+sim::Frame frame_at(double t_s, int robots) {
+  sim::Frame frame;
+  frame.t_s = t_s;
+  frame.collected = static_cast<int>(t_s);
+  frame.glands = {"boredom", "hunger"};
   for (int id = 0; id < robots; ++id) {
-    list.push_back({{"id", id},
-                    {"x", 1.0 + 0.01 * id + t_s},
-                    {"y", 2.0},
-                    {"theta", 0.5},
-                    {"carrying", false},
-                    {"beacon", id % 2 == 0},
-                    {"battery", 0.9},
-                    {"behaviour", "wander"},
-                    {"hormones", {{"boredom", 0.25}, {"hunger", 0.5}}},
-                    {"crashed", false}});
+    sim::RobotFrame robot;
+    robot.x_m = 1.0 + 0.01 * id + t_s;
+    robot.y_m = 2.0;
+    robot.theta_rad = 0.5;
+    robot.beacon = id % 2 == 0;
+    robot.battery = 0.9;
+    robot.behaviour = controller::Fap::none;
+    robot.concentration[0] = 0.25;
+    robot.concentration[1] = 0.5;
+    frame.robots.push_back(robot);
   }
-  return {{"t_s", t_s}, {"collected", static_cast<int>(t_s)}, {"robots", list}};
+  return frame;
 }
 
 LiveHubOptions fast_hub_options() {
@@ -147,13 +154,14 @@ TEST(LiveWebSocket, ClientThatNeverReadsDoesNotDelayTheWorker) {
   // -O0 under the sanitizers, so that a call's own work stays small beside the
   // waits it must not do.
   constexpr int frame_count = 300;
-  std::vector<nlohmann::json> frames;
+  std::vector<sim::Frame> frames;
   for (int i = 1; i <= frame_count; ++i) frames.push_back(frame_at(0.1 * i, 8));
   // What on_frame must do once per frame, timed on its own: serialising one.
   std::vector<double> serialise_s;
+  FrameJson frame_json;
   for (int i = 0; i < 9; ++i) {
     const auto before = Clock::now();
-    const auto text = frames[i].dump();
+    const auto text = frame_json.update(frames[i]).dump();
     serialise_s.push_back(std::chrono::duration<double>(Clock::now() - before).count());
   }
 

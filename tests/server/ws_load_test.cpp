@@ -38,10 +38,10 @@ class TimedObserver final : public sim::RunObserver {
   explicit TimedObserver(std::unique_ptr<sim::RunObserver> inner) : inner_(std::move(inner)) {}
   double frame_interval_s() const override { return inner_->frame_interval_s(); }
   bool frames_wanted() const override { return inner_->frames_wanted(); }
-  void on_world(const nlohmann::json& world) override {
+  void on_world(const sim::WorldView& world) override {
     timed([&] { inner_->on_world(world); });
   }
-  void on_frame(const nlohmann::json& frame) override {
+  void on_frame(const sim::Frame& frame) override {
     timed([&] { inner_->on_frame(frame); });
   }
   void on_event(const sim::Event& event) override {

@@ -231,14 +231,15 @@ TEST(Run, CancelStopsBetweenTicks) {
 class CountingObserver : public RunObserver {
  public:
   double frame_interval_s() const override { return 0.0; }  // a frame every tick
-  void on_world(const nlohmann::json& w) override { world = w; }
-  void on_frame(const nlohmann::json& f) override {
+  void on_world(const WorldView& w) override { world = w; }
+  void on_frame(const Frame& f) override {
     ++frames;
     last_frame = f;
   }
   void on_event(const Event&) override { ++events; }
   void on_progress(double f) override { progress = f; }
-  nlohmann::json world, last_frame;
+  WorldView world;
+  Frame last_frame;
   int frames = 0, events = 0;
   double progress = 0;
 };
@@ -246,19 +247,70 @@ class CountingObserver : public RunObserver {
 TEST(Run, ObserverGetsWorldFramesEventsAndProgress) {
   CountingObserver o;
   const auto r = run(world1_config(2, 10, 3), &o);
-  EXPECT_EQ(o.world["robots"], 2);
-  EXPECT_EQ(o.world["rubbish"].size(), 20u);
-  EXPECT_EQ(o.world["chargers"].size(), 3u);
-  EXPECT_FALSE(o.world["glands"].empty());
+  EXPECT_EQ(o.world.robots, 2);
+  EXPECT_EQ(o.world.rubbish.size(), 20u);
+  EXPECT_EQ(o.world.chargers.size(), 3u);
+  EXPECT_FALSE(o.world.glands.empty());
   EXPECT_EQ(o.frames, 101);  // every tick, and a last one
   EXPECT_EQ(o.events, static_cast<int>(r.events.size()));
   EXPECT_DOUBLE_EQ(o.progress, 1.0);
-  ASSERT_EQ(o.last_frame["robots"].size(), 2u);
-  const auto& robot = o.last_frame["robots"][0];
-  for (const char* key : {"id", "x", "y", "theta", "carrying", "beacon", "battery", "behaviour",
-                          "hormones", "crashed"})
-    EXPECT_TRUE(robot.contains(key)) << key;
-  EXPECT_DOUBLE_EQ(o.last_frame["t_s"].get<double>(), 10.0);
+  ASSERT_EQ(o.last_frame.robots.size(), 2u);
+  // The frame's fields are plain data; their JSON names are the service's
+  // (tests/server/frames_test.cpp).
+  EXPECT_EQ(o.last_frame.glands, o.world.glands);
+  EXPECT_DOUBLE_EQ(o.last_frame.t_s, 10.0);
+}
+
+// Watches a world1 run with a frame every tick and keeps, for each frame, what
+// the world says at that moment.
+class WorldCheckingObserver : public RunObserver {
+ public:
+  double frame_interval_s() const override { return 0.0; }
+  void on_world(const WorldView& w) override { world = w; }
+  void on_frame(const Frame& f) override { frames.push_back(f); }
+  void on_event(const Event&) override {}
+  void on_progress(double) override {}
+  WorldView world;
+  std::vector<Frame> frames;
+};
+
+TEST(Run, FramesCarryTheWorldsNumbersUnrounded) {
+  // The same run twice (seeded, so the same ticks): once observed, once stepped
+  // by hand on a World to read its exact state at the end.
+  auto config = world1_config(3, 5, 7);
+  WorldCheckingObserver o;
+  const auto r = run(config, &o);
+  ASSERT_FALSE(o.frames.empty());
+  const Frame& last = o.frames.back();
+  EXPECT_DOUBLE_EQ(last.t_s, r.simulated_s);
+  EXPECT_EQ(last.collected, r.metrics()["collected"].get<int>());
+
+  World world(config.scenario, config.robots, config.seed);
+  EXPECT_EQ(o.world.rubbish, world.free_rubbish()) << "the initial rubbish, at full precision";
+  EXPECT_EQ(o.world.robots, 3);
+  EXPECT_EQ(o.world.scenario, "world1");
+
+  // The final frame's numbers are the trace's last sample's, bit for bit (the
+  // trace is full precision), none of them rounded to the wire's 1 mm.
+  config.trace_interval_s = config.duration_s;
+  const auto traced = run(config);
+  ASSERT_FALSE(traced.trace.empty());
+  bool any_unrounded = false;
+  for (int i = 0; i < config.robots; ++i) {
+    const auto& row = traced.trace[traced.trace.size() - config.robots + i];
+    const auto& robot = last.robots[i];
+    EXPECT_EQ(robot.x_m, row.x_m);
+    EXPECT_EQ(robot.y_m, row.y_m);
+    EXPECT_EQ(robot.theta_rad, row.theta_rad);
+    EXPECT_EQ(robot.battery, row.battery);
+    EXPECT_EQ(robot.carrying, row.carrying);
+    EXPECT_EQ(robot.beacon, row.beacon);
+    EXPECT_EQ(robot.behaviour, row.behaviour);
+    for (std::size_t g = 0; g < last.glands.size(); ++g)
+      EXPECT_EQ(robot.concentration[g], row.concentration[g]);
+    any_unrounded = any_unrounded || robot.x_m != std::round(robot.x_m * 1e3) / 1e3;
+  }
+  EXPECT_TRUE(any_unrounded);
 }
 
 TEST(Run, SpeedPacesTheLoop) {

@@ -15,6 +15,7 @@
 
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/problems.hpp"
+#include "endoswarm/sim/frame.hpp"
 
 namespace endoswarm::controller {
 struct Params;
@@ -137,9 +138,10 @@ class RunObserver {
   /// answers false while nobody watches, so unwatched runs build no frames).
   virtual bool frames_wanted() const { return true; }
   /// The world, once, before the first tick (geometry, rubbish, robot count, glands).
-  virtual void on_world(const nlohmann::json& world) = 0;
-  /// A frame as a JSON object (t_s, collected, robots[...]).
-  virtual void on_frame(const nlohmann::json& frame) = 0;
+  virtual void on_world(const WorldView& world) = 0;
+  /// The run now (time, collected, every robot, free rubbish), at full
+  /// precision; valid only during the call (the run overwrites it for the next).
+  virtual void on_frame(const Frame& frame) = 0;
   virtual void on_event(const Event& event) = 0;
   /// Fraction of the duration simulated, [0, 1].
   virtual void on_progress(double fraction) = 0;
@@ -151,9 +153,10 @@ class RunObserver {
   /// Asked before every tick: while a live viewer holds the run paused
   /// (docs/live.md, pause/step) it returns only when the run may go on, or to
   /// let one tick through (step: that tick's frame is sent at once). `frame`
-  /// builds the current frame, `t_s` is the simulated time reached; `cancel`
-  /// ends the wait too. The results never depend on it.
-  virtual Hold hold(double t_s, const std::function<const nlohmann::json&()>& frame,
+  /// builds the current frame (valid until the run goes on), `t_s` is the
+  /// simulated time reached; `cancel` ends the wait too. The results never
+  /// depend on it.
+  virtual Hold hold(double t_s, const std::function<const Frame&()>& frame,
                     const std::atomic<bool>* cancel) {
     (void)t_s;
     (void)frame;

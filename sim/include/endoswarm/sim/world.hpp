@@ -8,11 +8,11 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <nlohmann/json_fwd.hpp>
 #include <span>
 #include <vector>
 
 #include "endoswarm/controller/interface.hpp"
+#include "endoswarm/sim/frame.hpp"
 #include "endoswarm/sim/run.hpp"
 
 namespace endoswarm::sim {
@@ -63,6 +63,8 @@ class World {
   int collected() const noexcept;
   /// Free rubbish on the floor as [x, y] metres, in piece order.
   std::vector<std::array<double, 2>> free_rubbish() const;
+  /// The same into `out` (cleared first; its capacity is reused).
+  void free_rubbish(std::vector<std::array<double, 2>>& out) const;
 
   /// Tests: moves a robot to a pose (metres, radians), at rest.
   void place_robot(int index, double x_m, double y_m, double theta_rad);
@@ -84,8 +86,9 @@ class World {
   /// physics share of a run; never an input to the simulation).
   double physics_wall_s() const noexcept;
 
-  /// The world geometry and initial rubbish as the observer's world JSON (without glands).
-  nlohmann::json world_json() const;
+  /// The world geometry, initial rubbish and robots as the observer's view
+  /// (without glands: the controllers know them).
+  WorldView view() const;
 
  private:
   struct Impl;
