@@ -1,9 +1,10 @@
 // The live view's cost on the worker at 1000 robots (large1000): per frame, the
 // CPU time to build it in the simulator (the plain sim::Frame), to serialise it
 // in the hub's observer (rounding into the kept JSON document, then the text,
-// service/frames.cpp) and hand it to the hub's subscribers, and its size; and the CPU time of a
-// tick without a frame. Every tick builds a frame here (the hub's 20/s limit is lifted), so the
-// numbers are per frame. Thread CPU time, so a loaded machine inflates them less than wall time.
+// service/frames.cpp) and hand it to the hub's subscribers, and its size; and
+// the CPU time of a tick without a frame. Every tick builds a frame here (the
+// hub's 20/s limit is lifted), so the numbers are per frame. Thread CPU time, so
+// a loaded machine inflates them less than wall time.
 //   build/release/tests/bench/bench_live
 #include <benchmark/benchmark.h>
 
