@@ -190,7 +190,11 @@ constexpr double frames_per_s = 20.0;
 void expect_every_reader_served(const Measured& watched) {
   EXPECT_GE(watched.fewest_frames, 0.5 * frames_per_s * watched.wall_s)
       << "a viewer got " << watched.fewest_frames << " frames in " << watched.wall_s << " s";
-  EXPECT_LE(double(watched.frames) / viewer_count / watched.wall_s, 1.05 * frames_per_s);
+  // At most one frame per interval, plus the first (sent at once) and the
+  // final state (sent when the run ends): 20 T + 2 frames in T seconds. A bound
+  // on the rate alone fails a short run on those two (6 frames in 0.28 s).
+  EXPECT_LE(double(watched.frames) / viewer_count, frames_per_s * watched.wall_s + 2.0)
+      << "frames per viewer in " << watched.wall_s << " s";
 }
 
 // A paced run's wall time is set by its speed; its viewers must not make it late.
