@@ -177,7 +177,10 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
     by_index[index].push_back(name);
     collected.wall_s += r["wall_s"].get<double>();
     SweepRun& run = collected.runs[index];
-    run = {plan.runs[index].robots, plan.runs[index].repetition, plan.runs[index].seed, {},
+    run = {plan.runs[index].robots,
+           plan.runs[index].repetition,
+           plan.runs[index].seed,
+           {},
            r["metrics"]["crashes"].get<int>()};
     for (const auto& c : r["checkpoints"])
       run.checkpoints.push_back({c["t_s"].get<double>(), c["collected"].get<int>(),

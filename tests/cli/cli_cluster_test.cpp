@@ -240,8 +240,8 @@ TEST(Cluster, TheResubmitLineOfTracedResultsAsksForTheSameFiles) {
   TempDir dir;
   const auto out = dir.file("results");
   const auto plan = dir.file("plan.json");
-  ASSERT_EQ(endoswarm({"plan", "--scenario", "world1", "--robots", "1", "--runs", "2",
-                       "--duration", "5", "--seed", "3", "--out", plan})
+  ASSERT_EQ(endoswarm({"plan", "--scenario", "world1", "--robots", "1", "--runs", "2", "--duration",
+                       "5", "--seed", "3", "--out", plan})
                 .status,
             0);
   const auto ran =
@@ -252,12 +252,12 @@ TEST(Cluster, TheResubmitLineOfTracedResultsAsksForTheSameFiles) {
   const auto j = endoswarm({"collect", "--plan", plan, out, "--json"});
   EXPECT_EQ(j.status, 2);
   EXPECT_EQ(json::parse(j.out)["resubmit"],
-            "ENDOSWARM_RUN_ARGS='--trace --events' sbatch --array=0-0 sweep.sbatch " + plan +
-                " " + out + " 1");
+            "ENDOSWARM_RUN_ARGS='--trace --events' sbatch --array=0-0 sweep.sbatch " + plan + " " +
+                out + " 1");
   fs::remove(out + "/run-0.events.csv");
-  EXPECT_EQ(json::parse(endoswarm({"collect", "--plan", plan, out, "--json"}).out)["resubmit"],
-            "ENDOSWARM_RUN_ARGS=--trace sbatch --array=0-0 sweep.sbatch " + plan + " " + out +
-                " 1");
+  EXPECT_EQ(
+      json::parse(endoswarm({"collect", "--plan", plan, out, "--json"}).out)["resubmit"],
+      "ENDOSWARM_RUN_ARGS=--trace sbatch --array=0-0 sweep.sbatch " + plan + " " + out + " 1");
 }
 
 TEST(Cluster, BadIndicesPlansAndFlagsExit2) {
@@ -431,8 +431,8 @@ TEST(Cluster, ALargePlanImportsAsOneExperimentOnce) {
   TempDir dir;
   const auto plan = dir.file("plan.json"), out = dir.file("results");
   const auto planned = endoswarm({"plan", "--scenario", "world1", "--robots", "1-5", "--runs",
-                                  std::to_string(per_count), "--duration", "1", "--checkpoints", "1", "--seed", "9",
-                                  "--out", plan});
+                                  std::to_string(per_count), "--duration", "1", "--checkpoints",
+                                  "1", "--seed", "9", "--out", plan});
   ASSERT_EQ(planned.status, 0) << planned.err;
   ASSERT_EQ(planned.out.rfind(std::to_string(runs) + " runs", 0), 0u) << planned.out;
   ProcessResult other_half;
@@ -481,12 +481,14 @@ TEST(Cluster, ALargePlanImportsAsOneExperimentOnce) {
   ASSERT_EQ(again.status, 0) << again.err;
   EXPECT_EQ(imported_id(again.err, "already imported as"), id) << again.err;
   EXPECT_EQ(experiment_count(server), 1u);
-  const auto reopened = server.post(
-      "/api/imports",
-      json{{"plan_id", imported["config"]["plan_id"]},
-           {"experiment", {{"scenario", "world1"}, {"robot_counts", {1, 2, 3, 4, 5}},
-                           {"runs_per_count", per_count}, {"duration_s", 1}, {"checkpoints_s", {1}},
-                           {"seed", 9}}}});
+  const auto reopened = server.post("/api/imports", json{{"plan_id", imported["config"]["plan_id"]},
+                                                         {"experiment",
+                                                          {{"scenario", "world1"},
+                                                           {"robot_counts", {1, 2, 3, 4, 5}},
+                                                           {"runs_per_count", per_count},
+                                                           {"duration_s", 1},
+                                                           {"checkpoints_s", {1}},
+                                                           {"seed", 9}}}});
   EXPECT_EQ(reopened.status, 200) << reopened.body;
   EXPECT_EQ(reopened.location, "/api/experiments/" + std::to_string(id));
   EXPECT_EQ(experiment_count(server), 1u);
@@ -566,8 +568,8 @@ TEST(Cluster, ImportCarriesEventsTracesAndACustomScenario) {
   EXPECT_EQ(gone.status, 404) << gone.body;
   // Not the document's shape at all: straight to the server (a contract proxy
   // would answer it itself).
-  const auto unknown = http_request(server.server_port(), "POST", session,
-                                                     json{{"rows", 1}}.dump());
+  const auto unknown =
+      http_request(server.server_port(), "POST", session, json{{"rows", 1}}.dump());
   EXPECT_EQ(unknown.status, 422) << unknown.body;
   EXPECT_EQ(experiment_count(server), 1u);
 }
