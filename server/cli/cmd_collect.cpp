@@ -87,6 +87,16 @@ std::string shell_word(const std::string& word) {
   return quoted + "'";
 }
 
+// The plan indices of the runs in o.dir without a run-I<suffix> file.
+std::vector<std::size_t> runs_without(std::size_t runs, const CollectOptions& o,
+                                      const std::string& suffix) {
+  std::vector<std::size_t> without;
+  for (std::size_t i = 0; i < runs; ++i)
+    if (!std::filesystem::is_regular_file(std::filesystem::path(o.dir) / run_file_name(i, suffix)))
+      without.push_back(i);
+  return without;
+}
+
 // The Slurm submission that runs exactly `missing` (docker/slurm/sweep.sbatch
 // runs the list's entries, spread over the array's tasks). When the results
 // present carry traces or events, the line passes sweep.sbatch the same
@@ -95,10 +105,7 @@ std::string shell_word(const std::string& word) {
 std::string resubmit_line(const std::vector<std::size_t>& missing, std::size_t runs,
                           const CollectOptions& o) {
   const auto any_has = [&](const std::string& suffix) {
-    for (std::size_t i = 0; i < runs; ++i)
-      if (std::filesystem::is_regular_file(std::filesystem::path(o.dir) / run_file_name(i, suffix)))
-        return true;
-    return false;
+    return runs_without(runs, o, suffix).size() < runs;
   };
   std::string run_args;
   if (any_has(".trace.csv")) run_args = "--trace";
@@ -262,10 +269,7 @@ std::string read_text(const std::filesystem::path& path) {
 
 // Which of a run's CSVs go along: all runs have them, or none (else exit 2).
 bool all_or_none(const Plan& plan, const CollectOptions& o, const std::string& suffix) {
-  std::vector<std::size_t> without;
-  for (std::size_t i = 0; i < plan.runs.size(); ++i)
-    if (!std::filesystem::is_regular_file(std::filesystem::path(o.dir) / run_file_name(i, suffix)))
-      without.push_back(i);
+  const auto without = runs_without(plan.runs.size(), o, suffix);
   if (without.empty()) return true;
   if (without.size() == plan.runs.size()) return false;
   throw UsageError("--into: " + std::to_string(plan.runs.size() - without.size()) + " of " +

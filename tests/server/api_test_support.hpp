@@ -8,9 +8,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -42,6 +45,17 @@ class AnotherConnection {
  private:
   sqlite3* db_ = nullptr;
 };
+
+/// The value of the sample written exactly as `series` (name{labels}) in a
+/// Prometheus text exposition, or nullopt.
+inline std::optional<double> sample(const std::string& text, const std::string& series) {
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    if (line.size() > series.size() && line.compare(0, series.size(), series) == 0 &&
+        line[series.size()] == ' ')
+      return std::strtod(line.c_str() + series.size() + 1, nullptr);
+  return std::nullopt;
+}
 
 /// The JSON pointers a problem+json body's `errors` list names, in order.
 inline std::vector<std::string> error_paths(const nlohmann::json& problem) {

@@ -19,16 +19,7 @@ namespace {
 
 using testing::LiveTestClient;
 using testing::LiveTestServer;
-
-// The value of the sample written exactly as `series` (name{labels}), or nullopt.
-std::optional<double> sample(const std::string& text, const std::string& series) {
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);)
-    if (line.size() > series.size() && line.compare(0, series.size(), series) == 0 &&
-        line[series.size()] == ' ')
-      return std::strtod(line.c_str() + series.size() + 1, nullptr);
-  return std::nullopt;
-}
+using testing::sample;
 
 std::shared_ptr<Metrics> shared_metrics() {
   return std::make_shared<Metrics>();

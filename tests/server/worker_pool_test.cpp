@@ -229,13 +229,8 @@ TEST_F(WorkerPoolTest, AnOutcomeTheStoreRefusesIsRetriedUntilTheRunEndsFailedWit
   EXPECT_EQ(pool.unrecorded().cause, "database is locked");
   EXPECT_GE(pool.store_failures(), 2u);
   // Each refused write is counted in the scrape too, as many as the pool saw.
-  const auto failures_scraped = [&] {
-    const std::string text = metrics->scrape(store);
-    const std::string series = "endoswarm_store_write_failures_total ";
-    const auto at = text.find("\n" + series);
-    return at == std::string::npos ? -1.0 : std::stod(text.substr(at + 1 + series.size()));
-  };
-  EXPECT_GE(failures_scraped(), 2.0);
+  EXPECT_GE(sample(metrics->scrape(store), "endoswarm_store_write_failures_total").value_or(-1),
+            2.0);
   const auto [stuck_status, stuck] = health();
   EXPECT_EQ(stuck_status, 503);
   // Unhealthy: the lock is also a write failure (degraded when that is all).
