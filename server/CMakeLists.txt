@@ -11,11 +11,12 @@ file(GLOB migration_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/migrations/*.s
 if(store_sources)
   add_library(endoswarm_store STATIC ${store_sources})
   add_library(endoswarm::store ALIAS endoswarm_store)
-  target_include_directories(endoswarm_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                             PRIVATE ${PROJECT_SOURCE_DIR}/controller/include)
+  # The store knows rows, not simulation types: of the rest of the tree it sees
+  # only the shared headers (endoswarm::core, for its embedded migrations).
+  target_include_directories(endoswarm_store PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(endoswarm_store
     PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json
-    PRIVATE endoswarm::options)
+    PRIVATE endoswarm::core endoswarm::options)
   endoswarm_embed(endoswarm_store NAMESPACE endoswarm::store::data FILES ${migration_files})
   endoswarm_build_speed(endoswarm_store PCH <nlohmann/json.hpp> <sqlite3.h> <vector> <string>)
 endif()

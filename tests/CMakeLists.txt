@@ -2,7 +2,7 @@
 # ENDOSWARM_TEST_SUITES names the suites to build (by folder); the tsan preset
 # builds only those with threads. A suite whose folder holds no tests is a
 # configure error, never a silent drop.
-set(ENDOSWARM_TEST_SUITES "controller;sim;store;server;cli" CACHE STRING
+set(ENDOSWARM_TEST_SUITES "core;controller;sim;store;server;cli" CACHE STRING
     "Test suites to build, by folder under tests/")
 
 function(endoswarm_test_suite name)
@@ -26,6 +26,7 @@ function(endoswarm_test_suite name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_DIR})
 endfunction()
 
+endoswarm_test_suite(core_tests DIR core LIBS endoswarm::core)
 endoswarm_test_suite(controller_tests DIR controller LIBS endoswarm::controller Eigen3::Eigen)
 # It replaces the global operator new and delete: that must be a translation
 # unit of its own, or GCC inlines the replacements into the other tests.

@@ -7,8 +7,9 @@
 #include <limits>
 #include <set>
 
-#include "endoswarm/controller/json_depth.hpp"
-#include "endoswarm/embedded.hpp"
+#include "endoswarm/core/embedded.hpp"
+#include "endoswarm/core/json_depth.hpp"
+#include "endoswarm/core/json_reader.hpp"
 
 ENDOSWARM_DECLARE_EMBEDDED(endoswarm::controller::data)
 
@@ -23,28 +24,15 @@ std::string type_name(const json& value) {
   return value.type_name();
 }
 
-// Collects problems while reading fields of a JSON document.
-class Reader {
+// The one JSON reader (endoswarm/core/json_reader.hpp) with what a parameter
+// file needs besides: fields that are required unless said otherwise, read
+// with a fallback, and matrices of weights.
+class Reader : public JsonReader {
  public:
-  std::vector<Problem> problems;
-
-  void problem(std::string path, std::string message) {
-    problems.push_back({std::move(path), std::move(message)});
-  }
-
-  // The object at `path`, or nullptr (with a problem) when absent or not an object.
-  const json* object(const json& parent, const std::string& path, const char* key) {
-    const std::string field = path + "/" + key;
-    auto it = parent.find(key);
-    if (it == parent.end()) {
-      problem(field, "is missing (an object is required)");
-      return nullptr;
-    }
-    if (!it->is_object()) {
-      problem(field, "must be an object, not " + type_name(*it));
-      return nullptr;
-    }
-    return &*it;
+  // The object at `path/key`, or nullptr (with a problem) when absent or not an object.
+  const json* required_object(const json& parent, const std::string& path, const char* key) {
+    if (!required(parent, path, key)) return nullptr;
+    return object_field(parent, path, key);
   }
 
   // Reports keys of `object` that are not in `known` (catches typos).
@@ -53,80 +41,47 @@ class Reader {
     for (auto it = object.begin(); it != object.end(); ++it) {
       bool found = false;
       for (const char* k : known) found = found || it.key() == k;
-      if (!found) problem(path + "/" + it.key(), "is not a known field");
+      if (!found) unknown(path, it.key());
     }
   }
 
+  // A required number in [min, max]; `what`, when given, leads its problem.
   double number(const json& parent, const std::string& path, const char* key, double min,
                 double max, double fallback = 0.0, const std::string& what = {}) {
-    const std::string field = path + "/" + key;
-    auto it = parent.find(key);
-    if (it == parent.end()) {
-      problem(field, "is missing (a number is required)");
+    if (!required(parent, path, key)) return fallback;
+    const auto value = number_value(parent.at(key), path + "/" + key, min, max);
+    if (!value) {
+      if (!what.empty()) problems.back().message = what + ": " + problems.back().message;
       return fallback;
     }
-    if (!it->is_number()) {
-      problem(field, "must be a number, not " + type_name(*it));
-      return fallback;
-    }
-    const double value = it->get<double>();
-    if (!std::isfinite(value) || value < min || value > max) {
-      std::string range = "must be in [" + format(min) + ", " + format(max) + "]";
-      if (max == infinity) range = "must be >= " + format(min);
-      problem(field, (what.empty() ? "" : what + ": ") + range + ", got " + format(value));
-      return fallback;
-    }
-    return value;
+    return *value;
   }
 
+  // A required whole number in [min, max]; 0 on a problem.
   std::size_t count(const json& parent, const std::string& path, const char* key, std::size_t min,
                     std::size_t max) {
-    const std::string field = path + "/" + key;
-    auto it = parent.find(key);
-    if (it == parent.end()) {
-      problem(field, "is missing (an integer is required)");
-      return 0;
-    }
-    if (!it->is_number_integer()) {
-      problem(field, "must be an integer, not " + type_name(*it));
-      return 0;
-    }
-    const auto value = it->get<std::int64_t>();
-    if (value < static_cast<std::int64_t>(min) || value > static_cast<std::int64_t>(max)) {
-      problem(field, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " +
-                         std::to_string(value));
-      return 0;
-    }
-    return static_cast<std::size_t>(value);
+    if (!required(parent, path, key)) return 0;
+    const auto value =
+        integer_value(parent.at(key), path + "/" + key, std::int64_t(min), std::int64_t(max));
+    return value ? static_cast<std::size_t>(*value) : 0;
   }
 
-  std::string string(const json& parent, const std::string& path, const char* key) {
-    const std::string field = path + "/" + key;
-    auto it = parent.find(key);
-    if (it == parent.end()) {
-      problem(field, "is missing (a string is required)");
-      return {};
-    }
-    if (!it->is_string()) {
-      problem(field, "must be a string, not " + type_name(*it));
-      return {};
-    }
-    return it->get<std::string>();
+  // A required string; empty on a problem.
+  std::string required_string(const json& parent, const std::string& path, const char* key) {
+    if (!required(parent, path, key)) return {};
+    return string(parent, path, key).value_or(std::string{});
   }
 
   // A rows x cols matrix of finite numbers, row-major; empty on any problem.
   std::vector<double> matrix(const json& parent, const std::string& path, const char* key,
                              std::size_t rows, std::size_t cols) {
     const std::string field = path + "/" + key;
+    if (!required(parent, path, key)) return {};
     auto it = parent.find(key);
-    if (it == parent.end()) {
-      problem(field, "is missing (a " + shape(rows, cols) + " array of rows is required)");
-      return {};
-    }
     if (!it->is_array() || it->size() != rows) {
-      problem(field, "must be an array of " + std::to_string(rows) + " rows (shape " +
-                         shape(rows, cols) + "), got " +
-                         (it->is_array() ? std::to_string(it->size()) + " rows" : type_name(*it)));
+      fail(field, "must be an array of " + std::to_string(rows) + " rows (shape " +
+                      shape(rows, cols) + "), got " +
+                      (it->is_array() ? std::to_string(it->size()) + " rows" : type_name(*it)));
       return {};
     }
     std::vector<double> values;
@@ -136,16 +91,16 @@ class Reader {
       const json& row = (*it)[r];
       const std::string row_path = field + "/" + std::to_string(r);
       if (!row.is_array() || row.size() != cols) {
-        problem(row_path,
-                "must be an array of " + std::to_string(cols) + " numbers (shape " +
-                    shape(rows, cols) + "), got " +
-                    (row.is_array() ? std::to_string(row.size()) + " values" : type_name(row)));
+        fail(row_path,
+             "must be an array of " + std::to_string(cols) + " numbers (shape " +
+                 shape(rows, cols) + "), got " +
+                 (row.is_array() ? std::to_string(row.size()) + " values" : type_name(row)));
         ok = false;
         continue;
       }
       for (std::size_t c = 0; c < cols; ++c) {
         if (!row[c].is_number() || !std::isfinite(row[c].get<double>())) {
-          problem(row_path + "/" + std::to_string(c), "must be a finite number");
+          fail(row_path + "/" + std::to_string(c), "must be a finite number");
           ok = false;
           continue;
         }
@@ -156,12 +111,6 @@ class Reader {
     return values;
   }
 
-  static std::string format(double value) {
-    if (std::abs(value) < 1e15 && value == std::floor(value))
-      return std::to_string(static_cast<long long>(value));
-    json j = value;
-    return j.dump();
-  }
   static std::string shape(std::size_t rows, std::size_t cols) {
     return std::to_string(rows) + "x" + std::to_string(cols);
   }
@@ -315,7 +264,7 @@ void read_fields(Reader& r, const json& object, const std::string& path,
     for (auto it = object.begin(); it != object.end(); ++it) {
       bool known = false;
       for (const auto& field : fields) known = known || it.key() == field.key;
-      if (!known) r.problem(path + "/" + it.key(), "is not a known field");
+      if (!known) r.unknown(path, it.key());
     }
   for (const auto& field : fields)
     if (field.required || object.contains(field.key))
@@ -358,15 +307,15 @@ bool valid_gland_name(const std::string& name) {
 
 void read_activation(Reader& r, const json& gland, const std::string& path,
                      const std::string& gland_name, ActivationSettings& out) {
-  const json* a = r.object(gland, path, "activation");
+  const json* a = r.required_object(gland, path, "activation");
   if (!a) return;
   const std::string apath = path + "/activation";
-  const std::string function = r.string(*a, apath, "function");
+  const std::string function = r.required_string(*a, apath, "function");
   if (!function.empty() && !parse_activation_function(function, out.function)) {
-    r.problem(apath + "/function",
-              "gland '" + gland_name + "': unknown activation function '" + function +
-                  "' (known: sonar_proximity, robot_proximity, sociability, hunger, energy, "
-                  "delivery)");
+    r.fail(apath + "/function",
+           "gland '" + gland_name + "': unknown activation function '" + function +
+               "' (known: sonar_proximity, robot_proximity, sociability, hunger, energy, "
+               "delivery)");
     return;
   }
   if (function.empty()) return;
@@ -375,7 +324,7 @@ void read_activation(Reader& r, const json& gland, const std::string& path,
   for (auto it = a->begin(); it != a->end(); ++it) {
     bool known = it.key() == "function";
     for (const char* k : keys) known = known || it.key() == k;
-    if (!known) r.problem(apath + "/" + it.key(), "is not a known field");
+    if (!known) r.unknown(apath, it.key());
   }
   const ActivationSettings defaults;
   for (const char* key : keys) {
@@ -389,16 +338,16 @@ std::vector<GlandParams> read_glands(Reader& r, const json& document) {
   std::vector<GlandParams> glands;
   auto it = document.find("glands");
   if (it == document.end()) {
-    r.problem("/glands", "is missing (an array of glands is required)");
+    r.fail("/glands", "is required");
     return glands;
   }
   if (!it->is_array()) {
-    r.problem("/glands", "must be an array, not " + type_name(*it));
+    r.fail("/glands", "must be an array");
     return glands;
   }
   if (it->empty() || it->size() > max_glands) {
-    r.problem("/glands", "must hold 1 to " + std::to_string(max_glands) + " glands, got " +
-                             std::to_string(it->size()));
+    r.fail("/glands", "must hold 1 to " + std::to_string(max_glands) + " glands, got " +
+                          std::to_string(it->size()));
     if (it->empty()) return glands;
   }
   std::set<std::string> seen;
@@ -407,27 +356,27 @@ std::vector<GlandParams> read_glands(Reader& r, const json& document) {
     const std::string path = "/glands/" + std::to_string(i);
     GlandParams gland;
     if (!g.is_object()) {
-      r.problem(path, "must be an object, not " + type_name(g));
+      r.fail(path, "must be an object");
       glands.push_back(gland);
       continue;
     }
     r.only_keys(g, path, {"name", "activation", "stimulation", "alpha", "beta"});
-    gland.name = r.string(g, path, "name");
+    gland.name = r.required_string(g, path, "name");
     if (g.contains("name") && g["name"].is_string()) {
       if (!valid_gland_name(gland.name))
-        r.problem(path + "/name",
-                  "'" + gland.name + "' must be short snake_case (a-z, 0-9, _; 1-24 chars)");
+        r.fail(path + "/name",
+               "'" + gland.name + "' must be short snake_case (a-z, 0-9, _; 1-24 chars)");
       else if (!seen.insert(gland.name).second)
-        r.problem(path + "/name", "gland '" + gland.name + "' is declared twice");
+        r.fail(path + "/name", "gland '" + gland.name + "' is declared twice");
     }
     const std::string who = "gland '" + gland.name + "'";
-    const std::string stim = r.string(g, path, "stimulation");
+    const std::string stim = r.required_string(g, path, "stimulation");
     if (stim == "eq1") {
       gland.stimulation = Stimulation::eq1;
     } else if (stim == "eq6") {
       gland.stimulation = Stimulation::eq6;
     } else if (!stim.empty()) {
-      r.problem(path + "/stimulation", who + ": must be \"eq1\" or \"eq6\", got \"" + stim + "\"");
+      r.fail(path + "/stimulation", who + ": must be \"eq1\" or \"eq6\", got \"" + stim + "\"");
     }
     for (const auto& field : gland_fields)
       gland.*field.member = r.number(g, path, field.key, field.minimum, field.maximum, 0.0,
@@ -441,21 +390,21 @@ std::vector<GlandParams> read_glands(Reader& r, const json& document) {
 void read_network(Reader& r, const json& taxis, const std::string& path, Taxis which,
                   const std::vector<GlandParams>& glands, NetworkParams& net) {
   // Sensitivity: {"gland": NAME} is eq. 5, {"input": [[..]], "hidden": [[..]]} is eq. 4.
-  const json* n = r.object(taxis, path, "network");
-  const json* s = r.object(taxis, path, "sensitivity");
+  const json* n = r.required_object(taxis, path, "network");
+  const json* s = r.required_object(taxis, path, "sensitivity");
   if (n) {
     const std::string npath = path + "/network";
     r.only_keys(*n, npath, {"inputs", "hidden", "outputs", "hidden_weights", "output_weights"});
     net.inputs = r.count(*n, npath, "inputs", 1, limit_network_inputs);
     if (net.inputs != 0 && net.inputs != taxis_input_count(which))
-      r.problem(npath + "/inputs", std::string(taxis_name(which)) + " takes " +
-                                       std::to_string(taxis_input_count(which)) + " inputs, got " +
-                                       std::to_string(net.inputs));
+      r.fail(npath + "/inputs", std::string(taxis_name(which)) + " takes " +
+                                    std::to_string(taxis_input_count(which)) + " inputs, got " +
+                                    std::to_string(net.inputs));
     net.hidden = r.count(*n, npath, "hidden", 1, limit_network_hidden);
     net.outputs = r.count(*n, npath, "outputs", 1, limit_network_outputs);
     if (net.outputs != 0 && net.outputs != network_output_count)
-      r.problem(npath + "/outputs",
-                "must be 2 (left and right motor), got " + std::to_string(net.outputs));
+      r.fail(npath + "/outputs",
+             "must be 2 (left and right motor), got " + std::to_string(net.outputs));
     if (net.inputs == taxis_input_count(which) && net.hidden != 0 &&
         net.outputs == network_output_count) {
       net.hidden_weights = r.matrix(*n, npath, "hidden_weights", net.hidden, net.inputs + 1);
@@ -467,14 +416,14 @@ void read_network(Reader& r, const json& taxis, const std::string& path, Taxis w
   if (s->contains("gland")) {
     r.only_keys(*s, spath, {"gland"});
     net.form = SensitivityForm::reduced;
-    const std::string name = r.string(*s, spath, "gland");
+    const std::string name = r.required_string(*s, spath, "gland");
     if (name.empty()) return;
     for (std::size_t g = 0; g < glands.size(); ++g)
       if (glands[g].name == name) {
         net.gland = g;
         return;
       }
-    r.problem(spath + "/gland", "names no declared gland: '" + name + "'");
+    r.fail(spath + "/gland", "names no declared gland: '" + name + "'");
     return;
   }
   r.only_keys(*s, spath, {"input", "hidden"});
@@ -486,7 +435,7 @@ void read_network(Reader& r, const json& taxis, const std::string& path, Taxis w
 
 void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
               std::initializer_list<const char*> extra_keys, const json** out_object) {
-  const json* f = r.object(faps, "/faps", key);
+  const json* f = r.required_object(faps, "/faps", key);
   *out_object = f;
   if (!f) return;
   const std::string path = std::string("/faps/") + key;
@@ -496,14 +445,15 @@ void read_fap(Reader& r, const json& faps, const char* key, FapParams& fap,
   for (auto it = f->begin(); it != f->end(); ++it) {
     bool found = false;
     for (const char* k : known) found = found || it.key() == k;
-    if (!found) r.problem(path + "/" + it.key(), "is not a known field");
+    if (!found) r.unknown(path, it.key());
   }
   read_fields(r, *f, path, fap_fields, fap);
   if (f->contains(turn_after_field.key))
     fap.*turn_after_field.member = r.number(*f, path, turn_after_field.key,
                                             turn_after_field.minimum, turn_after_field.maximum);
   if (fap.act_m > fap.trigger_m)
-    r.problem(path + "/act_m", "must not exceed trigger_m (" + Reader::format(fap.trigger_m) + ")");
+    r.fail(path + "/act_m",
+           "must not exceed trigger_m (" + JsonReader::format(fap.trigger_m) + ")");
 }
 
 std::string behaviour_list() {
@@ -518,17 +468,17 @@ std::string behaviour_list() {
 // "provenance": {"tuned_on_study_seeds": [seeds], "note": "..."}; both optional.
 void read_provenance(Reader& r, const json& p, Provenance& out) {
   if (!p.is_object()) {
-    r.problem("/provenance", "must be an object, not " + type_name(p));
+    r.fail("/provenance", "must be an object");
     return;
   }
   r.only_keys(p, "/provenance", {"tuned_on_study_seeds", "note"});
   if (auto seeds = p.find("tuned_on_study_seeds"); seeds != p.end()) {
     if (!seeds->is_array()) {
-      r.problem("/provenance/tuned_on_study_seeds",
-                "must be an array of study seeds, not " + type_name(*seeds));
+      r.fail("/provenance/tuned_on_study_seeds",
+             "must be an array of study seeds, not " + type_name(*seeds));
     } else if (seeds->size() > max_provenance_seeds) {
-      r.problem("/provenance/tuned_on_study_seeds",
-                "lists more than " + std::to_string(max_provenance_seeds) + " seeds");
+      r.fail("/provenance/tuned_on_study_seeds",
+             "lists more than " + std::to_string(max_provenance_seeds) + " seeds");
     } else {
       for (std::size_t i = 0; i < seeds->size(); ++i) {
         const json& seed = (*seeds)[i];
@@ -539,9 +489,9 @@ void read_provenance(Reader& r, const json& p, Provenance& out) {
                       seed.get<std::int64_t>() <= std::int64_t{max_provenance_seed}
                 : false;
         if (!in_range) {
-          r.problem("/provenance/tuned_on_study_seeds/" + std::to_string(i),
-                    "must be a study seed from 0 to " + std::to_string(max_provenance_seed) +
-                        ", not " + seed.dump());
+          r.fail("/provenance/tuned_on_study_seeds/" + std::to_string(i),
+                 "must be a study seed from 0 to " + std::to_string(max_provenance_seed) +
+                     ", not " + seed.dump());
           continue;
         }
         out.tuned_on_study_seeds.push_back(seed.get<std::uint64_t>());
@@ -550,8 +500,8 @@ void read_provenance(Reader& r, const json& p, Provenance& out) {
   }
   if (auto note = p.find("note"); note != p.end()) {
     if (!note->is_string() || note->get_ref<const std::string&>().size() > max_provenance_note)
-      r.problem("/provenance/note",
-                "must be a string of at most " + std::to_string(max_provenance_note) + " bytes");
+      r.fail("/provenance/note",
+             "must be a string of at most " + std::to_string(max_provenance_note) + " bytes");
     else
       out.note = note->get<std::string>();
   }
@@ -561,19 +511,19 @@ void read_provenance(Reader& r, const json& p, Provenance& out) {
 void read_ablation(Reader& r, const json& a, const std::vector<GlandParams>& glands,
                    AblationParams& out) {
   if (!a.is_object()) {
-    r.problem("/ablation", "must be an object, not " + type_name(a));
+    r.fail("/ablation", "must be an object");
     return;
   }
   r.only_keys(a, "/ablation", {"disabled", "constant_hormones"});
   if (auto d = a.find("disabled"); d != a.end()) {
     if (!d->is_array()) {
-      r.problem("/ablation/disabled", "must be an array of behaviour names, not " + type_name(*d));
+      r.fail("/ablation/disabled", "must be an array of behaviour names, not " + type_name(*d));
     } else {
       for (std::size_t i = 0; i < d->size(); ++i) {
         const std::string path = "/ablation/disabled/" + std::to_string(i);
         const json& name = (*d)[i];
         if (!name.is_string()) {
-          r.problem(path, "must be a behaviour name (a string), not " + type_name(name));
+          r.fail(path, "must be a behaviour name (a string), not " + type_name(name));
           continue;
         }
         const auto text = name.get<std::string>();
@@ -581,20 +531,19 @@ void read_ablation(Reader& r, const json& a, const std::vector<GlandParams>& gla
         for (std::size_t b = 0; b < behaviour_count && !found; ++b)
           if (text == behaviour_name(static_cast<Behaviour>(b))) {
             found = true;
-            if (out.disabled[b]) r.problem(path, "behaviour '" + text + "' is listed twice");
+            if (out.disabled[b]) r.fail(path, "behaviour '" + text + "' is listed twice");
             out.disabled[b] = true;
           }
         if (!found)
-          r.problem(path, "unknown behaviour '" + text + "' (known: " + behaviour_list() + ")");
+          r.fail(path, "unknown behaviour '" + text + "' (known: " + behaviour_list() + ")");
       }
     }
   }
   if (auto c = a.find("constant_hormones"); c != a.end()) {
     if (c->is_null()) return;  // null: hormones modulate as usual (lets a merge patch undo it)
     if (!c->is_object()) {
-      r.problem(
-          "/ablation/constant_hormones",
-          "must be an object giving every gland's constant concentration, not " + type_name(*c));
+      r.fail("/ablation/constant_hormones",
+             "must be an object giving every gland's constant concentration, not " + type_name(*c));
       return;
     }
     out.constant_hormones = true;
@@ -602,7 +551,7 @@ void read_ablation(Reader& r, const json& a, const std::vector<GlandParams>& gla
     for (auto it = c->begin(); it != c->end(); ++it) {
       bool known = false;
       for (const auto& g : glands) known = known || g.name == it.key();
-      if (!known) r.problem("/ablation/constant_hormones/" + it.key(), "names no declared gland");
+      if (!known) r.fail("/ablation/constant_hormones/" + it.key(), "names no declared gland");
     }
     for (std::size_t g = 0; g < glands.size(); ++g)
       out.constant_concentration[g] = r.number(
@@ -918,11 +867,11 @@ std::shared_ptr<const Params> load_params(const json& document) {
   auto params = std::make_shared<Params>();
   // Messages quote values with dump(), which recurses: refuse absurd nesting first.
   if (nested_deeper_than(document, max_json_depth)) {
-    r.problem("", "is nested more than " + std::to_string(max_json_depth) + " levels deep");
+    r.fail("", "is nested more than " + std::to_string(max_json_depth) + " levels deep");
     throw ValidationError("controller parameters", std::move(r.problems));
   }
   if (!document.is_object()) {
-    r.problem("", "a parameter file must be a JSON object, not " + type_name(document));
+    r.fail("", "a parameter file must be a JSON object, not " + type_name(document));
     throw ValidationError("controller parameters", std::move(r.problems));
   }
   r.only_keys(document, "",
@@ -930,24 +879,24 @@ std::shared_ptr<const Params> load_params(const json& document) {
                "provenance"});
   auto version = document.find("version");
   if (version == document.end()) {
-    r.problem("/version", "is missing (schema version " + std::to_string(params_version) + ")");
+    r.fail("/version", "is required (schema version " + std::to_string(params_version) + ")");
   } else if (!version->is_number_integer() || version->get<std::int64_t>() != params_version) {
-    r.problem("/version", "unsupported schema version " + version->dump() + " (this build reads " +
-                              std::to_string(params_version) + ")");
+    r.fail("/version", "unsupported schema version " + version->dump() + " (this build reads " +
+                           std::to_string(params_version) + ")");
   }
 
   params->glands = read_glands(r, document);
 
-  if (const json* w = r.object(document, "", "wander")) {
+  if (const json* w = r.required_object(document, "", "wander")) {
     read_fields(r, *w, "/wander", wander_fields, params->wander, true);
   }
 
-  if (const json* t = r.object(document, "", "taxes")) {
+  if (const json* t = r.required_object(document, "", "taxes")) {
     std::vector<const char*> names;
     for (std::size_t i = 0; i < taxis_count; ++i) {
       const auto which = static_cast<Taxis>(i);
       const std::string key(taxis_name(which));
-      const json* taxis = r.object(*t, "/taxes", key.c_str());
+      const json* taxis = r.required_object(*t, "/taxes", key.c_str());
       if (!taxis) continue;
       const std::string path = "/taxes/" + key;
       if (which == Taxis::obstacle_avoid) {
@@ -964,11 +913,11 @@ std::shared_ptr<const Params> load_params(const json& document) {
         {"obstacle_avoid", "separation", "cohesion", "seek_rubbish", "seek_power", "seek_bin"});
   }
 
-  if (const json* a = r.object(document, "", "approach")) {
+  if (const json* a = r.required_object(document, "", "approach")) {
     read_fields(r, *a, "/approach", approach_fields, params->approach, true);
   }
 
-  if (const json* f = r.object(document, "", "faps")) {
+  if (const json* f = r.required_object(document, "", "faps")) {
     r.only_keys(*f, "/faps", {"pickup", "drop", "recharge"});
     const json* unused = nullptr;
     read_fap(r, *f, "pickup", params->pickup, {}, &unused);
@@ -980,11 +929,11 @@ std::shared_ptr<const Params> load_params(const json& document) {
       read_fields(r, *recharge, "/faps/recharge", recharge_fields, params->recharge);
       if (params->recharge.full_fraction <= params->recharge.below_fraction &&
           recharge->contains("full_fraction") && recharge->contains("below_fraction"))
-        r.problem("/faps/recharge/full_fraction", "must exceed below_fraction");
+        r.fail("/faps/recharge/full_fraction", "must exceed below_fraction");
     }
   }
 
-  if (const json* t = r.object(document, "", "training")) {
+  if (const json* t = r.required_object(document, "", "training")) {
     r.only_keys(*t, "/training", {"seed", "epochs", "samples", "learning_rate"});
     params->training.seed = r.count(*t, "/training", "seed", 0, max_training_seed);
     params->training.epochs = r.count(*t, "/training", "epochs", 1, max_training_epochs);

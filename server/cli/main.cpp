@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 #include "endoswarm/version.hpp"
 
 int main(int argc, char** argv) {

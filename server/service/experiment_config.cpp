@@ -4,8 +4,8 @@
 #include <cmath>
 #include <set>
 
-#include "endoswarm/controller/json_depth.hpp"
 #include "endoswarm/controller/params.hpp"
+#include "endoswarm/core/json_depth.hpp"
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/seeds.hpp"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 #include "store/rows.hpp"
 
 namespace endoswarm::sim {

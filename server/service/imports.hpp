@@ -11,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 #include "service/experiment_config.hpp"
 #include "store/rows.hpp"
 

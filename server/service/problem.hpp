@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 #include "service/http_types.hpp"
 
 namespace endoswarm::service {

@@ -1,7 +1,7 @@
 // Scenarios, controller parameters and their schema, and the OpenAPI document.
 #include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/params.hpp"
-#include "endoswarm/embedded.hpp"
+#include "endoswarm/core/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "service/routes.hpp"
 

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "endoswarm/embedded.hpp"
+#include "endoswarm/core/embedded.hpp"
 #include "store/trace_samples.hpp"
 
 ENDOSWARM_DECLARE_EMBEDDED(endoswarm::store::data)

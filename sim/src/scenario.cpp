@@ -5,8 +5,8 @@
 #include <mutex>
 #include <numbers>
 
-#include "endoswarm/embedded.hpp"
-#include "json_reader.hpp"
+#include "endoswarm/core/embedded.hpp"
+#include "endoswarm/core/json_reader.hpp"
 #include "scenario_model.hpp"
 
 ENDOSWARM_DECLARE_EMBEDDED(endoswarm::sim::data)
@@ -21,6 +21,19 @@ std::string at(const std::string& path, std::size_t i) {
   return path + "/" + std::to_string(i);
 }
 
+// A point [x, y] in metres.
+std::optional<Vec2> point(JsonReader& r, const nlohmann::json& value, const std::string& path) {
+  const auto xy = r.pair(value, path);
+  if (!xy) return std::nullopt;
+  return Vec2{(*xy)[0], (*xy)[1]};
+}
+
+std::optional<Vec2> point(JsonReader& r, const nlohmann::json& parent, const std::string& path,
+                          std::string_view key) {
+  if (!parent.is_object() || !parent.contains(key)) return std::nullopt;
+  return point(r, parent.at(std::string(key)), path + "/" + std::string(key));
+}
+
 // One obstacle: a rectangle, a convex polygon or a circle.
 std::optional<Shape> read_obstacle(JsonReader& r, const nlohmann::json& o, const std::string& p,
                                    double robot_width_m) {
@@ -32,8 +45,8 @@ std::optional<Shape> read_obstacle(JsonReader& r, const nlohmann::json& o, const
   Shape s;
   if (kind == "rectangle") {
     r.object(o, p, {"shape", "center_m", "size_m", "angle_deg"}, {"center_m", "size_m"});
-    const auto c = r.point(o, p, "center_m");
-    const auto size = r.point(o, p, "size_m");
+    const auto c = point(r, o, p, "center_m");
+    const auto size = point(r, o, p, "size_m");
     const auto angle = o.contains("angle_deg") ? r.number(o, p, "angle_deg", -360, 360)
                                                : std::optional<double>(0.0);
     if (size && (size->x <= 0 || size->y <= 0)) r.fail(p + "/size_m", "sizes must be positive");
@@ -50,7 +63,7 @@ std::optional<Shape> read_obstacle(JsonReader& r, const nlohmann::json& o, const
     }
     bool ok = true;
     for (std::size_t i = 0; i < vs->size(); ++i) {
-      const auto v = r.point((*vs)[i], at(p + "/vertices_m", i));
+      const auto v = point(r, (*vs)[i], at(p + "/vertices_m", i));
       if (v) s.vertices.push_back(*v);
       ok = ok && v;
     }
@@ -66,7 +79,7 @@ std::optional<Shape> read_obstacle(JsonReader& r, const nlohmann::json& o, const
     }
   } else if (kind == "circle") {
     r.object(o, p, {"shape", "center_m", "radius_m"}, {"center_m", "radius_m"});
-    const auto c = r.point(o, p, "center_m");
+    const auto c = point(r, o, p, "center_m");
     const auto radius = r.number(o, p, "radius_m", 0, huge_m, true);
     if (!c || !radius) return std::nullopt;
     s.kind = Shape::Kind::circle;
@@ -96,7 +109,7 @@ std::optional<BinSpec> read_bin(JsonReader& r, const nlohmann::json& b, const st
           {"center_m", "size_m", "wall_thickness_m", "opening_side", "opening_width_m"}))
     return std::nullopt;
   BinSpec bin;
-  const auto c = r.point(b, p, "center_m");
+  const auto c = point(r, b, p, "center_m");
   const auto size = r.number(b, p, "size_m", 0, huge_m, true);
   const auto wall = r.number(b, p, "wall_thickness_m", 0, huge_m, true);
   const auto side = r.string(b, p, "opening_side");
@@ -217,7 +230,7 @@ void read_sensors(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
                  {"fov_deg", "range_m", "max_blobs"})) {
       if (auto v = r.number(o, "/camera", "fov_deg", 0, 360, true)) sc.camera.fov_rad = *v * deg;
       if (auto v = r.number(o, "/camera", "range_m", 0, 1000, true)) sc.camera.range_m = *v;
-      if (auto v = r.integer(o, "/camera", "max_blobs", 1, 24)) sc.camera.max_blobs = *v;
+      if (auto v = r.integer(o, "/camera", "max_blobs", 1, 24)) sc.camera.max_blobs = int(*v);
       if (auto it = o.find("bin_seen_through_walls"); it != o.end()) {
         if (it->is_boolean())
           sc.camera.bin_seen_through_walls = it->get<bool>();
@@ -264,11 +277,11 @@ void read_settings(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
         "tick_s", "substeps", "velocity_iterations", "position_iterations"};
     if (r.object(o, "/timing", keys, keys)) {
       if (auto v = r.number(o, "/timing", "tick_s", 0, 1, true)) sc.timing.tick_s = *v;
-      if (auto v = r.integer(o, "/timing", "substeps", 1, 100)) sc.timing.substeps = *v;
+      if (auto v = r.integer(o, "/timing", "substeps", 1, 100)) sc.timing.substeps = int(*v);
       if (auto v = r.integer(o, "/timing", "velocity_iterations", 1, 100))
-        sc.timing.velocity_iterations = *v;
+        sc.timing.velocity_iterations = int(*v);
       if (auto v = r.integer(o, "/timing", "position_iterations", 1, 100))
-        sc.timing.position_iterations = *v;
+        sc.timing.position_iterations = int(*v);
     }
   }
   if (doc.contains("metrics")) {
@@ -312,8 +325,8 @@ void read_start(JsonReader& r, const nlohmann::json& doc, Scenario& sc) {
     const auto& a = (*areas)[i];
     const std::string p = at("/start/areas", i);
     if (!r.object(a, p, {"center_m", "size_m"}, {"center_m", "size_m"})) continue;
-    const auto c = r.point(a, p, "center_m");
-    const auto size = r.point(a, p, "size_m");
+    const auto c = point(r, a, p, "center_m");
+    const auto size = point(r, a, p, "size_m");
     if (!c || !size) continue;
     if (size->x < *spacing || size->y < *spacing) {
       r.fail(p + "/size_m", "must hold at least one robot (spacing_m on each side)");
@@ -474,14 +487,15 @@ std::shared_ptr<const Scenario> load_scenario(const nlohmann::json& doc) {
       const auto& c = (*chargers)[i];
       const std::string p = at("/chargers", i);
       if (!r.object(c, p, {"center_m", "radius_m"}, {"center_m", "radius_m"})) continue;
-      const auto centre = r.point(c, p, "center_m");
+      const auto centre = point(r, c, p, "center_m");
       const auto radius = r.number(c, p, "radius_m", 0, 100, true);
       if (centre && radius) sc->chargers.push_back({*centre, *radius});
     }
   }
   if (doc.contains("rubbish") &&
       r.object(doc["rubbish"], "/rubbish", {"count", "clearance_m"}, {"count", "clearance_m"})) {
-    if (auto v = r.integer(doc["rubbish"], "/rubbish", "count", 0, 1000000)) sc->rubbish_count = *v;
+    if (auto v = r.integer(doc["rubbish"], "/rubbish", "count", 0, 1000000))
+      sc->rubbish_count = int(*v);
     if (auto v = r.number(doc["rubbish"], "/rubbish", "clearance_m", 0, 100))
       sc->rubbish_clearance_m = *v;
   }

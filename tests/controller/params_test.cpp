@@ -87,7 +87,7 @@ TEST(Params, NegativeAlphaIsRejectedNamingTheGland) {
   ASSERT_EQ(problems.size(), 1u);
   const std::string m = message_at(problems, "/glands/2/alpha");
   EXPECT_NE(m.find("sociability"), std::string::npos) << m;
-  EXPECT_NE(m.find(">= 0"), std::string::npos) << m;
+  EXPECT_NE(m.find("must be at least 0 (got -0.5)"), std::string::npos) << m;
 }
 
 TEST(Params, StillFractionOutsideZeroOneIsRejected) {
@@ -107,7 +107,8 @@ TEST(Params, BetaOutsideZeroOneIsRejectedNamingTheGland) {
   const auto problems = problems_of(d);
   ASSERT_EQ(problems.size(), 2u);
   EXPECT_NE(message_at(problems, "/glands/0/beta").find("obstacle"), std::string::npos);
-  EXPECT_NE(message_at(problems, "/glands/0/beta").find("[0, 1]"), std::string::npos);
+  EXPECT_NE(message_at(problems, "/glands/0/beta").find("must be from 0 to 1 (got 1.5)"),
+            std::string::npos);
   EXPECT_NE(message_at(problems, "/glands/4/beta").find("energy"), std::string::npos);
 }
 
@@ -142,11 +143,11 @@ TEST(Params, MissingFieldsAndWrongTypesAreAllListed) {
   d["taxes"]["seek_power"]["network"]["hidden_weights"][0][1] = "x";
   const auto problems = problems_of(d);
   EXPECT_EQ(problems.size(), 5u);
-  EXPECT_NE(message_at(problems, "/wander/forward_fraction").find("missing"), std::string::npos);
-  EXPECT_NE(message_at(problems, "/glands/1/alpha").find("must be a number, not string"),
+  EXPECT_EQ(message_at(problems, "/wander/forward_fraction"), "is required");
+  EXPECT_NE(message_at(problems, "/glands/1/alpha").find("must be a number (got a string)"),
             std::string::npos);
-  EXPECT_NE(message_at(problems, "/faps/pickup/timeout_s").find("boolean"), std::string::npos);
-  EXPECT_NE(message_at(problems, "/approach").find("missing"), std::string::npos);
+  EXPECT_EQ(message_at(problems, "/faps/pickup/timeout_s"), "must be a number (got true)");
+  EXPECT_EQ(message_at(problems, "/approach"), "is required");
   EXPECT_FALSE(message_at(problems, "/taxes/seek_power/network/hidden_weights/0/1").empty());
 }
 

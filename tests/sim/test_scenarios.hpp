@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "endoswarm/embedded.hpp"
+#include "endoswarm/core/embedded.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/world.hpp"
 

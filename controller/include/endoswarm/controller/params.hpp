@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "endoswarm/controller/controller.hpp"
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 
 namespace endoswarm::controller {
 

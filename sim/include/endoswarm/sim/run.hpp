@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "endoswarm/controller/controller.hpp"
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 #include "endoswarm/sim/frame.hpp"
 
 namespace endoswarm::controller {

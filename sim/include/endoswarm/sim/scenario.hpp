@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 
 namespace endoswarm::sim {
 
