@@ -2,7 +2,9 @@
 // study (robots 1-7 x runs, checkpoints 300 s and the duration), the ablation
 // (each behaviour disabled in turn, and constant hormones, at 5 robots), the FSM
 // baseline on the same seeds, and the same study on world2; writes a Markdown
-// report with boxplot figures and every finding evaluated.
+// report with boxplot figures and every finding evaluated. The protocol and its
+// statistics are sim::reproduce (sim/include/endoswarm/sim/reproduce.hpp); this
+// parses the flags, prints the progress and the verdicts, and writes the report.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,23 +14,19 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <iterator>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <set>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include "cli/commands.hpp"
 #include "cli/controller_flag.hpp"
 #include "cli/parse.hpp"
 #include "cli/reproduce_report.hpp"
-#include "endoswarm/controller/controller.hpp"
 #include "endoswarm/controller/params.hpp"
-#include "endoswarm/sim/addons.hpp"
 #include "endoswarm/sim/findings.hpp"
+#include "endoswarm/sim/reproduce.hpp"
 #include "endoswarm/sim/scenario.hpp"
-#include "endoswarm/sim/sweep.hpp"
 
 namespace endoswarm::cli {
 
@@ -64,16 +62,16 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// The progress line on a terminal: "reproduce: STAGE  done/total runs, T s".
 class Progress {
  public:
-  explicit Progress(std::size_t total) : total_(total), enabled_(isatty(STDERR_FILENO)) {}
-  std::function<void(std::size_t, std::size_t)> stage(std::string name) {
+  Progress() : enabled_(isatty(STDERR_FILENO)) {}
+  std::function<void(std::string_view, std::size_t, std::size_t)> callback() {
     if (!enabled_) return {};
-    const std::size_t before = done_;
-    return [this, name = std::move(name), before](std::size_t finished, std::size_t) {
-      done_ = before + finished;
-      std::fprintf(stderr, "\rreproduce: %-28s %zu/%zu runs, %.0f s   ", name.c_str(), done_,
-                   total_, seconds_since(start_));
+    return [this](std::string_view stage, std::size_t done, std::size_t total) {
+      const std::string name(stage);
+      std::fprintf(stderr, "\rreproduce: %-28s %zu/%zu runs, %.0f s   ", name.c_str(), done, total,
+                   seconds_since(start_));
       std::fflush(stderr);
     };
   }
@@ -82,22 +80,9 @@ class Progress {
   }
 
  private:
-  std::size_t total_, done_ = 0;
   bool enabled_;
   Clock::time_point start_ = Clock::now();
 };
-
-std::vector<sim::StudyRun> study(const sim::RunConfig& base, const std::vector<int>& counts,
-                                 const ReproduceOptions& o, int threads,
-                                 std::function<void(std::size_t, std::size_t)> progress) {
-  sim::StudyOptions s;
-  s.robot_counts = counts;
-  s.runs_per_count = o.runs;
-  s.seed = o.seed;
-  s.threads = threads;
-  s.on_progress = std::move(progress);
-  return sim::run_study(base, s);
-}
 
 // "  LABEL: H of N of the paper's claims hold; h of n of the project's checks".
 void print_held(const std::string& label, const std::vector<sim::Finding>& findings) {
@@ -105,48 +90,6 @@ void print_held(const std::string& label, const std::vector<sim::Finding>& findi
   std::cout << "  " << label << ": " << claims.held << " of " << claims.of
             << " of the paper's claims hold; " << checks.held << " of " << checks.of
             << " of the project's checks\n";
-}
-
-sim::StudySummary summarize_runs(const std::vector<sim::StudyRun>& runs,
-                                 const sim::RunConfig& base) {
-  int rubbish = 20;
-  if (!runs.empty() && runs.front().metrics)
-    rubbish = runs.front().metrics->value("rubbish_total", 20);
-  return sim::summarize(runs, base.checkpoints_s, rubbish, base.duration_s);
-}
-
-ReportStudy make_study(std::string key, std::string title, const sim::RunConfig& base,
-                       const std::vector<int>& counts, const ReproduceOptions& o, int threads,
-                       Progress& progress, const sim::FindingOptions& thresholds) {
-  ReportStudy s;
-  s.key = std::move(key);
-  s.title = std::move(title);
-  s.scenario = sim::scenario_name(*base.scenario);
-  s.controller = base.controller;
-  const auto start = Clock::now();
-  s.runs = study(base, counts, o, threads, progress.stage(s.title));
-  s.wall_s = seconds_since(start);
-  s.summary = summarize_runs(s.runs, base);
-  s.findings = sim::evaluate_findings(s.summary, thresholds);
-  return s;
-}
-
-// Each gland's mean concentration over the runs (the constants of the
-// "hormones constant" ablation).
-nlohmann::json mean_concentrations(const std::vector<sim::StudyRun>& runs,
-                                   const controller::Params& params) {
-  nlohmann::json constants = nlohmann::json::object();
-  for (const auto& name : controller::gland_names(params)) {
-    double sum = 0;
-    int n = 0;
-    for (const auto& r : runs)
-      if (r.metrics && r.metrics->contains("mean_concentration")) {
-        sum += (*r.metrics)["mean_concentration"].value(name, 0.0);
-        ++n;
-      }
-    constants[name] = n > 0 ? sum / n : 0.0;
-  }
-  return constants;
 }
 
 }  // namespace
@@ -224,22 +167,29 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     if (ec || !fs::is_directory(out_dir))
       throw UsageError("--out: cannot create directory '" + o->out + "'");
 
-    sim::RunConfig base;
-    base.scenario = sim::resolve_scenario(o->scenario);
-    base.duration_s = o->duration_s;
-    base.checkpoints_s = o->duration_s > 300 ? std::vector<double>{300, o->duration_s}
-                                             : std::vector<double>{o->duration_s};
-    base.params = params_from_flag(o->params_file);
-    base.controller = kind;
-    const auto params = base.params ? base.params : controller::default_params();
+    sim::ReproduceSpec spec;
+    spec.scenario = sim::resolve_scenario(o->scenario);
+    spec.robot_counts = counts;
+    spec.runs_per_count = o->runs;
+    spec.resample_runs = o->resample_runs;
+    spec.seed = o->seed;
+    spec.check_seeds.assign(check_seeds.begin(), check_seeds.end());
+    spec.tuning_seeds.assign(extra_tuning.begin(), extra_tuning.end());
+    spec.duration_s = o->duration_s;
+    spec.ablation_robots = o->ablation_robots;
+    spec.params = params_from_flag(o->params_file);
+    spec.controller = kind;
+    spec.ablation = !o->no_ablation;
+    spec.baseline = !o->no_baseline;
+    spec.addons = !o->no_addons;
+    spec.threads = threads;
+    const auto params = spec.params ? spec.params : controller::default_params();
     // Seed discipline: the claims are judged only on seeds no tuning has seen.
-    std::set<std::uint64_t> tuning(params->provenance.tuned_on_study_seeds.begin(),
-                                   params->provenance.tuned_on_study_seeds.end());
-    for (const int seed : extra_tuning) tuning.insert(static_cast<std::uint64_t>(seed));
+    const auto tuning = sim::tuning_seeds(*params, spec.tuning_seeds);
     const std::string params_name =
         o->params_file.empty() ? "controller/params/default.json" : o->params_file;
     const auto refuse_tuning_seed = [&](const char* flag, std::uint64_t seed) {
-      if (!tuning.contains(seed)) return;
+      if (!std::binary_search(tuning.begin(), tuning.end(), seed)) return;
       const bool from_file = std::find(params->provenance.tuned_on_study_seeds.begin(),
                                        params->provenance.tuned_on_study_seeds.end(),
                                        seed) != params->provenance.tuned_on_study_seeds.end();
@@ -252,141 +202,31 @@ void add_reproduce_command(CLI::App& app, Context& context) {
     };
     refuse_tuning_seed("--seed", o->seed);
     for (const int seed : check_seeds) refuse_tuning_seed("--check-seeds", seed);
-    std::shared_ptr<const sim::Scenario> world2;
-    if (o->world2 != "none") world2 = sim::resolve_scenario(o->world2, "--world2");
-    for (const auto& scenario : {base.scenario, world2}) {
+    if (o->world2 != "none") spec.world2 = sim::resolve_scenario(o->world2, "--world2");
+    sim::RunConfig config;
+    config.duration_s = o->duration_s;
+    config.checkpoints_s = sim::reproduce_checkpoints(o->duration_s);
+    config.params = spec.params;
+    config.controller = kind;
+    for (const auto& scenario : {spec.scenario, spec.world2}) {
       if (!scenario) continue;
-      auto c = base;
-      c.scenario = scenario;
+      config.scenario = scenario;
       for (const int n : counts) {
-        c.robots = n;
-        if (auto problems = sim::validate(c); !problems.empty())
+        config.robots = n;
+        if (auto problems = sim::validate(config); !problems.empty())
           throw ValidationError("reproduce --robots " + std::to_string(n), problems);
       }
     }
-    sim::FindingOptions thresholds;
-    thresholds.early_s = base.checkpoints_s.front();
-    thresholds.late_s = base.checkpoints_s.back();
-    thresholds.bootstrap_seed = o->seed;
 
-    const bool ablation = !o->no_ablation && kind == sim::ControllerKind::neural_endocrine;
-    const bool baseline = !o->no_baseline && kind == sim::ControllerKind::neural_endocrine;
-    std::vector<const sim::AddOn*> addons;
-    if (!o->no_addons && kind == sim::ControllerKind::neural_endocrine)
-      for (const auto& a : sim::addons())
-        if (sim::addon_applies(a, base)) addons.push_back(&a);
-    const std::size_t per_study = counts.size() * static_cast<std::size_t>(o->runs);
-    const std::size_t total =
-        per_study * (1 + check_seeds.size() + (baseline ? 1 : 0) + (world2 ? 1 : 0) +
-                     (addons.empty() ? 0 : addons.size() + 1)) +
-        (ablation ? (controller::behaviour_count + 2) * static_cast<std::size_t>(o->runs) : 0);
-    Progress progress(total);
-    const auto start = Clock::now();
-
-    Report report;
-    report.seed = o->seed;
-    report.tuning_seeds.assign(tuning.begin(), tuning.end());
-    report.runs_per_count = o->runs;
-    report.duration_s = o->duration_s;
-    report.checkpoints_s = base.checkpoints_s;
-    report.threads = threads;
-    report.params_source = o->params_file.empty() ? "the built-in controller/params/default.json"
-                                                  : "`" + o->params_file + "`";
-    report.params = controller::params_document(*params);
-    report.ablation_robots = o->ablation_robots;
-    const std::string name = sim::scenario_name(*base.scenario);
-    const std::string controller_title =
-        kind == sim::ControllerKind::fsm ? "FSM baseline" : "neural-endocrine";
-    report.main = make_study(name, name + ", " + controller_title, base, counts, *o, threads,
-                             progress, thresholds);
-
-    // The main study's runs and every check seed's, judged together below.
-    std::vector<sim::StudyRun> pooled;
-    if (!check_seeds.empty()) pooled = report.main.runs;
-    for (const int seed : check_seeds) {
-      auto again = *o;
-      again.seed = static_cast<std::uint64_t>(seed);
-      auto runs =
-          study(base, counts, again, threads, progress.stage("seed " + std::to_string(seed)));
-      report.seed_checks.push_back(
-          {again.seed, sim::evaluate_findings(summarize_runs(runs, base), thresholds)});
-      pooled.insert(pooled.end(), std::make_move_iterator(runs.begin()),
-                    std::make_move_iterator(runs.end()));
-    }
-    if (!pooled.empty()) {
-      report.pooled = summarize_runs(pooled, base);
-      report.pooled_findings = sim::evaluate_findings(report.pooled, thresholds);
-      report.resamples = 1000;
-      report.resample_runs = o->resample_runs;
-      report.pooled_hold_rates = sim::resampled_hold_rates(
-          pooled, base.checkpoints_s, report.pooled.rubbish_total, base.duration_s,
-          o->resample_runs, report.resamples, o->seed, thresholds);
-    }
-
-    // The add-on ablation: the main study with each add-on off, then all off.
-    for (std::size_t k = 0; k <= addons.size() && !addons.empty(); ++k) {
-      const bool all = k == addons.size();
-      const auto off = all ? addons : std::vector<const sim::AddOn*>{addons[k]};
-      const auto config = sim::with_addons_off(base, off);
-      AddOnVariant v;
-      v.name = all ? "all" : addons[k]->name;
-      v.paper = all ? "every add-on at the paper's reading" : addons[k]->paper;
-      const auto runs = study(config, counts, *o, threads, progress.stage("add-on " + v.name));
-      v.summary = summarize_runs(runs, config);
-      v.findings = sim::evaluate_findings(v.summary, thresholds);
-      report.addons.push_back(std::move(v));
-    }
-
-    if (ablation) {
-      auto variant = [&](std::string vname, std::string description, nlohmann::json switches) {
-        auto document = report.params;
-        document["ablation"] = std::move(switches);
-        auto config = base;
-        config.params = controller::load_params(document);
-        AblationVariant v;
-        v.name = std::move(vname);
-        v.description = std::move(description);
-        v.runs = study(config, {o->ablation_robots}, *o, threads, progress.stage("ablation"));
-        report.ablation.push_back(std::move(v));
-      };
-      // The full model at the ablation's robot count (the same seeds as the variants):
-      // the main study's runs when it has that count (run seeds depend only on the
-      // study seed, robots and repetition), else run now.
-      std::vector<sim::StudyRun> reference;
-      for (const auto& run : report.main.runs)
-        if (run.robots == o->ablation_robots) reference.push_back(run);
-      if (reference.empty()) {
-        variant("full model", "nothing", nlohmann::json::object());
-      } else {
-        report.ablation.push_back({"full model", "nothing", std::move(reference)});
-        if (auto advance = progress.stage("ablation"))
-          advance(static_cast<std::size_t>(o->runs), 0);
-      }
-      for (std::size_t b = 0; b < controller::behaviour_count; ++b) {
-        const std::string behaviour(
-            controller::behaviour_name(static_cast<controller::Behaviour>(b)));
-        variant(behaviour, "`" + behaviour + "`", {{"disabled", {behaviour}}});
-      }
-      report.constant_hormones = mean_concentrations(report.ablation.front().runs, *params);
-      variant("hormones constant", "hormone modulation (constant concentrations)",
-              {{"constant_hormones", report.constant_hormones}});
-    }
-    if (baseline) {
-      auto config = base;
-      config.controller = sim::ControllerKind::fsm;
-      report.others.push_back(make_study(name + "-fsm", name + ", FSM baseline", config, counts, *o,
-                                         threads, progress, thresholds));
-    }
-    if (world2) {
-      auto config = base;
-      config.scenario = world2;
-      report.others.push_back(make_study(sim::scenario_name(*world2),
-                                         sim::scenario_name(*world2) + ", " + controller_title,
-                                         config, counts, *o, threads, progress, thresholds));
-    }
+    Progress progress;
+    spec.on_progress = progress.callback();
+    const auto reproduction = sim::reproduce(spec);
     progress.finish();
-    report.wall_s = seconds_since(start);
-    write_report(report, report_file, out_dir);
+    const std::string params_source = o->params_file.empty()
+                                          ? "the built-in controller/params/default.json"
+                                          : "`" + o->params_file + "`";
+    write_report(reproduction, params_source, report_file, out_dir);
+    const auto& report = reproduction;
     std::cout << "reproduce: wrote " << report_file.string() << " (" << report.wall_s
               << " s wall)\n";
     std::cout << "  the paper's claims on study seed " << o->seed << " (a test seed):\n";

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "endoswarm/sim/statistics.hpp"
+#include "endoswarm/sim/reproduce.hpp"
 
 extern char** environ;
 
@@ -43,12 +43,7 @@ struct Figure {
   std::vector<std::pair<std::string, double>> points;
 };
 
-double value(const sim::StudyRun& r, std::size_t checkpoint, bool per_robot) {
-  const int collected = checkpoint < r.checkpoints.size() ? r.checkpoints[checkpoint].collected : 0;
-  return per_robot ? static_cast<double>(collected) / r.robots : collected;
-}
-
-Figure study_figure(const ReportStudy& s, std::size_t checkpoint, bool per_robot,
+Figure study_figure(const sim::ReproduceStudy& s, std::size_t checkpoint, bool per_robot,
                     const std::string& label, double t_s) {
   Figure f;
   f.file = s.key + "-" + label;
@@ -60,7 +55,7 @@ Figure study_figure(const ReportStudy& s, std::size_t checkpoint, bool per_robot
   f.xlabel = "robots";
   f.ylabel = per_robot ? "pieces of rubbish per robot" : "pieces of rubbish collected";
   for (const auto& r : s.runs)
-    f.points.push_back({std::to_string(r.robots), value(r, checkpoint, per_robot)});
+    f.points.push_back({std::to_string(r.robots), sim::collected_at(r, checkpoint, per_robot)});
   return f;
 }
 
@@ -143,11 +138,10 @@ void draw(const fs::path& dir, const std::vector<Figure>& figures) {
 // "2 [1, 3] | 0.012": the Hodges–Lehmann shift of a against b with its
 // interval, and the two-sided Mann–Whitney p-value.
 std::string shift_cells(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.empty() || b.empty()) return "– | –";
-  const auto shift = sim::hodges_lehmann(a, b);
-  const auto test = sim::mann_whitney(a, b, sim::Alternative::two_sided);
-  return num(shift.estimate) + " [" + num(shift.interval.lower) + ", " + num(shift.interval.upper) +
-         "] | " + sim::p_value_text(test.p);
+  const auto t = sim::shift_test(a, b);
+  if (!t) return "– | –";
+  return num(t->shift.estimate) + " [" + num(t->shift.interval.lower) + ", " +
+         num(t->shift.interval.upper) + "] | " + sim::p_value_text(t->test.p);
 }
 
 // "H of N": the paper's claims of `findings` that hold.
@@ -164,16 +158,13 @@ std::string five_and_crashes(const sim::StudySummary& s) {
     text = num(five->total.front().median);
     if (five->total.size() > 1) text += " / " + num(five->total.back().median);
   }
-  int runs = 0, crashed = 0;
-  for (const auto& c : s.counts) {
-    runs += c.runs;
-    crashed += c.runs_with_crash;
-  }
-  return text + " | " + std::to_string(crashed) + " of " + std::to_string(runs);
+  const auto crashes = sim::crash_tally(s);
+  return text + " | " + std::to_string(crashes.runs_with_crash) + " of " +
+         std::to_string(crashes.runs);
 }
 
 // What comes from the paper's architecture and what from the additions.
-void addons_section(std::ostream& md, const Report& r) {
+void addons_section(std::ostream& md, const sim::Reproduction& r) {
   md << "## Add-on ablation: the paper's architecture without this project's additions\n\n"
      << "Every mechanism the paper does not describe is a named switch (`sim::addons()`, "
         "sim/src/addons.cpp; docs/model.md, \"Add-ons\"). The main study again, on the same "
@@ -188,13 +179,9 @@ void addons_section(std::ostream& md, const Report& r) {
      << "| none (the full model) | – | " << claims_held(r.main.findings) << " | – | " << five_and_crashes(r.main.summary) << " |\n";
   for (const auto& v : r.addons) {
     std::string changes;
-    for (std::size_t f = 0; f < v.findings.size() && f < r.main.findings.size(); ++f) {
-      if (!v.findings[f].from_paper()) continue;
-      const bool now = v.findings[f].verdict == sim::Verdict::holds;
-      const bool before = r.main.findings[f].verdict == sim::Verdict::holds;
-      if (now == before) continue;
+    for (const auto& change : sim::changed_claims(r.main.findings, v.findings)) {
       if (!changes.empty()) changes += ", ";
-      changes += std::string(now ? "+" : "−") + "`" + v.findings[f].id + "`";
+      changes += std::string(change.holds_now ? "+" : "−") + "`" + change.id + "`";
     }
     md << "| " << (v.name == "all" ? std::string("**all**") : "`" + v.name + "`") << " | "
        << v.paper << " | " << claims_held(v.findings) << " | "
@@ -248,7 +235,7 @@ void both_tables(std::ostream& md, const std::vector<sim::Finding>& findings,
 }
 
 // Each finding of the main study, held or not on its seed and on every --check-seeds seed.
-void seed_checks_section(std::ostream& md, const Report& r) {
+void seed_checks_section(std::ostream& md, const sim::Reproduction& r) {
   md << "### The findings on other seeds\n\n"
      << "The main study again with study seeds";
   for (std::size_t i = 0; i < r.seed_checks.size(); ++i)
@@ -260,32 +247,28 @@ void seed_checks_section(std::ostream& md, const Report& r) {
   md << " | holds on | pooled | in a " << r.resample_runs << "-run study |\n|---|---";
   for (std::size_t i = 0; i < r.seed_checks.size(); ++i) md << "|---";
   md << "|---|---|---|\n";
-  std::size_t all = 0, held_all = 0, all_checks = 0, held_checks = 0;
+  const auto tally = sim::tally_seeds(r.main.findings, r.seed_checks);
   for (std::size_t f = 0; f < r.main.findings.size(); ++f) {
     const auto mark = [](const sim::Finding& x) {
       return x.verdict == sim::Verdict::holds           ? "✓"
              : x.verdict == sim::Verdict::does_not_hold ? "✗"
                                                         : "–";
     };
-    std::size_t held = r.main.findings[f].verdict == sim::Verdict::holds ? 1 : 0;
     md << "| `" << r.main.findings[f].id << "`"
        << (r.main.findings[f].from_paper() ? " (paper)" : "") << " | " << mark(r.main.findings[f]);
     for (const auto& c : r.seed_checks) {
       const bool has = f < c.findings.size();
       md << " | " << (has ? mark(c.findings[f]) : "–");
-      if (has && c.findings[f].verdict == sim::Verdict::holds) ++held;
     }
-    const std::size_t seeds = 1 + r.seed_checks.size();
-    md << " | " << held << " of " << seeds << " | "
+    md << " | " << tally.held[f] << " of " << tally.seeds << " | "
        << (f < r.pooled_findings.size() ? mark(r.pooled_findings[f]) : "–") << " | "
        << (f < r.pooled_hold_rates.size() ? num(100 * r.pooled_hold_rates[f], 0) + "%"
                                           : std::string("–"))
        << " |\n";
-    (r.main.findings[f].from_paper() ? all : all_checks) += seeds;
-    (r.main.findings[f].from_paper() ? held_all : held_checks) += held;
   }
-  md << "\nIn all, " << held_all << " of " << all << " verdicts on the paper's claims hold, and "
-     << held_checks << " of " << all_checks << " on the project's checks.\n\n";
+  md << "\nIn all, " << tally.claims.held << " of " << tally.claims.of
+     << " verdicts on the paper's claims hold, and " << tally.checks.held << " of "
+     << tally.checks.of << " on the project's checks.\n\n";
   if (r.pooled_findings.empty()) return;
   const int runs = r.pooled.counts.empty() ? 0 : r.pooled.counts.front().runs;
   md << "### The findings on all these runs pooled\n\n"
@@ -305,7 +288,7 @@ void seed_checks_section(std::ostream& md, const Report& r) {
   md << "\n";
 }
 
-void stats_table(std::ostream& md, const ReportStudy& s) {
+void stats_table(std::ostream& md, const sim::ReproduceStudy& s) {
   md << "| robots | t (s) | n | total: min | q1 | median | q3 | max | per robot: min | q1 | "
         "median | q3 | max |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : s.summary.counts)
@@ -314,7 +297,7 @@ void stats_table(std::ostream& md, const ReportStudy& s) {
          << box_cells(c.total[k]) << " | " << box_cells(c.per_robot[k]) << " |\n";
 }
 
-void metrics_table(std::ostream& md, const ReportStudy& s) {
+void metrics_table(std::ostream& md, const sim::ReproduceStudy& s) {
   md << "| robots | crashes / run | carrying at the bin entrance (robot-s / delivery) | "
         "recharges / run | runs with a recharge | beacon lit (robot-s / run) | mean nearest "
         "neighbour (m) | arena visited |\n"
@@ -328,7 +311,7 @@ void metrics_table(std::ostream& md, const ReportStudy& s) {
        << " | " << num(100 * c.coverage_fraction, 1) << "% |\n";
 }
 
-void seeds_list(std::ostream& md, const ReportStudy& s, double duration_s) {
+void seeds_list(std::ostream& md, const sim::ReproduceStudy& s, double duration_s) {
   md << "Run seeds (rerun one with `endoswarm run --scenario " << s.scenario
      << (s.controller == sim::ControllerKind::fsm ? " --controller fsm" : "")
      << " --robots N --seed S --duration " << num(duration_s) << "`):\n\n";
@@ -365,7 +348,8 @@ void require_gnuplot() {
       "package gnuplot-nox (scripts/bootstrap does)");
 }
 
-void write_report(const Report& r, const fs::path& report_file, const fs::path& figures_dir) {
+void write_report(const sim::Reproduction& r, const std::string& params_source,
+                  const fs::path& report_file, const fs::path& figures_dir) {
   fs::create_directories(figures_dir);
   const fs::path report_dir = fs::absolute(report_file).parent_path();
   fs::create_directories(report_dir);
@@ -373,7 +357,7 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
 
   std::vector<Figure> figures;
   // Figures 4(a), 4(b), 5(a), 5(b) of every study; a = first checkpoint, b = last.
-  auto study_figures = [&](const ReportStudy& s) {
+  auto study_figures = [&](const sim::ReproduceStudy& s) {
     std::vector<std::string> names;
     const auto& cp = s.summary.checkpoints_s;
     for (const bool per_robot : {false, true})
@@ -404,7 +388,7 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
         std::string label = v.name;
         for (char& ch : label)
           if (ch == ' ') ch = '_';
-        f.points.push_back({label, value(run, run.checkpoints.size() - 1, false)});
+        f.points.push_back({label, sim::collected_at(run, run.checkpoints.size() - 1)});
       }
     figures.push_back(f);
     ablation_figure = f.file;
@@ -419,7 +403,7 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
      << " s per run; checkpoints";
   for (std::size_t k = 0; k < r.checkpoints_s.size(); ++k)
     md << (k == 0 ? " " : ", ") << num(r.checkpoints_s[k]) << " s";
-  md << ". Controller parameters: " << r.params_source << ".\n\n"
+  md << ". Controller parameters: " << params_source << ".\n\n"
      << "Each run's seed is `run_seed(study seed, robots, repetition)` (sim/include/endoswarm/"
         "sim/seeds.hpp), so every study below (and the ablation at "
      << r.ablation_robots
@@ -445,7 +429,7 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
         "seventy. A \"level out\" claim holds when no gain is significant; its interval shows how "
         "large a gain the runs cannot exclude.\n\n";
 
-  auto study_section = [&](const ReportStudy& s, const std::vector<std::string>& figs) {
+  auto study_section = [&](const sim::ReproduceStudy& s, const std::vector<std::string>& figs) {
     md << "## " << s.title << "\n\n"
        << "Scenario `" << s.scenario << "`, controller `" << sim::controller_kind_name(s.controller)
        << "`, " << s.runs.size() << " runs, " << num(s.wall_s, 1) << " s wall.\n\n";
@@ -489,31 +473,16 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
     md << "\n\n| variant | what is off | min | q1 | median | q3 | max | Δ median | mean paired Δ |"
        << (early ? " median at " + num(r.checkpoints_s.front()) + " s | Δ |" : std::string())
        << "\n|---|---|---|---|---|---|---|---|---|" << (early ? "---|---|" : "") << "\n";
-    const auto& full = r.ablation.front();
-    const auto values_at = [](const AblationVariant& v, bool first) {
-      std::vector<double> values;
-      for (const auto& run : v.runs)
-        values.push_back(value(run, first ? 0 : run.checkpoints.size() - 1, false));
-      return values;
-    };
-    const std::vector<double> full_values = values_at(full, false);
-    const double full_median = sim::box_stats(full_values).median;
-    const double full_early = sim::box_stats(values_at(full, true)).median;
-    for (const auto& v : r.ablation) {
-      const std::vector<double> values = values_at(v, false);
-      double paired = 0;
-      for (std::size_t i = 0; i < values.size() && i < full_values.size(); ++i)
-        paired += values[i] - full_values[i];
-      const auto b = sim::box_stats(values);
-      const bool is_full = &v == &full;
-      md << "| " << v.name << " | " << v.description << " | " << box_cells(b) << " | "
-         << (is_full ? std::string("–") : num(b.median - full_median)) << " | "
-         << (is_full ? std::string("–") : num(values.empty() ? 0 : paired / values.size()))
-         << " |";
-      if (early) {
-        const double m = sim::box_stats(values_at(v, true)).median;
-        md << " " << num(m) << " | " << (is_full ? std::string("–") : num(m - full_early)) << " |";
-      }
+    const auto effects = sim::ablation_effects(r.ablation);
+    for (std::size_t i = 0; i < r.ablation.size(); ++i) {
+      const auto& v = r.ablation[i];
+      const auto& e = effects[i];
+      md << "| " << v.name << " | " << v.description << " | " << box_cells(e.last) << " | "
+         << (e.reference ? std::string("–") : num(e.median_change)) << " | "
+         << (e.reference ? std::string("–") : num(e.mean_paired_change)) << " |";
+      if (early)
+        md << " " << num(e.early_median) << " | "
+           << (e.reference ? std::string("–") : num(e.early_median_change)) << " |";
       md << "\n";
     }
     md << "\n![" << ablation_figure << "](" << link(report_dir, figures_abs, ablation_figure)
@@ -552,9 +521,9 @@ void write_report(const Report& r, const fs::path& report_file, const fs::path& 
   if (shown.is_object() && shown.contains("taxes"))
     for (auto& [name, taxis] : shown["taxes"].items())
       if (taxis.is_object() && taxis.contains("network"))
-        taxis["network"] = "(weights: see " + r.params_source + ")";
+        taxis["network"] = "(weights: see " + params_source + ")";
   md << "## Parameters\n\n"
-     << "Controller parameters from " << r.params_source
+     << "Controller parameters from " << params_source
      << " (network weights elided):\n\n<details><summary>parameters</summary>\n\n```json\n"
      << shown.dump(2) << "\n```\n\n</details>\n";
   write_file(report_file, md.str());
