@@ -111,10 +111,9 @@ void validate(const ReproduceSpec& spec, const std::vector<std::uint64_t>& tunin
   if (!spec.scenario) problems.push_back({"/scenario", "is required"});
   if (spec.robot_counts.empty()) problems.push_back({"/robot_counts", "must not be empty"});
   if (spec.runs_per_count < 1)
-    problems.push_back({"/runs_per_count", "must be at least 1 (got " +
-                                               std::to_string(spec.runs_per_count) + ")"});
-  if (spec.resample_runs < 0)
-    problems.push_back({"/resample_runs", "must not be negative"});
+    problems.push_back({"/runs_per_count",
+                        "must be at least 1 (got " + std::to_string(spec.runs_per_count) + ")"});
+  if (spec.resample_runs < 0) problems.push_back({"/resample_runs", "must not be negative"});
   if (spec.resamples < 1) problems.push_back({"/resamples", "must be at least 1"});
   if (spec.threads < 1)
     problems.push_back(
@@ -208,8 +207,8 @@ Reproduction reproduce(const ReproduceSpec& spec) {
   std::vector<StudyRun> pooled;
   if (!spec.check_seeds.empty()) pooled = r.main.runs;
   for (const std::uint64_t seed : spec.check_seeds) {
-    auto runs = study(base, spec.robot_counts, seed, spec,
-                      progress.stage("seed " + std::to_string(seed)));
+    auto runs =
+        study(base, spec.robot_counts, seed, spec, progress.stage("seed " + std::to_string(seed)));
     r.seed_checks.push_back({seed, evaluate_findings(summarize_runs(runs, base), thresholds)});
     pooled.insert(pooled.end(), std::make_move_iterator(runs.begin()),
                   std::make_move_iterator(runs.end()));
@@ -282,8 +281,8 @@ Reproduction reproduce(const ReproduceSpec& spec) {
     auto config = base;
     config.scenario = spec.world2;
     const std::string world2 = scenario_name(*spec.world2);
-    r.others.push_back(make_study(world2, world2 + ", " + controller_title, config, spec, progress,
-                                  thresholds));
+    r.others.push_back(
+        make_study(world2, world2 + ", " + controller_title, config, spec, progress, thresholds));
   }
   r.wall_s = seconds_since(start);
   return r;
