@@ -41,8 +41,9 @@ function(endoswarm_build_speed target)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON
                                                UNITY_BUILD_BATCH_SIZE ${ENDOSWARM_UNITY_BATCH})
     # GCC takes every file but the unity file itself for a header, and so warns
-    # about a class in a source file whose members use that file's anonymous
-    # namespace (World::Impl in world.cpp); in a source file that is correct.
+    # about any class of a source file whose members use that file's anonymous
+    # namespace (a pimpl's Impl, a route handler's state); in a source file that
+    # is correct.
     target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
   endif()
 endfunction()
