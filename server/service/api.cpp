@@ -5,7 +5,6 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 
 #include "service/bearer.hpp"
 #include "service/json_body.hpp"
@@ -17,25 +16,6 @@ namespace endoswarm::service {
 using nlohmann::json;
 
 // --- helpers the route files share ---------------------------------------------------------
-
-std::string iso_time(double unix_s) {
-  const auto seconds = static_cast<std::time_t>(std::floor(unix_s));
-  const int millis = static_cast<int>((unix_s - std::floor(unix_s)) * 1000.0);
-  std::tm utc{};
-  gmtime_r(&seconds, &utc);
-  char text[40];
-  const auto n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
-  std::snprintf(text + n, sizeof text - n, ".%03dZ", std::min(millis, 999));
-  return text;
-}
-
-json optional_time(const std::optional<double>& unix_s) {
-  return unix_s ? json(iso_time(*unix_s)) : json(nullptr);
-}
-
-json optional_number(const std::optional<double>& value) {
-  return value ? json(*value) : json(nullptr);
-}
 
 RequestTarget parse_target(std::string_view target) {
   RequestTarget parsed;
@@ -324,6 +304,15 @@ Reply Api::route(const Request& request, std::string_view& endpoint) {
 std::uint64_t Api::cache_deletions() {
   std::shared_lock lock(cache_mutex_);
   return deletions_;
+}
+
+void Api::keep_rendered(RenderedCache& cache, std::size_t capacity, std::int64_t id,
+                        std::string text, std::uint64_t deletions) {
+  if (before_cache_fill_for_testing) before_cache_fill_for_testing(id);
+  std::unique_lock lock(cache_mutex_);
+  if (deletions_ != deletions) return;
+  if (cache.size() >= capacity && !cache.contains(id)) cache.erase(cache.begin());
+  cache[id] = std::move(text);
 }
 
 std::vector<std::pair<std::string, std::string>> Api::routes() {

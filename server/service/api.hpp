@@ -70,8 +70,8 @@ class Api {
   /// Never throws; the body source throws only when the download cannot go on
   /// (its run or experiment deleted meanwhile, or a database error).
   Reply reply(const Request& request);
-  /// The same, with any streamed body read whole into the response (tests, and
-  /// the WebSocket hub's reads of small documents). Throws what the body source throws.
+  /// The same, with any streamed body read whole into the response (tests).
+  /// Throws what the body source throws.
   Response handle(const Request& request);
 
   /// Every API route as (method, path template as openapi.json names it), in
@@ -80,6 +80,8 @@ class Api {
 
   /// Finished experiments whose list entry is kept rendered (GET /api/experiments).
   static constexpr std::size_t max_cached_list_entries = 4096;
+  /// Finished experiments whose body is kept rendered (GET /api/experiments/{id}).
+  static constexpr std::size_t max_cached_experiments = 1024;
 
   /// Tests only: called with an experiment's id after a GET read it from the
   /// store and before it is put in the cache (where a DELETE can race it).
@@ -96,15 +98,32 @@ class Api {
   StaticFiles static_files_;
   // Bodies of GET /api/experiments/{id} for finished experiments (immutable
   // until deleted), so the hottest read costs no query.
+  using RenderedCache = std::map<std::int64_t, std::string>;
   std::shared_mutex cache_mutex_;
-  std::map<std::int64_t, std::string> finished_experiment_cache_;
+  RenderedCache finished_experiment_cache_;
   // Their list entries (no statistics), so that a page of finished
   // experiments costs one index range and no rendering.
-  std::map<std::int64_t, std::string> finished_summary_cache_;
+  RenderedCache finished_summary_cache_;
   // Deletes so far: a read that started before one does not fill the caches
   // (it may have read the deleted experiment).
   std::uint64_t deletions_ = 0;
   std::uint64_t cache_deletions();
+  /// Calls use(text) with experiment `id`'s rendering kept in `cache`, under the
+  /// caches' lock; false when none is kept.
+  template <class Use>
+  bool use_kept(const RenderedCache& cache, std::int64_t id, Use&& use) {
+    std::shared_lock lock(cache_mutex_);
+    const auto it = cache.find(id);
+    if (it == cache.end()) return false;
+    use(it->second);
+    return true;
+  }
+  /// Keeps the rendering of finished experiment `id` in `cache` (beyond
+  /// `capacity` the lowest ids go first), unless a delete came since
+  /// `deletions` (cache_deletions() before the row was read): a read racing
+  /// the DELETE of the same experiment must not put it back.
+  void keep_rendered(RenderedCache& cache, std::size_t capacity, std::int64_t id, std::string text,
+                     std::uint64_t deletions);
   std::shared_ptr<spdlog::logger> request_log_;
 
   friend class Routes;

@@ -1,25 +1,15 @@
-// The live hub in the worker's run executor and its look-ups through the API.
+// The live hub in the worker's run executor and its look-ups through the views.
 #include "service/live_run.hpp"
+
+#include <spdlog/spdlog.h>
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 
+#include "service/views.hpp"
+
 namespace endoswarm::service {
-namespace {
-
-// A stored resource as the API renders it, or nullopt when it answers otherwise.
-std::optional<nlohmann::json> get_json(Api& api, const std::string& target) {
-  Request request{http::verb::get, target, 11};
-  request.set(http::field::host, "localhost");
-  const Response response = api.handle(request);
-  if (response.result() != http::status::ok) return std::nullopt;
-  auto body = nlohmann::json::parse(response.body(), nullptr, false);
-  if (body.is_discarded()) return std::nullopt;
-  return body;
-}
-
-}  // namespace
 
 RunExecutor live_simulation_executor(std::shared_ptr<LiveHub> hub) {
   // The observer is created when the run starts (its world comes first).
@@ -29,36 +19,37 @@ RunExecutor live_simulation_executor(std::shared_ptr<LiveHub> hub) {
   return
       [hub, simulate = std::move(simulate)](const store::ClaimedRun& claimed, RunControl& control) {
         ExecutedRun executed = simulate(claimed, control);
-        const auto& run = claimed.run;
-        nlohmann::json final_state = {
-            {"id", run.id},
-            {"experiment_id", run.experiment_id},
-            {"robots", run.robots},
-            {"repetition", run.repetition},
-            {"seed", run.seed},
-            {"status", to_string(store::run_status(executed.status))},
-            {"error",
-             executed.error.empty() ? nlohmann::json(nullptr) : nlohmann::json(executed.error)}};
-        if (control.requeue.load()) final_state["status"] = to_string(store::RunStatus::queued);
-        if (!executed.output.result_json.empty()) {
-          auto result = nlohmann::json::parse(executed.output.result_json, nullptr, false);
-          if (!result.is_discarded()) final_state["result"] = std::move(result);
-        }
-        // Announced once the results are committed: a viewer told "finished"
-        // can fetch the stored run, world and trace at once.
-        executed.after_recorded = [hub, run_id = run.id, experiment_id = run.experiment_id,
-                                   final_state = std::move(final_state)]() mutable {
-          hub->run_finished(run_id, experiment_id, std::move(final_state));
+        // What the worker records: the outcome, or back in the queue.
+        const char* const outcome = control.requeue.load()
+                                        ? to_string(store::RunStatus::queued)
+                                        : to_string(store::run_status(executed.status));
+        // Announced once the results are committed, with the run as GET
+        // /api/runs/{id} gives it then: a viewer told "finished" can fetch the
+        // stored run, world and trace at once.
+        executed.after_recorded = [hub, run_id = claimed.run.id,
+                                   experiment_id = claimed.run.experiment_id, outcome] {
+          std::optional<nlohmann::json> state;
+          try {
+            state = hub->find_run(run_id);
+          } catch (const std::exception& e) {
+            spdlog::warn("event=live_final_state_unread run={} error=\"{}\"", run_id, e.what());
+          }
+          if (!state) state = nlohmann::json{{"id", run_id}, {"experiment_id", experiment_id}};
+          // A row that does not say the outcome was not recorded (the store
+          // refused it; the worker pool retries): the outcome, as it will be.
+          const char* const running = to_string(store::RunStatus::running);
+          if (state->value("status", running) == running) (*state)["status"] = outcome;
+          hub->run_finished(run_id, experiment_id, std::move(*state));
         };
         return executed;
       };
 }
 
-void connect_hub_to_api(LiveHub& hub, Api& api) {
+void connect_hub_to_views(LiveHub& hub, store::Store& store, const WorkerPool& workers) {
   hub.set_lookups(
-      [&api](std::int64_t run_id) { return get_json(api, "/api/runs/" + std::to_string(run_id)); },
-      [&api](std::int64_t experiment_id) {
-        return get_json(api, "/api/experiments/" + std::to_string(experiment_id));
+      [&store, &workers](std::int64_t run_id) { return run_view(store, workers, run_id); },
+      [&store, &workers](std::int64_t experiment_id) {
+        return experiment_view(store, workers, experiment_id);
       });
 }
 

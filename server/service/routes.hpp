@@ -6,6 +6,8 @@
 //   routes_runs.cpp         runs, their events, traces and worlds
 //   routes_scenarios.cpp    scenarios, parameters, their schema, the OpenAPI document
 //   routes_system.cpp       health and metrics
+// The run and experiment documents themselves are rendered in views.cpp (the
+// /ws hub reads the same ones).
 #pragma once
 
 #include <cstdint>
@@ -44,11 +46,6 @@ Response json_response(const Request& request, const nlohmann::json& body,
 /// The head of a 200 whose body a BodySource streams (no length: it is not known).
 Response streamed_head(const Request& request, std::string_view content_type);
 
-/// Unix seconds as ISO 8601 UTC with milliseconds ("2024-05-01T12:00:00.250Z").
-std::string iso_time(double unix_s);
-nlohmann::json optional_time(const std::optional<double>& unix_s);
-nlohmann::json optional_number(const std::optional<double>& value);
-
 /// Rows and samples one piece of a streamed download reads from the store: a
 /// few hundred kilobytes of text at most (one checkpoint row of 1000 robots is
 /// about 4 KB; a trace row about 150 B).
@@ -81,7 +78,7 @@ class Routes {
   std::int64_t id_at(std::size_t segment, const std::string& what);
 
   // --- routes_experiments.cpp
-  /// The experiment as JSON text, with `statistics` when asked.
+  /// The experiment as JSON text, with `statistics` when asked (views.hpp).
   std::string experiment_text(const store::ExperimentRow& row, bool with_statistics);
   /// Experiment `id` as the body of a `status` answer, with its Location
   /// (it was just created, imported, or already held the import's plan).
@@ -105,8 +102,6 @@ class Routes {
   Reply import_batch();
 
   // --- routes_runs.cpp
-  /// A run as experiment_runs lists it and get_run starts it.
-  nlohmann::json run_summary(const store::RunRow& run);
   Reply get_run();
   Reply run_events();
   Reply run_trace();

@@ -2,35 +2,18 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <map>
 #include <mutex>
 #include <shared_mutex>
 
-#include "endoswarm/sim/stats.hpp"
 #include "service/csv.hpp"
 #include "service/experiment_config.hpp"
 #include "service/routes.hpp"
+#include "service/views.hpp"
 
 namespace endoswarm::service {
 namespace {
 
 using nlohmann::json;
-
-// The stored configuration as the API shows it: the text as stored (to_json
-// wrote it, so it is JSON), except that a row stored before "params" was left
-// out when empty has its "params": null removed. No parse on the common path.
-std::string config_text(const std::string& stored) {
-  if (stored.find("\"params\":null") == std::string::npos) return stored;
-  json config = json::parse(stored);
-  if (const auto it = config.find("params"); it != config.end() && it->is_null()) config.erase(it);
-  return config.dump();
-}
-
-// `object` (a JSON object's text) with "config": `config` as its first member.
-std::string with_config(std::string object, const std::string& config) {
-  object.insert(1, "\"config\":" + config + (object.size() > 2 ? "," : ""));
-  return object;
-}
 
 void append_results_csv_row(std::string& csv, std::int64_t experiment_id,
                             const store::ExperimentCheckpointRow& row) {
@@ -62,82 +45,21 @@ void append_results_csv_row(std::string& csv, std::int64_t experiment_id,
 }  // namespace
 
 std::string Routes::experiment_text(const store::ExperimentRow& row, bool with_statistics) {
-  const int done = row.runs_succeeded + row.runs_failed + row.runs_cancelled;
-  const double running = row.runs_running > 0 ? api_.workers_.running_progress(row.id) : 0.0;
-  const double fraction =
-      row.runs_total > 0 ? std::min(1.0, (done + running) / row.runs_total) : 1.0;
-  json eta = nullptr;
-  if (is_terminal(row.status)) {
-    eta = 0.0;
-  } else if (row.mean_run_wall_s) {
-    const double remaining_runs = row.runs_queued + row.runs_running - running;
-    eta = remaining_runs * *row.mean_run_wall_s / std::max(1, api_.workers_.size());
-  }
-  const std::string self = "/api/experiments/" + std::to_string(row.id);
-  json body = {
-      {"id", row.id},
-      {"name", row.name},
-      {"status", to_string(row.status)},
-      {"cancel_requested", row.cancel_requested},
-      {"created_at", iso_time(row.created_at)},
-      {"started_at", optional_time(row.started_at)},
-      {"finished_at", optional_time(row.finished_at)},
-      {"progress",
-       {{"runs_total", row.runs_total},
-        {"runs_done", done},
-        {"runs_queued", row.runs_queued},
-        {"runs_running", row.runs_running},
-        {"runs_succeeded", row.runs_succeeded},
-        {"runs_failed", row.runs_failed},
-        {"runs_cancelled", row.runs_cancelled},
-        {"fraction", fraction},
-        {"eta_s", eta}}},
-      {"links",
-       {{"self", self},
-        {"runs", self + "/runs"},
-        {"results_csv", self + "/results.csv"},
-        {"cancel", self + "/cancel"}}},
-  };
-  if (with_statistics) {
-    // Boxplots per robot count x checkpoint, over the succeeded runs.
-    std::map<std::pair<int, double>, std::pair<std::vector<double>, std::vector<double>>> groups;
-    for (const auto& row_checkpoint : api_.store_.experiment_checkpoints(row.id)) {
-      auto& [total, per_robot] = groups[{row_checkpoint.robots, row_checkpoint.checkpoint.t_s}];
-      total.push_back(row_checkpoint.checkpoint.collected);
-      per_robot.push_back(double(row_checkpoint.checkpoint.collected) / row_checkpoint.robots);
-    }
-    auto& statistics = body["statistics"] = json::array();
-    for (const auto& [key, samples] : groups)
-      statistics.push_back({{"robots", key.first},
-                            {"t_s", key.second},
-                            {"collected", sim::to_json(sim::box_stats(samples.first))},
-                            {"collected_per_robot", sim::to_json(sim::box_stats(samples.second))}});
-  }
-  return with_config(body.dump(), config_text(row.config_json));
+  return experiment_view_text(api_.store_, api_.workers_, row, with_statistics);
 }
 
 bool Routes::append_list_entry(std::string& out, const store::ExperimentHead& head) {
-  if (is_terminal(head.status)) {
-    std::shared_lock lock(api_.cache_mutex_);
-    if (const auto it = api_.finished_summary_cache_.find(head.id);
-        it != api_.finished_summary_cache_.end()) {
-      out += it->second;
-      return true;
-    }
-  }
+  if (is_terminal(head.status) && api_.use_kept(api_.finished_summary_cache_, head.id,
+                                                [&](const std::string& text) { out += text; }))
+    return true;
   const auto deletions = api_.cache_deletions();
   const auto row = api_.store_.experiment(head.id);
   if (!row) return false;  // deleted since the page was read
   std::string text = experiment_text(*row, false);
   out += text;
-  if (is_terminal(row->status)) {
-    std::unique_lock lock(api_.cache_mutex_);
-    // A delete since the row was read may have been of this experiment.
-    if (api_.deletions_ != deletions) return true;
-    auto& cache = api_.finished_summary_cache_;
-    if (cache.size() >= Api::max_cached_list_entries) cache.erase(cache.begin());  // the oldest
-    cache[row->id] = std::move(text);
-  }
+  if (is_terminal(row->status))
+    api_.keep_rendered(api_.finished_summary_cache_, Api::max_cached_list_entries, row->id,
+                       std::move(text), deletions);
   return true;
 }
 
@@ -233,26 +155,18 @@ Reply Routes::experiment_reply(std::int64_t id, http::status status) {
 
 Reply Routes::get_experiment() {
   const auto id = id_at(2, "experiment");
-  {
-    std::shared_lock lock(api_.cache_mutex_);
-    if (const auto it = api_.finished_experiment_cache_.find(id);
-        it != api_.finished_experiment_cache_.end())
-      return json_response(request_, http::status::ok, it->second);
-  }
+  std::optional<Response> kept;
+  if (api_.use_kept(api_.finished_experiment_cache_, id, [&](const std::string& text) {
+        kept = json_response(request_, http::status::ok, text);
+      }))
+    return std::move(*kept);
   const auto deletions = api_.cache_deletions();
   const auto row = api_.store_.experiment(id);
   if (!row) not_found("experiment " + std::to_string(id));
   std::string body = experiment_text(*row, true);
-  if (is_terminal(row->status)) {
-    if (api_.before_cache_fill_for_testing) api_.before_cache_fill_for_testing(id);
-    std::unique_lock lock(api_.cache_mutex_);
-    // Kept only if no delete came between the read and now: a GET racing the
-    // DELETE of the same experiment must not put it back.
-    if (api_.deletions_ == deletions) {
-      if (api_.finished_experiment_cache_.size() >= 1024) api_.finished_experiment_cache_.clear();
-      api_.finished_experiment_cache_[id] = body;
-    }
-  }
+  if (is_terminal(row->status))
+    api_.keep_rendered(api_.finished_experiment_cache_, Api::max_cached_experiments, id, body,
+                       deletions);
   return json_response(request_, http::status::ok, std::move(body));
 }
 
@@ -304,7 +218,8 @@ Reply Routes::experiment_runs() {
   const auto id = id_at(2, "experiment");
   if (!api_.store_.experiment(id)) not_found("experiment " + std::to_string(id));
   json runs = json::array();
-  for (const auto& run : api_.store_.runs_of(id)) runs.push_back(run_summary(run));
+  for (const auto& run : api_.store_.runs_of(id))
+    runs.push_back(run_summary_view(run, api_.workers_));
   return json_response(request_, json{{"experiment_id", id}, {"runs", runs}});
 }
 

@@ -4,6 +4,7 @@
 
 #include "service/csv.hpp"
 #include "service/routes.hpp"
+#include "service/views.hpp"
 
 namespace endoswarm::service {
 namespace {
@@ -36,48 +37,11 @@ void append_trace_json_row(std::string& out, std::string& line, const store::Tra
 
 }  // namespace
 
-json Routes::run_summary(const store::RunRow& run) {
-  double progress = run.progress;
-  if (run.status == store::RunStatus::running)
-    progress = api_.workers_.progress(run.id).value_or(0.0);
-  const std::string self = "/api/runs/" + std::to_string(run.id);
-  return json{
-      {"id", run.id},
-      {"experiment_id", run.experiment_id},
-      {"status", to_string(run.status)},
-      {"progress", progress},
-      {"robots", run.robots},
-      {"repetition", run.repetition},
-      {"seed", run.seed},
-      {"attempts", run.attempts},
-      {"timings",
-       {{"queued_at", iso_time(run.queued_at)},
-        {"started_at", optional_time(run.started_at)},
-        {"finished_at", optional_time(run.finished_at)},
-        {"wall_s", optional_number(run.wall_s)},
-        {"simulated_s", optional_number(run.simulated_s)}}},
-      {"error", run.error ? json(*run.error) : json(nullptr)},
-      {"links",
-       {{"self", self},
-        {"events", self + "/events"},
-        {"trace", self + "/trace"},
-        {"experiment", "/api/experiments/" + std::to_string(run.experiment_id)}}},
-  };
-}
-
 Reply Routes::get_run() {
   const auto id = id_at(2, "run");
-  const auto run = api_.store_.run(id);
-  if (!run) not_found("run " + std::to_string(id));
-  json body = run_summary(*run);
-  json checkpoints = json::array();
-  for (const auto& c : api_.store_.checkpoints(id))
-    checkpoints.push_back(
-        {{"t_s", c.t_s}, {"collected", c.collected}, {"per_robot", json::parse(c.per_robot_json)}});
-  body["checkpoints"] = std::move(checkpoints);
-  body["metrics"] = run->metrics_json ? json::parse(*run->metrics_json) : json(nullptr);
-  body["gland_names"] = run->gland_names_json ? json::parse(*run->gland_names_json) : json::array();
-  return json_response(request_, body);
+  const auto body = run_view(api_.store_, api_.workers_, id);
+  if (!body) not_found("run " + std::to_string(id));
+  return json_response(request_, *body);
 }
 
 Reply Routes::run_events() {

@@ -53,7 +53,7 @@ Service::Service(ServiceOptions options, RunExecutor executor) : options_(std::m
   workers_->set_metrics(metrics_);
   api_ = std::make_unique<Api>(*store_, *workers_, options_.api,
                                MetricsEndpoint{metrics_, options_.metrics_need_token});
-  connect_hub_to_api(*hub_, *api_);
+  connect_hub_to_views(*hub_, *store_, *workers_);
   auto live = std::make_shared<LiveSessionOptions>(options_.live);
   if (live->token.empty()) live->token = options_.api.token;
   if (!live->metrics) live->metrics = metrics_;

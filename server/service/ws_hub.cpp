@@ -258,6 +258,16 @@ void LiveHub::set_lookups(
   options_.find_experiment = std::move(find_experiment);
 }
 
+std::optional<nlohmann::json> LiveHub::find_run(std::int64_t run_id) const {
+  if (!options_.find_run) return std::nullopt;
+  return options_.find_run(run_id);
+}
+
+std::optional<nlohmann::json> LiveHub::find_experiment(std::int64_t experiment_id) const {
+  if (!options_.find_experiment) return std::nullopt;
+  return options_.find_experiment(experiment_id);
+}
+
 std::shared_ptr<RunChannel> LiveHub::channel_locked(std::int64_t run_id) {
   auto& channel = runs_[run_id];
   if (!channel) {

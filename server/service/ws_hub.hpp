@@ -59,7 +59,8 @@ struct LiveHubOptions {
   /// Steps a viewer may queue ahead of the paused run (each lets one tick through).
   int max_pending_steps = 100;
   /// The run's current JSON (as GET /api/runs/{id}: with "status"), or nullopt when
-  /// there is no such run. Called on a network thread, never under a hub lock.
+  /// there is no such run. Called on a network thread or a worker's (a run's final
+  /// state), never under a hub lock.
   std::function<std::optional<nlohmann::json>(std::int64_t run_id)> find_run;
   /// The experiment's current JSON (as GET /api/experiments/{id}), or nullopt.
   std::function<std::optional<nlohmann::json>(std::int64_t experiment_id)> find_experiment;
@@ -78,6 +79,12 @@ class LiveHub {
   /// Sets the look-ups of LiveHubOptions (before any session subscribes).
   void set_lookups(std::function<std::optional<nlohmann::json>(std::int64_t)> find_run,
                    std::function<std::optional<nlohmann::json>(std::int64_t)> find_experiment);
+
+  /// The run's current JSON from the run look-up; nullopt without one, or when
+  /// there is no such run. Throws what the look-up throws.
+  std::optional<nlohmann::json> find_run(std::int64_t run_id) const;
+  /// The experiment's current JSON from the experiment look-up, likewise.
+  std::optional<nlohmann::json> find_experiment(std::int64_t experiment_id) const;
 
   // ---- Worker side ----
 
