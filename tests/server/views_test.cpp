@@ -149,7 +149,9 @@ TEST_F(ViewsLive, TheFinalStateOnTheWebSocketIsTheStoredRunsGetBody) {
   EXPECT_EQ(final_message["experiment"], experiment_id);
   EXPECT_EQ(final_message["status"], "succeeded");
   EXPECT_EQ(final_message["finished"], true);
-  EXPECT_EQ(final_message["result"], get_body("/api/runs/" + std::to_string(run_id)));
+  const auto run = get("/api/runs/" + std::to_string(run_id));
+  ASSERT_EQ(run.result_int(), 200);
+  EXPECT_EQ(final_message["result"], json_of(run));
   EXPECT_FALSE(final_message["result"]["checkpoints"].empty());
 
   // A viewer subscribing afterwards gets the same message.
