@@ -96,10 +96,10 @@ class Api {
   ApiOptions options_;
   MetricsEndpoint metrics_;
   StaticFiles static_files_;
-  // Bodies of GET /api/experiments/{id} for finished experiments (immutable
-  // until deleted), so the hottest read costs no query.
+  // Renderings of finished experiments (immutable until deleted), by id.
   using RenderedCache = std::map<std::int64_t, std::string>;
   std::shared_mutex cache_mutex_;
+  // Bodies of GET /api/experiments/{id}, so the hottest read costs no query.
   RenderedCache finished_experiment_cache_;
   // Their list entries (no statistics), so that a page of finished
   // experiments costs one index range and no rendering.
