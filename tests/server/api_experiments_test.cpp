@@ -1,11 +1,13 @@
 // POST/GET/cancel/delete of experiments through Api::handle, every error case
 // with its status code and problem+json fields.
 #include <gmock/gmock.h>
-
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <condition_variable>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 
 #include "api_test_support.hpp"
 #include "endoswarm/sim/seeds.hpp"
@@ -164,7 +166,42 @@ TEST_F(Experiments, AConfigStoredWithNullParamsReadsWithoutThem) {
   }
 }
 
-TEST_F(Experiments, ListEntriesFollowRunningExperimentsAndForgetDeletedOnes) {
+// Runs wait while the gate is closed, so that a test can look at an experiment
+// that is certainly unfinished.
+struct RunGate {
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool open = true;
+  void set(bool to) {
+    {
+      std::lock_guard lock(mutex);
+      open = to;
+    }
+    changed.notify_all();
+  }
+  void wait() {
+    std::unique_lock lock(mutex);
+    changed.wait(lock, [&] { return open; });
+  }
+};
+
+class GatedExperiments : public ApiFixture {
+ protected:
+  GatedExperiments() : GatedExperiments(std::make_shared<RunGate>()) {}
+  ~GatedExperiments() override { gate_->set(true); }  // before the workers stop
+  std::shared_ptr<RunGate> gate_;
+
+ private:
+  explicit GatedExperiments(std::shared_ptr<RunGate> gate)
+      : ApiFixture({},
+                   [gate](const store::ClaimedRun& claimed, RunControl& control) {
+                     gate->wait();
+                     return fake_run(claimed, control);
+                   }),
+        gate_(std::move(gate)) {}
+};
+
+TEST_F(GatedExperiments, ListEntriesFollowRunningExperimentsAndForgetDeletedOnes) {
   const auto id = submit_and_finish();
   const auto finished = json_of(get("/api/experiments"))["experiments"][0];
   EXPECT_EQ(finished["status"], "succeeded");
@@ -174,11 +211,14 @@ TEST_F(Experiments, ListEntriesFollowRunningExperimentsAndForgetDeletedOnes) {
   ASSERT_EQ(call(http::verb::delete_, "/api/experiments/" + std::to_string(id)).result_int(), 204);
   EXPECT_EQ(json_of(get("/api/experiments"))["experiments"].size(), 0u);
   // An unfinished experiment is rendered from its row each time (a worker may
-  // already have claimed its first run: queued or running).
+  // already have claimed its first run, which waits at the gate: queued or running).
+  gate_->set(false);
   const auto queued = json_of(post("/api/experiments", valid_request()))["id"];
-  const auto first = json_of(get("/api/experiments"))["experiments"][0]["status"];
-  EXPECT_TRUE(first == "queued" || first == "running") << first;
+  const auto first = json_of(get("/api/experiments"))["experiments"][0];
+  EXPECT_TRUE(first["status"] == "queued" || first["status"] == "running") << first.dump();
+  EXPECT_EQ(first["progress"]["runs_done"], 0) << first.dump();
   // Not kept from when it was unfinished: the entry follows it to the end.
+  gate_->set(true);
   json later;
   EXPECT_TRUE(wait_until([&] {
     later = json_of(get("/api/experiments"))["experiments"][0];
