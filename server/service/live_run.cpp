@@ -48,8 +48,9 @@ RunExecutor live_simulation_executor(std::shared_ptr<LiveHub> hub) {
 void connect_hub_to_views(LiveHub& hub, store::Store& store, const WorkerPool& workers) {
   hub.set_lookups(
       [&store, &workers](std::int64_t run_id) { return run_view(store, workers, run_id); },
+      // A subscription reads the status and progress: the list entry's view.
       [&store, &workers](std::int64_t experiment_id) {
-        return experiment_view(store, workers, experiment_id);
+        return experiment_view(store, workers, experiment_id, false);
       });
 }
 

@@ -158,10 +158,10 @@ std::string experiment_view_text(store::Store& store, const WorkerPool& workers,
 }
 
 std::optional<json> experiment_view(store::Store& store, const WorkerPool& workers,
-                                    std::int64_t experiment_id) {
+                                    std::int64_t experiment_id, bool with_statistics) {
   const auto row = store.experiment(experiment_id);
   if (!row) return std::nullopt;
-  json body = experiment_body(store, workers, *row, true);
+  json body = experiment_body(store, workers, *row, with_statistics);
   body["config"] = json::parse(config_text(row->config_json));
   return body;
 }

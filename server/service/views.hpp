@@ -32,9 +32,12 @@ std::optional<nlohmann::json> run_view(store::Store& store, const WorkerPool& wo
 std::string experiment_view_text(store::Store& store, const WorkerPool& workers,
                                  const store::ExperimentRow& row, bool with_statistics);
 
-/// The body of GET /api/experiments/{id} (with statistics) as JSON; nullopt
-/// when there is no such experiment.
+/// The body of GET /api/experiments/{id} as JSON (with statistics), or its list
+/// entry (without: what the live hub's subscriptions read, which need only the
+/// status and progress, not a pass over every run); nullopt when there is no
+/// such experiment.
 std::optional<nlohmann::json> experiment_view(store::Store& store, const WorkerPool& workers,
-                                              std::int64_t experiment_id);
+                                              std::int64_t experiment_id,
+                                              bool with_statistics = true);
 
 }  // namespace endoswarm::service

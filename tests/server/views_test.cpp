@@ -1,7 +1,7 @@
 // The views (server/service/views.hpp): the live hub's look-ups, connected by
-// connect_hub_to_views, give exactly the bodies of GET /api/runs/{id} and GET
-// /api/experiments/{id}, for queued and finished runs; a list entry is the
-// experiment's body without its statistics; and the final state the live
+// connect_hub_to_views, give exactly the bodies of GET /api/runs/{id} and of
+// the experiment's entry in GET /api/experiments (GET /api/experiments/{id}
+// without its statistics), for queued and finished runs; and the final state the live
 // executor announces on /ws is the run's GET body once its results are stored.
 #include <gtest/gtest.h>
 
@@ -31,7 +31,8 @@ class Views : public ApiFixture {
     return json_of(response);
   }
   // Every run of the experiment and the experiment itself: the hub's look-up
-  // equals the GET body.
+  // equals the GET body (an experiment's without the statistics, which a
+  // subscription does not need: its list entry).
   void expect_lookups_are_get_bodies(std::int64_t experiment_id) {
     const auto runs = store_.runs_of(experiment_id);
     ASSERT_FALSE(runs.empty());
@@ -42,7 +43,13 @@ class Views : public ApiFixture {
     }
     const auto looked_up = hub_.find_experiment(experiment_id);
     ASSERT_TRUE(looked_up);
-    EXPECT_EQ(*looked_up, get_body("/api/experiments/" + std::to_string(experiment_id)));
+    auto body = get_body("/api/experiments/" + std::to_string(experiment_id));
+    ASSERT_TRUE(body.contains("statistics"));
+    body.erase("statistics");
+    EXPECT_EQ(*looked_up, body);
+    const auto entries = get_body("/api/experiments")["experiments"];
+    ASSERT_EQ(entries.size(), 1u);
+    EXPECT_EQ(entries[0], *looked_up);
   }
 
   LiveHub hub_;
@@ -70,8 +77,9 @@ TEST_F(Views, TheHubsLookupsOfAFinishedRunAndExperimentAreTheirGetBodies) {
   // answers from memory.
   expect_lookups_are_get_bodies(id);
   expect_lookups_are_get_bodies(id);
-  const auto experiment = *hub_.find_experiment(id);
+  const auto experiment = get_body("/api/experiments/" + std::to_string(id));
   EXPECT_EQ(experiment["status"], "succeeded");
+  EXPECT_EQ((*hub_.find_experiment(id))["status"], "succeeded");
   EXPECT_FALSE(experiment["statistics"].empty());
   EXPECT_FALSE((*hub_.find_run(store_.runs_of(id).front().id))["checkpoints"].empty());
 
