@@ -15,7 +15,7 @@
 #include "cli/plan.hpp"
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/scenario.hpp"
-#include "service/experiment_config.hpp"
+#include "endoswarm/sim/experiment.hpp"
 
 namespace endoswarm::cli {
 namespace {
@@ -217,13 +217,13 @@ Plan plan_from_flags(const PlanOptions& o) {
   return plan;
 }
 
-// The experiment request is validated by the service's own validator, so a
-// plan accepts exactly what POST /api/experiments accepts.
+// The experiment request is read by the one reader of experiments
+// (sim::from_json), held to the limits of a plan (sim::Limits).
 Plan plan_from_experiment(const std::string& path) {
   const auto body = sim::read_json_file(path, "--experiment");
-  service::ExperimentConfig config;
+  sim::ExperimentSpec config;
   try {
-    config = service::parse_experiment_request(body);
+    config = sim::from_json(body);
   } catch (const ValidationError& e) {
     throw ValidationError("experiment file " + path, e.problems());
   }

@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "service/experiment_config.hpp"
+#include "endoswarm/sim/experiment.hpp"
 #include "service/http_types.hpp"
 #include "service/metrics.hpp"
 #include "service/static_files.hpp"
@@ -42,12 +42,11 @@ struct ApiOptions {
   std::string cors_origin;
   /// Dashboard files served at / (empty: none).
   std::filesystem::path web_root;
-  /// What one experiment submitted here may ask for; max_robot_seconds is the
-  /// per-experiment budget (serve --experiment-budget-robot-s), 1e8 by default:
-  /// it refuses a week's queue in one request (world1 with 8 robots x 1000
-  /// runs x 86 400 s is 6.9e8) and takes 1000 robots for a day (8.64e7).
-  /// Imports (runs done elsewhere) and plans keep ExperimentLimits' 1e9.
-  ExperimentLimits limits = {.max_robot_seconds = 1e8};
+  /// What one experiment submitted here may ask for (sim::request_limits);
+  /// max_robot_seconds is the per-experiment budget (serve
+  /// --experiment-budget-robot-s). Imports (runs done elsewhere) and plans are
+  /// held to sim::Limits' defaults.
+  sim::Limits limits = sim::request_limits;
   /// The per-server budget: robot-seconds of queued and running runs, the new
   /// experiment's included (serve --server-budget-robot-s); 422 beyond it.
   double max_server_robot_seconds = 1e9;

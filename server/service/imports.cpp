@@ -148,27 +148,26 @@ ImportHeader parse_import_header(const json& body, const std::vector<std::string
     }
   }
   if (!problems.empty()) throw invalid(std::move(problems));
-  ExperimentLimits limits;
-  limits.max_runs = import_limits.max_runs;
-  limits.max_runs_per_count = import_limits.max_runs;  // a plan's --runs goes to 100,000
+  // What a plan may hold, but no more runs than an import takes.
+  const sim::Limits limits{.max_runs = import_limits.max_runs};
   try {
-    header.config = parse_experiment_request(body["experiment"], limits, custom);
+    header.config = sim::from_json(body["experiment"], limits, custom);
   } catch (const ValidationError& e) {
     for (const auto& p : e.problems()) problems.push_back({"/experiment" + p.path, p.message});
     throw invalid(std::move(problems));
   }
-  header.stored_config = to_json(header.config);
+  header.stored_config = sim::to_json(header.config);
   header.stored_config["plan_id"] = header.plan_id;
   if (custom) header.stored_config["scenario_document"] = sim::scenario_document(*custom);
   return header;
 }
 
-ExperimentConfig import_config(const std::string& stored_config_json) {
-  return config_from_json(json::parse(stored_config_json));
+sim::ExperimentSpec import_config(const std::string& stored_config_json) {
+  return sim::from_stored_json(json::parse(stored_config_json));
 }
 
 std::optional<store::RunOutput> imported_output(const json& run, const store::NewRun& expected,
-                                                const ExperimentConfig& config,
+                                                const sim::ExperimentSpec& config,
                                                 const std::string& path,
                                                 std::vector<Problem>& problems) {
   const auto fail = [&](const std::string& where, const std::string& message) {
@@ -323,7 +322,7 @@ std::optional<std::vector<store::TraceRowData>> parse_trace_csv(
   return rows;
 }
 
-std::int64_t max_trace_samples(const ExperimentConfig& config) {
+std::int64_t max_trace_samples(const sim::ExperimentSpec& config) {
   if (!(config.trace_interval_s > 0)) return 0;
   return static_cast<std::int64_t>(std::floor(config.duration_s / config.trace_interval_s)) + 2;
 }

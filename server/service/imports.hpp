@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "endoswarm/controller/problems.hpp"
-#include "service/experiment_config.hpp"
+#include "endoswarm/sim/experiment.hpp"
 #include "store/rows.hpp"
 
 namespace endoswarm::service {
@@ -33,7 +33,7 @@ inline constexpr ImportLimits import_limits{};
 /// The opening of an import: {"plan_id", "experiment", "scenario_document"?}.
 struct ImportHeader {
   std::string plan_id;
-  ExperimentConfig config;
+  sim::ExperimentSpec config;
   /// What is stored as the experiment's config: to_json(config) plus plan_id
   /// (and the scenario document of a custom scenario).
   nlohmann::json stored_config;
@@ -44,15 +44,15 @@ struct ImportHeader {
 ImportHeader parse_import_header(const nlohmann::json& body,
                                  const std::vector<std::string>& allowed_keys);
 
-/// The experiment as stored by an import (config_from_json of stored_config).
-ExperimentConfig import_config(const std::string& stored_config_json);
+/// The experiment as stored by an import (sim::from_stored_json of stored_config).
+sim::ExperimentSpec import_config(const std::string& stored_config_json);
 
 /// One run of an import, {"robots", "repetition", "seed", "result", "events_csv"?}:
 /// its `endoswarm run` JSON checked against the run it must be, turned into the
 /// rows a worker would write. Problems are appended with `path` prefixed.
 std::optional<store::RunOutput> imported_output(const nlohmann::json& run,
                                                 const store::NewRun& expected,
-                                                const ExperimentConfig& config,
+                                                const sim::ExperimentSpec& config,
                                                 const std::string& path,
                                                 std::vector<Problem>& problems);
 
@@ -64,7 +64,7 @@ std::optional<std::vector<store::TraceRowData>> parse_trace_csv(
     double duration_s, const std::string& path, std::vector<Problem>& problems);
 
 /// The most trace samples a run of `config` can have.
-std::int64_t max_trace_samples(const ExperimentConfig& config);
+std::int64_t max_trace_samples(const sim::ExperimentSpec& config);
 
 /// What the store holds for a staged run until the commit, and back.
 std::string encode_staged_run(const store::RunOutput& output);

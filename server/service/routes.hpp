@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "endoswarm/sim/experiment.hpp"
 #include "service/api.hpp"
 #include "service/problem.hpp"
 
@@ -27,6 +28,13 @@ struct RequestTarget {
   std::vector<std::string> segments;
   std::map<std::string, std::string> query;
 };
+
+/// The runs of an experiment as the store takes them (sim::expand's order and seeds).
+inline std::vector<store::NewRun> new_runs(const sim::ExperimentSpec& spec) {
+  std::vector<store::NewRun> runs;
+  for (const auto& key : sim::expand(spec)) runs.push_back({key.robots, key.repetition, key.seed});
+  return runs;
+}
 
 /// Throws HttpError 400 on a malformed percent-escape in the query.
 RequestTarget parse_target(std::string_view target);

@@ -8,7 +8,6 @@
 
 #include "endoswarm/sim/stats.hpp"
 #include "service/csv.hpp"
-#include "service/experiment_config.hpp"
 #include "service/routes.hpp"
 
 namespace endoswarm::service {
@@ -189,17 +188,17 @@ Reply Routes::list_experiments() {
 
 Reply Routes::create_experiment() {
   const json body = request_json();
-  ExperimentConfig config;
+  sim::ExperimentSpec config;
   try {
-    config = parse_experiment_request(body, api_.options_.limits);
+    config = sim::from_json(body, api_.options_.limits);
   } catch (const ValidationError& e) {
     throw invalid_fields("experiment", e.problems());
   }
-  const auto runs = expand_runs(config);
+  const auto runs = new_runs(config);
   std::int64_t id = 0;
   try {
     id = api_.store_.create_experiment(
-        config.name, to_json(config).dump(), runs, store::unix_now(), config.priority,
+        config.name, sim::to_json(config).dump(), runs, store::unix_now(), config.priority,
         store::WorkBudget{api_.options_.max_server_robot_seconds, config.robot_seconds()});
   } catch (const store::WorkBudgetExceeded& e) {
     const auto number = [](double v) { return json(v).dump(); };

@@ -4,7 +4,6 @@
 #include <map>
 
 #include "service/csv.hpp"
-#include "service/experiment_config.hpp"
 #include "service/imports.hpp"
 #include "service/routes.hpp"
 
@@ -51,7 +50,7 @@ std::int64_t Routes::commit_import(std::int64_t import_id,
 Reply Routes::import_experiment() {
   const json body = request_json();
   const auto header = parse_import_header(body, {"runs"});
-  const auto expected = expand_runs(header.config);
+  const auto expected = new_runs(header.config);
   const auto opening = api_.store_.open_import(
       header.plan_id, header.config.name, header.stored_config.dump(), int(expected.size()),
       store::unix_now(), import_limits.max_sessions, import_limits.idle_s);
@@ -102,7 +101,7 @@ Reply Routes::import_batch() {
     if (key != "runs" && key != "traces" && key != "commit")
       throw invalid_import({{"/" + key, "is not a field of an import batch"}});
   const auto config = import_config(session->config_json);
-  const auto expected = expand_runs(config);
+  const auto expected = new_runs(config);
   std::vector<Problem> problems;
   const auto index_of = [&](const json& item, const std::string& path) -> std::optional<int> {
     const auto& index = item.is_object() ? item.value("index", json()) : json();

@@ -9,7 +9,7 @@
 
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/scenario.hpp"
-#include "service/experiment_config.hpp"
+#include "endoswarm/sim/experiment.hpp"
 #include "service/frames.hpp"
 
 namespace endoswarm::service {
@@ -67,18 +67,10 @@ class RecordingObserver final : public sim::RunObserver {
 }  // namespace
 
 sim::RunConfig run_config(const store::ClaimedRun& claimed) {
-  const auto config = config_from_json(nlohmann::json::parse(claimed.experiment_config_json));
-  sim::RunConfig run;
-  run.scenario = sim::find_builtin_scenario(config.scenario);
-  if (!run.scenario) throw std::runtime_error("unknown scenario " + config.scenario);
-  run.robots = claimed.run.robots;
-  run.duration_s = config.duration_s;
-  run.seed = claimed.run.seed;
-  run.checkpoints_s = config.checkpoints_s;
-  run.trace_interval_s = config.trace_interval_s;
-  run.speed = config.speed;
-  if (!config.params.is_null()) run.params = controller::params_with_overrides(config.params);
-  return run;
+  // Stored after sim::from_json validated it: read back, not validated again.
+  const auto spec = sim::from_stored_json(nlohmann::json::parse(claimed.experiment_config_json));
+  if (!spec.scenario_model) throw std::runtime_error("unknown scenario " + spec.scenario);
+  return sim::run_config(spec, {claimed.run.robots, claimed.run.repetition, claimed.run.seed});
 }
 
 store::TraceRowData trace_row_data(const sim::TraceRow& row, std::size_t glands) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -83,6 +84,36 @@ class JsonReader {
       return std::nullopt;
     }
     return static_cast<int>(v);
+  }
+
+  /// A whole number in [min, max], compared exactly (2^53 + 1 is not 2^53); a
+  /// number written with a fraction or an exponent counts when it is whole
+  /// (5.0) and below 2^53, where doubles are exact.
+  std::optional<std::int64_t> whole_value(const nlohmann::json& value, const std::string& path,
+                                          std::int64_t min, std::int64_t max) {
+    constexpr double exact = 9007199254740992.0;  // 2^53
+    const bool whole = value.is_number_integer() ||
+                       (value.is_number_float() && std::isfinite(value.get<double>()) &&
+                        std::floor(value.get<double>()) == value.get<double>());
+    if (!whole) {
+      fail(path, "must be a whole number");
+      return std::nullopt;
+    }
+    const bool in_range =
+        value.is_number_unsigned()
+            ? value.get<std::uint64_t>() <= std::uint64_t(max) &&
+                  (min <= 0 || value.get<std::uint64_t>() >= std::uint64_t(min))
+        : value.is_number_integer()
+            ? value.get<std::int64_t>() >= min && value.get<std::int64_t>() <= max
+            : value.get<double>() >= double(min) && value.get<double>() <= double(max) &&
+                  std::fabs(value.get<double>()) < exact;
+    if (!in_range) {
+      fail(path, "must be from " + std::to_string(min) + " to " + std::to_string(max) + " (got " +
+                     value.dump() + ")");
+      return std::nullopt;
+    }
+    return value.is_number_integer() ? value.get<std::int64_t>()
+                                     : static_cast<std::int64_t>(value.get<double>());
   }
 
   std::optional<std::string> string(const nlohmann::json& parent, const std::string& path,

@@ -13,7 +13,7 @@ function(endoswarm_fuzzer name)
   set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
 endfunction()
 
-endoswarm_fuzzer(experiment LIBS endoswarm::service)
+endoswarm_fuzzer(experiment LIBS endoswarm::sim)
 endoswarm_fuzzer(scenario LIBS endoswarm::sim)
 endoswarm_fuzzer(params LIBS endoswarm::controller)
 endoswarm_fuzzer(http LIBS endoswarm::service)

@@ -9,7 +9,7 @@
 
 #include "endoswarm/controller/params.hpp"
 #include "endoswarm/sim/scenario.hpp"
-#include "service/experiment_config.hpp"
+#include "endoswarm/sim/experiment.hpp"
 #include "store/temp_dir.hpp"
 
 namespace endoswarm::service {
@@ -28,7 +28,7 @@ store::ClaimedRun claimed_world1_run(const json& changes = json::object()) {
   claimed.run.experiment_id = 5;
   claimed.run.robots = 3;
   claimed.run.seed = 12345;
-  claimed.experiment_config_json = to_json(parse_experiment_request(body)).dump();
+  claimed.experiment_config_json = sim::to_json(sim::from_json(body)).dump();
   return claimed;
 }
 
