@@ -42,14 +42,14 @@ std::string mismatch(const json& r, const Plan& plan, std::size_t index) {
   if (r.value("robots", json()) != json(run.robots))
     return "robots is not " + std::to_string(run.robots);
   if (r.value("seed", json()) != json(run.seed)) return "seed is not " + std::to_string(run.seed);
-  if (r.value("duration_s", json()) != json(plan.duration_s)) return "duration_s differs";
+  if (r.value("duration_s", json()) != json(plan.spec.duration_s)) return "duration_s differs";
   if (r.value("cancelled", json(true)) != json(false)) return "the run was cancelled";
   const auto& checkpoints = r.value("checkpoints", json());
-  if (!checkpoints.is_array() || checkpoints.size() != plan.checkpoints_s.size())
+  if (!checkpoints.is_array() || checkpoints.size() != plan.spec.checkpoints_s.size())
     return "checkpoints differ from the plan's";
   for (std::size_t c = 0; c < checkpoints.size(); ++c) {
     const auto& cp = checkpoints[c];
-    if (!cp.is_object() || cp.value("t_s", json()) != json(plan.checkpoints_s[c]) ||
+    if (!cp.is_object() || cp.value("t_s", json()) != json(plan.spec.checkpoints_s[c]) ||
         !cp.value("collected", json()).is_number_unsigned() ||
         !cp.value("per_robot", json()).is_array() ||
         cp["per_robot"].size() != std::size_t(run.robots))
@@ -242,20 +242,14 @@ Collected gather(const Plan& plan, const CollectOptions& o) {
 // The experiment as POST /api/experiments would have it; parameters are stored
 // as overrides of default.json. Traces are asked for only when they go along.
 json experiment_request(const Plan& plan, bool traces) {
-  json request = {
-      {"name", plan.name},
-      {"scenario", plan.scenario},
-      {"robot_counts", plan.robot_counts},
-      {"runs_per_count", plan.runs_per_count},
-      {"duration_s", plan.duration_s},
-      {"checkpoints_s", plan.checkpoints_s},
-      {"seed", plan.seed},
-      // 0 in a plan means the default of `run --plan --trace-interval`, 0.1 s.
-      {"trace_interval_s", !traces ? 0.0 : plan.trace_interval_s > 0 ? plan.trace_interval_s : 0.1},
-      {"speed", plan.speed}};
+  auto spec = plan.spec;
+  // 0 in a plan means the default of `run --plan --trace-interval`, 0.1 s.
+  spec.trace_interval_s = !traces ? 0.0 : spec.trace_interval_s > 0 ? spec.trace_interval_s : 0.1;
   // No "params" for the defaults (the document has it an object when present).
-  if (plan.params_document != controller::default_params_json())
-    request["params"] = plan.params_document;
+  spec.params = plan.params_document != controller::default_params_json() ? plan.params_document
+                                                                          : nlohmann::json(nullptr);
+  auto request = sim::to_json(spec);
+  request.erase("priority");  // a plan has none
   return request;
 }
 
@@ -356,7 +350,7 @@ void import_into(const Plan& plan, const Collected& collected, const CollectOpti
   const bool traces = all_or_none(plan, o, ".trace.csv");
   const bool events = all_or_none(plan, o, ".events.csv");
   json opening = {{"plan_id", plan.id}, {"experiment", experiment_request(plan, traces)}};
-  const auto builtin = sim::find_builtin_scenario(plan.scenario);
+  const auto builtin = sim::find_builtin_scenario(plan.spec.scenario);
   if (!builtin || sim::scenario_document(*builtin) != plan.scenario_document)
     opening["scenario_document"] = plan.scenario_document;
   int status = 0;
@@ -437,8 +431,9 @@ void add_collect_command(CLI::App& app, Context& context) {
     const Plan plan = load_plan(o->plan_file);
     const auto collected = gather(plan, *o);
     if (!o->into.empty()) import_into(plan, collected, *o);
-    const SweepHeader header{plan.scenario,   plan.robot_counts, plan.runs_per_count,
-                             plan.duration_s, plan.seed,         plan.checkpoints_s};
+    const auto& spec = plan.spec;
+    const SweepHeader header{spec.scenario,   spec.robot_counts, spec.runs_per_count,
+                             spec.duration_s, spec.seed,         spec.checkpoints_s};
     print_sweep_report(std::cout,
                        o->json  ? ReportFormat::json
                        : o->csv ? ReportFormat::csv

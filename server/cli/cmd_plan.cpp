@@ -10,27 +10,18 @@
 #include <string>
 
 #include "cli/commands.hpp"
-#include "cli/params_flag.hpp"
-#include "cli/parse.hpp"
+#include "cli/experiment_flags.hpp"
 #include "cli/plan.hpp"
 #include "endoswarm/controller/params.hpp"
-#include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/experiment.hpp"
+#include "endoswarm/sim/scenario.hpp"
 
 namespace endoswarm::cli {
 namespace {
 
 struct PlanOptions {
   std::string experiment_file;
-  std::string scenario;
-  std::string robots = "1-7";
-  int runs = 10;
-  double duration_s = 1200;
-  std::string checkpoints;
-  std::uint64_t seed = 1;
-  std::string params_file;
-  std::string name;
-  double trace_interval_s = 0;
+  ExperimentFlags experiment;
   std::string out;
   // --k8s-job
   std::string k8s_job;
@@ -192,28 +183,9 @@ std::string k8s_manifests(const Plan& plan, const std::string& plan_text, const 
 
 Plan plan_from_flags(const PlanOptions& o) {
   Plan plan;
-  plan.robot_counts = parse_int_set("--robots", o.robots, 1, 1000);
-  if (o.runs < 1 || o.runs > 100000)
-    throw UsageError("--runs: must be from 1 to 100000 (got " + std::to_string(o.runs) + ")");
-  if (!(o.duration_s > 0) || o.duration_s > 86400)
-    throw UsageError("--duration: must be greater than 0 and at most 86400 seconds");
-  plan.checkpoints_s = o.checkpoints.empty() ? std::vector<double>{o.duration_s}
-                                             : parse_number_list("--checkpoints", o.checkpoints);
-  for (const double t : plan.checkpoints_s)
-    if (t <= 0 || t > o.duration_s)
-      throw UsageError("--checkpoints: " + format_number(t) + " s is not within the run (0, " +
-                       format_number(o.duration_s) + "] s");
-  if (o.trace_interval_s != 0 && !(o.trace_interval_s >= 0.1 && o.trace_interval_s <= o.duration_s))
-    throw UsageError("--trace-interval: must be 0 or from 0.1 s to the duration");
-  if (o.name.size() > 200) throw UsageError("--name: must be at most 200 characters");
-  const auto scenario = sim::resolve_scenario(o.scenario);
-  plan.scenario_document = sim::scenario_document(*scenario);
-  plan.params_document = controller::params_document(*params_from_flag(o.params_file));
-  plan.runs_per_count = o.runs;
-  plan.duration_s = o.duration_s;
-  plan.seed = o.seed;
-  plan.trace_interval_s = o.trace_interval_s;
-  if (!o.name.empty()) plan.name = o.name;
+  plan.spec = spec_from_flags(o.experiment, "plan");
+  plan.scenario_document = sim::scenario_document(*plan.spec.scenario_model);
+  plan.params_document = controller::params_document(*plan.spec.params_model);
   return plan;
 }
 
@@ -221,26 +193,19 @@ Plan plan_from_flags(const PlanOptions& o) {
 // (sim::from_json), held to the limits of a plan (sim::Limits).
 Plan plan_from_experiment(const std::string& path) {
   const auto body = sim::read_json_file(path, "--experiment");
-  sim::ExperimentSpec config;
+  Plan plan;
   try {
-    config = sim::from_json(body);
+    plan.spec = sim::from_json(body);
   } catch (const ValidationError& e) {
     throw ValidationError("experiment file " + path, e.problems());
   }
-  Plan plan;
-  plan.name = config.name;
-  plan.scenario_document = sim::scenario_document(*sim::find_builtin_scenario(config.scenario));
-  plan.params_document =
-      config.params.is_null()
-          ? controller::default_params_json()
-          : controller::params_document(*controller::params_with_overrides(config.params));
-  plan.robot_counts = config.robot_counts;
-  plan.runs_per_count = config.runs_per_count;
-  plan.duration_s = config.duration_s;
-  plan.checkpoints_s = config.checkpoints_s;
-  plan.seed = config.seed;
-  plan.trace_interval_s = config.trace_interval_s;
-  plan.speed = config.speed;
+  auto& spec = plan.spec;
+  plan.scenario_document = sim::scenario_document(*spec.scenario_model);
+  plan.params_document = spec.params_model ? controller::params_document(*spec.params_model)
+                                           : controller::default_params_json();
+  // A plan holds the whole parameter document and no priority.
+  spec.params = nullptr;
+  spec.priority = 0;
   return plan;
 }
 
@@ -253,23 +218,15 @@ void add_plan_command(CLI::App& app, Context& context) {
   auto* experiment =
       cmd->add_option("--experiment", o->experiment_file,
                       "JSON file with the body of POST /api/experiments (instead of the flags)");
-  auto* scenario = cmd->add_option("--scenario", o->scenario, "Built-in scenario or a .json file");
+  auto& e = o->experiment;
+  auto* scenario = cmd->add_option("--scenario", e.scenario, "Built-in scenario or a .json file");
   scenario->excludes(experiment);
-  for (auto* flag :
-       {cmd->add_option("--robots", o->robots, "Robot counts, e.g. 1-7 or 1,3,5")
-            ->capture_default_str(),
-        cmd->add_option("--runs", o->runs, "Repetitions per robot count")->capture_default_str(),
-        cmd->add_option("--duration", o->duration_s, "Simulated duration of each run, seconds")
-            ->capture_default_str(),
-        cmd->add_option("--checkpoints", o->checkpoints,
-                        "Times to record, seconds (default: the duration)"),
-        cmd->add_option("--seed", o->seed, "Sweep seed; run seeds derive from it")
-            ->capture_default_str(),
-        cmd->add_option("--params", o->params_file, "Controller parameter file (JSON)"),
-        cmd->add_option("--name", o->name, "Name of the experiment"),
-        cmd->add_option("--trace-interval", o->trace_interval_s,
-                        "Trace interval for `run --plan --trace`, seconds (0: 0.1)")})
-    flag->excludes(experiment);
+  auto flags = add_experiment_flags(*cmd, e);
+  flags.push_back(add_params_flag(*cmd, e));
+  flags.push_back(cmd->add_option("--name", e.name, "Name of the experiment"));
+  flags.push_back(cmd->add_option("--trace-interval", e.trace_interval_s,
+                                  "Trace interval for `run --plan --trace`, seconds (0: 0.1)"));
+  for (auto* flag : flags) flag->excludes(experiment);
   cmd->add_option("--out", o->out, "Plan file to write")->required();
   cmd->add_option("--k8s-job", o->k8s_job,
                   "Also write the Kubernetes manifests (plan ConfigMap, results volume, "
@@ -285,7 +242,7 @@ void add_plan_command(CLI::App& app, Context& context) {
                   "With --k8s-job: the results volume's storage class (ReadWriteMany; "
                   "default: the cluster's default class)");
   cmd->callback([o, &context] {
-    if (o->experiment_file.empty() && o->scenario.empty())
+    if (o->experiment_file.empty() && o->experiment.scenario.empty())
       throw UsageError("plan: give --scenario (with the sweep's flags) or --experiment FILE");
     {
       const std::filesystem::path out(o->out);
@@ -299,15 +256,17 @@ void add_plan_command(CLI::App& app, Context& context) {
     }
     Plan plan =
         o->experiment_file.empty() ? plan_from_flags(*o) : plan_from_experiment(o->experiment_file);
-    finish_plan(plan);
+    finish_plan(plan,
+                o->experiment_file.empty() ? "plan" : "experiment file " + o->experiment_file);
     const auto text = plan_json(plan).dump() + "\n";
     // Checked before anything is written.
     const auto manifests = o->k8s_job.empty() ? std::string() : k8s_manifests(plan, text, *o);
     write_file_atomically(o->out, "--out", [&](std::ostream& out) { out << text; });
     if (!o->k8s_job.empty())
       write_file_atomically(o->k8s_job, "--k8s-job", [&](std::ostream& out) { out << manifests; });
-    std::cout << plan.runs.size() << " runs (" << plan.robot_counts.size() << " robot counts x "
-              << plan.runs_per_count << "), plan " << plan.id << ", written to " << o->out << "\n";
+    std::cout << plan.runs.size() << " runs (" << plan.spec.robot_counts.size()
+              << " robot counts x " << plan.spec.runs_per_count << "), plan " << plan.id
+              << ", written to " << o->out << "\n";
     context.exit_code = exit_ok;
   });
 }

@@ -249,9 +249,10 @@ void run_plan(const RunOptions& o, bool speed_given) {
   // Created only once the plan and the index are known to be good.
   const auto out = prepare_out_dir(o.out_dir);
   if (!(o.speed >= 0)) throw UsageError("--speed: must be 0 (as fast as possible) or positive");
-  const double interval = plan.trace_interval_s > 0 ? plan.trace_interval_s : o.trace_interval_s;
+  const double interval =
+      plan.spec.trace_interval_s > 0 ? plan.spec.trace_interval_s : o.trace_interval_s;
   for (const auto index : indices) {
-    auto config = plan_run_config(plan, index);
+    auto config = sim::run_config(plan.spec, plan.runs[index]);
     if (speed_given) config.speed = o.speed;  // pacing only: results do not depend on it
     config.trace_interval_s = o.trace ? interval : 0.0;
     if (auto problems = sim::validate(config); !problems.empty())

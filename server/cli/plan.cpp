@@ -31,6 +31,7 @@ std::string fnv1a64_hex(const std::string& text) {
 }
 
 json body_json(const Plan& plan) {
+  const auto& spec = plan.spec;
   auto runs = json::array();
   for (std::size_t i = 0; i < plan.runs.size(); ++i)
     runs.push_back({{"index", i},
@@ -39,16 +40,16 @@ json body_json(const Plan& plan) {
                     {"seed", plan.runs[i].seed}});
   return {{"format", plan_format},
           {"version", plan_version},
-          {"name", plan.name},
-          {"scenario", {{"name", plan.scenario}, {"document", plan.scenario_document}}},
+          {"name", spec.name},
+          {"scenario", {{"name", spec.scenario}, {"document", plan.scenario_document}}},
           {"params", plan.params_document},
-          {"robot_counts", plan.robot_counts},
-          {"runs_per_count", plan.runs_per_count},
-          {"duration_s", plan.duration_s},
-          {"checkpoints_s", plan.checkpoints_s},
-          {"seed", plan.seed},
-          {"trace_interval_s", plan.trace_interval_s},
-          {"speed", plan.speed},
+          {"robot_counts", spec.robot_counts},
+          {"runs_per_count", spec.runs_per_count},
+          {"duration_s", spec.duration_s},
+          {"checkpoints_s", spec.checkpoints_s},
+          {"seed", spec.seed},
+          {"trace_interval_s", spec.trace_interval_s},
+          {"speed", spec.speed},
           {"runs", runs}};
 }
 
@@ -56,14 +57,6 @@ json body_json(const Plan& plan) {
 // dump of a plan's JSON is canonical: the same plan always hashes the same.
 std::string plan_id(const Plan& plan) {
   return fnv1a64_hex(body_json(plan).dump());
-}
-
-std::vector<PlanRun> expand(const Plan& plan) {
-  std::vector<PlanRun> runs;
-  for (const int n : plan.robot_counts)
-    for (int rep = 0; rep < plan.runs_per_count; ++rep)
-      runs.push_back({n, rep, sim::run_seed(plan.seed, std::uint32_t(n), std::uint32_t(rep))});
-  return runs;
 }
 
 class Reader {
@@ -102,20 +95,14 @@ class Reader {
 
 }  // namespace
 
-void finish_plan(Plan& plan) {
-  plan.runs = expand(plan);
-  if (plan.runs.size() > max_plan_runs)
-    throw UsageError("the plan would have " + std::to_string(plan.runs.size()) + " runs; at most " +
-                     std::to_string(max_plan_runs) + " are allowed");
-  plan.scenario_ptr = sim::load_scenario(plan.scenario_document);
-  plan.params_ptr = controller::load_params(plan.params_document);
-  plan.scenario = sim::scenario_name(*plan.scenario_ptr);
-  for (const int n : plan.robot_counts) {
-    sim::RunConfig config = plan_run_config(plan, 0);
-    config.robots = n;
-    if (auto problems = sim::validate(config); !problems.empty())
-      throw ValidationError("plan with " + std::to_string(n) + " robots", problems);
-  }
+void finish_plan(Plan& plan, const std::string& what) {
+  auto& spec = plan.spec;
+  spec.scenario_model = sim::load_scenario(plan.scenario_document);
+  spec.params_model = controller::load_params(plan.params_document);
+  spec.scenario = sim::scenario_name(*spec.scenario_model);
+  if (auto problems = sim::validate(spec); !problems.empty())
+    throw ValidationError(what, std::move(problems));
+  plan.runs = sim::expand(spec);
   plan.id = plan_id(plan);
 }
 
@@ -142,58 +129,51 @@ Plan load_plan(const std::string& path, const std::string& flag) {
   if (!r.problems.empty()) throw ValidationError(what, r.problems);
 
   const auto id = r.get<std::string>("id", "a string", &json::is_string);
-  if (auto v = r.get<std::string>("name", "a string", &json::is_string)) plan.name = *v;
+  auto& spec = plan.spec;
+  if (auto v = r.get<std::string>("name", "a string", &json::is_string)) spec.name = *v;
   if (const json* s = r.field("scenario")) {
     if (!s->is_object() || !s->contains("name") || !s->contains("document") ||
         !(*s)["name"].is_string())
       r.problems.push_back({"/scenario", "must be an object with a name and a document"});
     else {
-      plan.scenario = (*s)["name"].get<std::string>();
+      spec.scenario = (*s)["name"].get<std::string>();
       plan.scenario_document = (*s)["document"];
     }
   }
   if (const json* p = r.field("params")) plan.params_document = *p;
   if (auto v = r.get<std::vector<int>>("robot_counts", "an array of robot counts", &json::is_array))
-    plan.robot_counts = *v;
+    spec.robot_counts = *v;
   if (auto v = r.get<int>("runs_per_count", "a whole number", &json::is_number_integer))
-    plan.runs_per_count = *v;
-  if (auto v = r.get<double>("duration_s", "a number", &json::is_number)) plan.duration_s = *v;
+    spec.runs_per_count = *v;
+  if (auto v = r.get<double>("duration_s", "a number", &json::is_number)) spec.duration_s = *v;
   if (auto v = r.get<std::vector<double>>("checkpoints_s", "an array of times", &json::is_array))
-    plan.checkpoints_s = *v;
+    spec.checkpoints_s = *v;
   if (auto v = r.get<std::uint64_t>("seed", "a whole number", &json::is_number_unsigned))
-    plan.seed = *v;
+    spec.seed = *v;
   if (auto v = r.get<double>("trace_interval_s", "a number", &json::is_number))
-    plan.trace_interval_s = *v;
-  if (auto v = r.get<double>("speed", "a number", &json::is_number)) plan.speed = *v;
+    spec.trace_interval_s = *v;
+  if (auto v = r.get<double>("speed", "a number", &json::is_number)) spec.speed = *v;
   const json* runs = r.field("runs");
   if (!r.problems.empty()) throw ValidationError(what, r.problems);
 
-  // Values: the same bounds the flags of `endoswarm plan` have.
+  // Values: the limits of every experiment (sim::validate in finish_plan),
+  // and in the order the runs and the id were made in.
   auto& problems = r.problems;
-  if (plan.robot_counts.empty() ||
-      !std::is_sorted(plan.robot_counts.begin(), plan.robot_counts.end()) ||
-      std::adjacent_find(plan.robot_counts.begin(), plan.robot_counts.end()) !=
-          plan.robot_counts.end() ||
-      plan.robot_counts.front() < 1 || plan.robot_counts.back() > 1000)
-    problems.push_back({"/robot_counts", "must be sorted, distinct robot counts from 1 to 1000"});
-  if (plan.runs_per_count < 1 || plan.runs_per_count > 100000)
-    problems.push_back({"/runs_per_count", "must be from 1 to 100000"});
-  if (!(plan.duration_s > 0) || plan.duration_s > 86400)
-    problems.push_back({"/duration_s", "must be greater than 0 and at most 86400 seconds"});
-  if (plan.checkpoints_s.empty() ||
-      !std::is_sorted(plan.checkpoints_s.begin(), plan.checkpoints_s.end()) ||
-      std::adjacent_find(plan.checkpoints_s.begin(), plan.checkpoints_s.end()) !=
-          plan.checkpoints_s.end() ||
-      !(plan.checkpoints_s.front() > 0) || !(plan.checkpoints_s.back() <= plan.duration_s))
-    problems.push_back({"/checkpoints_s", "must be sorted, distinct times within the run"});
-  if (!(plan.trace_interval_s >= 0) || plan.trace_interval_s > 86400)
-    problems.push_back({"/trace_interval_s", "must be 0 or a positive interval"});
-  if (!(plan.speed >= 0) || !std::isfinite(plan.speed))
-    problems.push_back({"/speed", "must be 0 or positive"});
+  if (!std::is_sorted(spec.robot_counts.begin(), spec.robot_counts.end()))
+    problems.push_back({"/robot_counts", "must be sorted"});
+  if (!std::is_sorted(spec.checkpoints_s.begin(), spec.checkpoints_s.end()) ||
+      std::adjacent_find(spec.checkpoints_s.begin(), spec.checkpoints_s.end()) !=
+          spec.checkpoints_s.end())
+    problems.push_back({"/checkpoints_s", "must be sorted, distinct times"});
   if (!problems.empty()) throw ValidationError(what, problems);
+  try {
+    finish_plan(plan, what);
+  } catch (const ValidationError& e) {
+    throw ValidationError(what, e.problems());
+  }
 
   // The runs must be exactly the ones the header expands to.
-  const auto expected = expand(plan);
+  const auto& expected = plan.runs;
   if (!runs->is_array() || runs->size() != expected.size()) {
     problems.push_back({"/runs", "must list the " + std::to_string(expected.size()) +
                                      " runs of robot_counts x runs_per_count"});
@@ -215,29 +195,10 @@ Plan load_plan(const std::string& path, const std::string& flag) {
   }
   if (!problems.empty()) throw ValidationError(what, problems);
 
-  try {
-    finish_plan(plan);
-  } catch (const ValidationError& e) {
-    throw ValidationError(what, e.problems());
-  }
   if (*id != plan.id)
     throw ValidationError(what, {{"/id", "is " + *id + " but the content hashes to " + plan.id +
                                              " (the file was changed after `endoswarm plan`)"}});
   return plan;
-}
-
-sim::RunConfig plan_run_config(const Plan& plan, std::size_t index) {
-  sim::RunConfig config;
-  config.scenario = plan.scenario_ptr;
-  config.params = plan.params_ptr;
-  config.duration_s = plan.duration_s;
-  config.checkpoints_s = plan.checkpoints_s;
-  config.speed = plan.speed;
-  if (index < plan.runs.size()) {
-    config.robots = plan.runs[index].robots;
-    config.seed = plan.runs[index].seed;
-  }
-  return config;
 }
 
 std::string run_file_name(std::size_t index, const std::string& suffix) {

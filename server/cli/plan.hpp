@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "endoswarm/sim/experiment.hpp"
 #include "endoswarm/sim/run.hpp"
 
 namespace endoswarm::cli {
@@ -24,40 +25,29 @@ namespace endoswarm::cli {
 inline constexpr const char* plan_format = "endoswarm-plan";
 inline constexpr int plan_version = 1;
 
-struct PlanRun {
-  int robots = 0;
-  int repetition = 0;
-  std::uint64_t seed = 0;
-};
+using PlanRun = sim::RunKey;
 
 struct Plan {
   /// 16 hex digits: FNV-1a 64 of the canonical JSON of everything but the id.
   std::string id;
-  std::string name = "experiment";
-  std::string scenario;  // the scenario's name
+  /// The experiment (held to sim::Limits). Its trace_interval_s is used by
+  /// `run --plan --trace` (0 = the flag's default); its scenario_model and
+  /// params_model are parsed once from the documents below, and a plan has
+  /// neither parameter overrides nor a priority.
+  sim::ExperimentSpec spec;
   nlohmann::json scenario_document;
   nlohmann::json params_document;
-  std::vector<int> robot_counts;  // sorted, without repeats
-  int runs_per_count = 1;
-  double duration_s = 0;
-  std::vector<double> checkpoints_s;  // sorted, without repeats, in (0, duration_s]
-  std::uint64_t seed = 1;
-  double trace_interval_s = 0;  // used by `run --plan --trace`; 0 = the flag's default
-  double speed = 0;
-  /// Index I of the plan is runs[I].
+  /// Index I of the plan is runs[I] (sim::expand).
   std::vector<PlanRun> runs;
-
-  // Parsed once from the documents above.
-  std::shared_ptr<const sim::Scenario> scenario_ptr;
-  std::shared_ptr<const controller::Params> params_ptr;
 };
 
-/// Largest number of runs in one plan.
-inline constexpr std::size_t max_plan_runs = 1'000'000;
+/// Largest number of runs in one plan: what sim::Limits allows.
+inline constexpr std::size_t max_plan_runs = std::size_t(sim::Limits{}.max_runs);
 
-/// Fills runs (sim::run_seed order), checks every robot count with sim::validate
-/// (throws ValidationError) and sets the id.
-void finish_plan(Plan& plan);
+/// Parses the documents into spec, checks the spec against sim::Limits
+/// (sim::validate; throws ValidationError naming `what`), fills runs
+/// (sim::expand) and sets the id.
+void finish_plan(Plan& plan, const std::string& what = "plan");
 
 /// The plan file's JSON, including the id.
 nlohmann::json plan_json(const Plan& plan);
@@ -66,9 +56,6 @@ nlohmann::json plan_json(const Plan& plan);
 /// seeds they must have, and the id against the content. Throws UsageError or
 /// ValidationError naming `flag` (e.g. --plan).
 Plan load_plan(const std::string& path, const std::string& flag = "--plan");
-
-/// The run configuration of runs[index].
-sim::RunConfig plan_run_config(const Plan& plan, std::size_t index);
 
 /// "run-I.json" and friends: the file names of index I in a results directory.
 std::string run_file_name(std::size_t index, const std::string& suffix = ".json");

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "endoswarm/controller/params.hpp"
-#include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/experiment.hpp"
+#include "endoswarm/sim/scenario.hpp"
 #include "service/frames.hpp"
 
 namespace endoswarm::service {

@@ -22,7 +22,9 @@ using nlohmann::json;
 // Largest integer a JSON number keeps exactly in every client (2^53).
 constexpr std::int64_t max_json_integer = 9007199254740992LL;
 
-std::string format_number(double value) { return json(value).dump(); }
+std::string format_number(double value) {
+  return json(value).dump();
+}
 
 struct Read {
   ExperimentSpec spec;
@@ -32,8 +34,9 @@ struct Read {
 // Reads `body` held to `limits`; the spec is normalised (sorted, without
 // repeats) and resolved when there are no problems. `scenario` replaces the
 // built-in one and `params` the parameters made from the body's overrides.
-Read read_experiment(const json& body, const Limits& limits, std::shared_ptr<const Scenario> custom_scenario,
-          std::shared_ptr<const controller::Params> params_model = nullptr) {
+Read read_experiment(const json& body, const Limits& limits,
+                     std::shared_ptr<const Scenario> custom_scenario,
+                     std::shared_ptr<const controller::Params> params_model = nullptr) {
   Read out;
   JsonReader r;
   ExperimentSpec& spec = out.spec;
@@ -69,8 +72,8 @@ Read read_experiment(const json& body, const Limits& limits, std::shared_ptr<con
     spec.scenario = *name;
     if (custom_scenario) {
       if (spec.scenario != scenario_name(*custom_scenario))
-        r.fail("/scenario",
-               "must be '" + scenario_name(*custom_scenario) + "', the name of the scenario document");
+        r.fail("/scenario", "must be '" + scenario_name(*custom_scenario) +
+                                "', the name of the scenario document");
     } else if (!find_builtin_scenario(spec.scenario)) {
       std::string known;
       for (const auto& n : builtin_scenario_names()) {
@@ -127,8 +130,8 @@ Read read_experiment(const json& body, const Limits& limits, std::shared_ptr<con
     r.fail("/checkpoints_s", "is required");
   } else if (!checkpoints->is_array() || checkpoints->empty() ||
              checkpoints->size() > limits.max_checkpoints) {
-    r.fail("/checkpoints_s",
-           "must be an array of 1 to " + std::to_string(limits.max_checkpoints) + " times in seconds");
+    r.fail("/checkpoints_s", "must be an array of 1 to " + std::to_string(limits.max_checkpoints) +
+                                 " times in seconds");
   } else {
     for (std::size_t i = 0; i < checkpoints->size(); ++i) {
       const std::string path = "/checkpoints_s/" + std::to_string(i);
@@ -169,8 +172,7 @@ Read read_experiment(const json& body, const Limits& limits, std::shared_ptr<con
     if (const auto v = r.number_value(*speed, "/speed", 0, limits.max_speed)) spec.speed = *v;
   }
 
-  if (const auto priority = body.find("priority");
-      priority != body.end() && !priority->is_null()) {
+  if (const auto priority = body.find("priority"); priority != body.end() && !priority->is_null()) {
     if (const auto v =
             r.whole_value(*priority, "/priority", -limits.max_priority, limits.max_priority))
       spec.priority = int(*v);
@@ -209,10 +211,9 @@ Read read_experiment(const json& body, const Limits& limits, std::shared_ptr<con
       if (spec.trace_interval_s > 0) {
         const double rows = robot_seconds / spec.trace_interval_s;
         if (rows > limits.max_trace_rows)
-          r.fail("/trace_interval_s", "the experiment would store " + format_number(rows) +
-                                          " trace rows; at most " +
-                                          format_number(limits.max_trace_rows) +
-                                          " are allowed (use a longer interval)");
+          r.fail("/trace_interval_s",
+                 "the experiment would store " + format_number(rows) + " trace rows; at most " +
+                     format_number(limits.max_trace_rows) + " are allowed (use a longer interval)");
       }
     }
   }

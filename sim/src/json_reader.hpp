@@ -99,14 +99,14 @@ class JsonReader {
       fail(path, "must be a whole number");
       return std::nullopt;
     }
-    const bool in_range =
-        value.is_number_unsigned()
-            ? value.get<std::uint64_t>() <= std::uint64_t(max) &&
-                  (min <= 0 || value.get<std::uint64_t>() >= std::uint64_t(min))
-        : value.is_number_integer()
-            ? value.get<std::int64_t>() >= min && value.get<std::int64_t>() <= max
-            : value.get<double>() >= double(min) && value.get<double>() <= double(max) &&
-                  std::fabs(value.get<double>()) < exact;
+    const bool in_range = value.is_number_unsigned()
+                              ? value.get<std::uint64_t>() <= std::uint64_t(max) &&
+                                    (min <= 0 || value.get<std::uint64_t>() >= std::uint64_t(min))
+                          : value.is_number_integer()
+                              ? value.get<std::int64_t>() >= min && value.get<std::int64_t>() <= max
+                              : value.get<double>() >= double(min) &&
+                                    value.get<double>() <= double(max) &&
+                                    std::fabs(value.get<double>()) < exact;
     if (!in_range) {
       fail(path, "must be from " + std::to_string(min) + " to " + std::to_string(max) + " (got " +
                      value.dump() + ")");

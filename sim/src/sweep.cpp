@@ -9,8 +9,6 @@
 #include <string>
 #include <thread>
 
-#include "endoswarm/sim/seeds.hpp"
-
 namespace endoswarm::sim {
 
 std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& options) {
@@ -34,16 +32,19 @@ std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& optio
   }
   if (!problems.empty()) throw ValidationError("study", std::move(problems));
 
+  // The experiment's one expansion (counts outer, repetitions inner, run_seed).
+  ExperimentSpec spec;
+  spec.robot_counts = options.robot_counts;
+  spec.runs_per_count = options.runs_per_count;
+  spec.seed = options.seed;
   std::vector<StudyRun> runs;
-  for (const int n : options.robot_counts)
-    for (int rep = 0; rep < options.runs_per_count; ++rep) {
-      StudyRun r;
-      r.robots = n;
-      r.repetition = rep;
-      r.seed =
-          run_seed(options.seed, static_cast<std::uint32_t>(n), static_cast<std::uint32_t>(rep));
-      runs.push_back(std::move(r));
-    }
+  for (const auto& key : expand(spec)) {
+    StudyRun r;
+    r.robots = key.robots;
+    r.repetition = key.repetition;
+    r.seed = key.seed;
+    runs.push_back(std::move(r));
+  }
 
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
@@ -76,6 +77,16 @@ std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& optio
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
   return runs;
+}
+
+std::vector<StudyRun> run_study(const ExperimentSpec& spec, StudyOptions options,
+                                ControllerKind controller) {
+  auto base = run_config(spec, {});
+  base.controller = controller;
+  options.robot_counts = spec.robot_counts;
+  options.runs_per_count = spec.runs_per_count;
+  options.seed = spec.seed;
+  return run_study(base, options);
 }
 
 }  // namespace endoswarm::sim

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "endoswarm/controller/params.hpp"
-#include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/experiment.hpp"
+#include "endoswarm/sim/scenario.hpp"
 #include "store/temp_dir.hpp"
 
 namespace endoswarm::service {

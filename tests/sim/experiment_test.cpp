@@ -278,7 +278,8 @@ TEST(ExperimentSpec, RunConfigHasTheSpecsFieldsAndTheKeys) {
   // The stored experiment gives the same run.
   const auto again = run_config(from_stored_json(to_json(spec)), {2, 1, 77});
   EXPECT_EQ(again.scenario, config.scenario);
-  EXPECT_EQ(controller::params_document(*again.params), controller::params_document(*config.params));
+  EXPECT_EQ(controller::params_document(*again.params),
+            controller::params_document(*config.params));
   // No overrides: the defaults (null).
   EXPECT_FALSE(run_config(from_json(minimal_experiment_request()), {1, 0, 1}).params);
 }

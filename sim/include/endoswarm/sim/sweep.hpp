@@ -10,6 +10,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <vector>
 
+#include "endoswarm/sim/experiment.hpp"
 #include "endoswarm/sim/run.hpp"
 
 namespace endoswarm::sim {
@@ -46,5 +47,12 @@ struct StudyRun {
 /// is invalid at any of the robot counts (before running anything) and
 /// rethrows the first failure of a run.
 std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& options);
+
+/// The runs of `spec` (sim::expand), run_config(spec, key) each with
+/// `controller`, on options.threads threads; options' robot_counts,
+/// runs_per_count and seed are the spec's. The spec is validated by its
+/// reader (from_json or sim::validate) before: here only as run_study does.
+std::vector<StudyRun> run_study(const ExperimentSpec& spec, StudyOptions options,
+                                ControllerKind controller = ControllerKind::neural_endocrine);
 
 }  // namespace endoswarm::sim
