@@ -2,14 +2,12 @@
 
 #include <unistd.h>
 
-#include <algorithm>
-#include <cmath>
 #include <fstream>
 
 #include "cli/commands.hpp"
 #include "endoswarm/controller/params.hpp"
+#include "endoswarm/sim/experiment.hpp"
 #include "endoswarm/sim/scenario.hpp"
-#include "endoswarm/sim/seeds.hpp"
 
 namespace endoswarm::cli {
 namespace {
@@ -97,7 +95,7 @@ class Reader {
 
 void finish_plan(Plan& plan, const std::string& what) {
   auto& spec = plan.spec;
-  spec.scenario_model = sim::load_scenario(plan.scenario_document);
+  if (!spec.scenario_model) spec.scenario_model = sim::load_scenario(plan.scenario_document);
   spec.params_model = controller::load_params(plan.params_document);
   spec.scenario = sim::scenario_name(*spec.scenario_model);
   if (auto problems = sim::validate(spec); !problems.empty())
@@ -129,44 +127,36 @@ Plan load_plan(const std::string& path, const std::string& flag) {
   if (!r.problems.empty()) throw ValidationError(what, r.problems);
 
   const auto id = r.get<std::string>("id", "a string", &json::is_string);
-  auto& spec = plan.spec;
-  if (auto v = r.get<std::string>("name", "a string", &json::is_string)) spec.name = *v;
   if (const json* s = r.field("scenario")) {
     if (!s->is_object() || !s->contains("name") || !s->contains("document") ||
         !(*s)["name"].is_string())
       r.problems.push_back({"/scenario", "must be an object with a name and a document"});
-    else {
-      spec.scenario = (*s)["name"].get<std::string>();
+    else
       plan.scenario_document = (*s)["document"];
-    }
   }
   if (const json* p = r.field("params")) plan.params_document = *p;
-  if (auto v = r.get<std::vector<int>>("robot_counts", "an array of robot counts", &json::is_array))
-    spec.robot_counts = *v;
-  if (auto v = r.get<int>("runs_per_count", "a whole number", &json::is_number_integer))
-    spec.runs_per_count = *v;
-  if (auto v = r.get<double>("duration_s", "a number", &json::is_number)) spec.duration_s = *v;
-  if (auto v = r.get<std::vector<double>>("checkpoints_s", "an array of times", &json::is_array))
-    spec.checkpoints_s = *v;
-  if (auto v = r.get<std::uint64_t>("seed", "a whole number", &json::is_number_unsigned))
-    spec.seed = *v;
-  if (auto v = r.get<double>("trace_interval_s", "a number", &json::is_number))
-    spec.trace_interval_s = *v;
-  if (auto v = r.get<double>("speed", "a number", &json::is_number)) spec.speed = *v;
+  // The experiment's own fields, read below by the one reader of experiments.
+  json experiment = json::object();
+  for (const char* key : {"name", "robot_counts", "runs_per_count", "duration_s", "checkpoints_s",
+                          "seed", "trace_interval_s", "speed"})
+    if (const json* v = r.field(key)) experiment[key] = *v;
   const json* runs = r.field("runs");
   if (!r.problems.empty()) throw ValidationError(what, r.problems);
 
-  // Values: the limits of every experiment (sim::validate in finish_plan),
-  // and in the order the runs and the id were made in.
+  // Values: sim::from_json and the limits of every experiment (sim::Limits),
+  // with the scenario and the parameters of the plan's documents.
   auto& problems = r.problems;
-  if (!std::is_sorted(spec.robot_counts.begin(), spec.robot_counts.end()))
-    problems.push_back({"/robot_counts", "must be sorted"});
-  if (!std::is_sorted(spec.checkpoints_s.begin(), spec.checkpoints_s.end()) ||
-      std::adjacent_find(spec.checkpoints_s.begin(), spec.checkpoints_s.end()) !=
-          spec.checkpoints_s.end())
-    problems.push_back({"/checkpoints_s", "must be sorted, distinct times"});
-  if (!problems.empty()) throw ValidationError(what, problems);
   try {
+    auto& spec = plan.spec;
+    const auto scenario = sim::load_scenario(plan.scenario_document);
+    experiment["scenario"] = sim::scenario_name(*scenario);
+    spec = sim::from_json(experiment, sim::Limits{}, scenario);
+    // In the order the runs and the id were made in (from_json sorts them).
+    if (experiment["robot_counts"] != json(spec.robot_counts))
+      problems.push_back({"/robot_counts", "must be sorted, distinct robot counts"});
+    if (experiment["checkpoints_s"] != json(spec.checkpoints_s))
+      problems.push_back({"/checkpoints_s", "must be sorted, distinct times"});
+    if (!problems.empty()) throw ValidationError(what, problems);
     finish_plan(plan, what);
   } catch (const ValidationError& e) {
     throw ValidationError(what, e.problems());

@@ -52,8 +52,9 @@ void finish_plan(Plan& plan, const std::string& what = "plan");
 /// The plan file's JSON, including the id.
 nlohmann::json plan_json(const Plan& plan);
 
-/// Reads and checks a plan file: format, every field, the runs against the
-/// seeds they must have, and the id against the content. Throws UsageError or
+/// Reads and checks a plan file: format, every field (the experiment's by
+/// sim::from_json, held to sim::Limits), the runs against the seeds they must
+/// have, and the id against the content. Throws UsageError or
 /// ValidationError naming `flag` (e.g. --plan).
 Plan load_plan(const std::string& path, const std::string& flag = "--plan");
 
