@@ -8,11 +8,11 @@
 #include <stdexcept>
 #include <utility>
 
-#include "endoswarm/controller/json_depth.hpp"
 #include "endoswarm/controller/params.hpp"
+#include "endoswarm/core/json_depth.hpp"
+#include "endoswarm/core/json_reader.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "endoswarm/sim/seeds.hpp"
-#include "json_reader.hpp"
 
 namespace endoswarm::sim {
 namespace {
@@ -95,7 +95,7 @@ Read read_experiment(const json& body, const Limits& limits,
     counts_ok = true;
     for (std::size_t i = 0; i < counts->size(); ++i) {
       const auto v =
-          r.whole_value((*counts)[i], "/robot_counts/" + std::to_string(i), 1, limits.max_robots);
+          r.integer_value((*counts)[i], "/robot_counts/" + std::to_string(i), 1, limits.max_robots);
       if (v)
         spec.robot_counts.push_back(int(*v));
       else
@@ -112,7 +112,7 @@ Read read_experiment(const json& body, const Limits& limits,
   bool runs_ok = false;
   if (const auto runs = body.find("runs_per_count"); runs == body.end()) {
     r.fail("/runs_per_count", "is required");
-  } else if (const auto v = r.whole_value(*runs, "/runs_per_count", 1, limits.max_runs_per_count)) {
+  } else if (const auto v = r.integer_value(*runs, "/runs_per_count", 1, limits.max_runs_per_count)) {
     spec.runs_per_count = int(*v);
     runs_ok = true;
   }
@@ -154,7 +154,7 @@ Read read_experiment(const json& body, const Limits& limits,
   }
 
   if (const auto seed = body.find("seed"); seed != body.end() && !seed->is_null()) {
-    if (const auto v = r.whole_value(*seed, "/seed", 0, max_json_integer))
+    if (const auto v = r.integer_value(*seed, "/seed", 0, max_json_integer))
       spec.seed = std::uint64_t(*v);
   }
 
@@ -174,7 +174,7 @@ Read read_experiment(const json& body, const Limits& limits,
 
   if (const auto priority = body.find("priority"); priority != body.end() && !priority->is_null()) {
     if (const auto v =
-            r.whole_value(*priority, "/priority", -limits.max_priority, limits.max_priority))
+            r.integer_value(*priority, "/priority", -limits.max_priority, limits.max_priority))
       spec.priority = int(*v);
   }
 

@@ -66,9 +66,9 @@ TEST(ExperimentSpec, ReportsEveryProblemAtOnceWithItsPointer) {
   body["colour"] = "blue";
   EXPECT_EQ(problems_of(body),
             (std::vector<Problem>{
-                {"/colour", "unknown field"},
+                {"/colour", "is not a known field"},
                 {"/robot_counts", "must not repeat a robot count"},
-                {"/runs_per_count", "must be a whole number"},
+                {"/runs_per_count", "must be a whole number (got 1.5)"},
                 {"/checkpoints_s/0", "must be after the start (> 0 s)"},
                 {"/checkpoints_s/1", "must be within the duration (10.0 s)"},
                 {"/trace_interval_s", "must be 0 (no trace) or at least 0.1 (one control tick)"},
@@ -194,7 +194,7 @@ TEST(ExperimentSpec, ValidateReportsEveryProblemOfABuiltSpecWithItsPointer) {
                 {"/runs_per_count", "must be from 1 to 100000 (got 0)"},
                 {"/checkpoints_s/1", "must be within the duration (10.0 s)"},
                 {"/trace_interval_s", "must be 0 (no trace) or at least 0.1 (one control tick)"},
-                {"/speed", "must be at least 0.0 and at most 1000.0 (got -1.0)"},
+                {"/speed", "must be from 0 to 1000 (got -1)"},
                 {"/priority", "must be from -1000 to 1000 (got 5000)"},
             }));
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "endoswarm/controller/problems.hpp"
+#include "endoswarm/core/problems.hpp"
 #include "endoswarm/sim/run.hpp"
 
 namespace endoswarm::controller {
