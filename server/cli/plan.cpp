@@ -3,9 +3,11 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <limits>
 
 #include "cli/commands.hpp"
 #include "endoswarm/controller/params.hpp"
+#include "endoswarm/core/json_reader.hpp"
 #include "endoswarm/sim/experiment.hpp"
 #include "endoswarm/sim/scenario.hpp"
 
@@ -57,40 +59,6 @@ std::string plan_id(const Plan& plan) {
   return fnv1a64_hex(body_json(plan).dump());
 }
 
-class Reader {
- public:
-  explicit Reader(const json& document) : document_(document) {}
-  std::vector<Problem> problems;
-
-  const json* field(const std::string& key) {
-    const auto it = document_.find(key);
-    if (it == document_.end()) {
-      problems.push_back({"/" + key, "is required"});
-      return nullptr;
-    }
-    return &*it;
-  }
-  template <class T>
-  std::optional<T> get(const std::string& key, const char* expected,
-                       bool (json::*is)() const noexcept) {
-    const json* v = field(key);
-    if (!v) return std::nullopt;
-    if (!(v->*is)()) {
-      problems.push_back({"/" + key, std::string("must be ") + expected});
-      return std::nullopt;
-    }
-    try {
-      return v->get<T>();
-    } catch (const json::exception&) {
-      problems.push_back({"/" + key, std::string("must be ") + expected});
-      return std::nullopt;
-    }
-  }
-
- private:
-  const json& document_;
-};
-
 }  // namespace
 
 void finish_plan(Plan& plan, const std::string& what) {
@@ -115,32 +83,37 @@ Plan load_plan(const std::string& path, const std::string& flag) {
   const json document = sim::read_json_file(path, flag, std::size_t{256} << 20);
   const std::string what = "plan file " + path;
   if (!document.is_object()) throw ValidationError(what, {{"", "must be a JSON object"}});
-  Reader r(document);
-  Plan plan;
-  const auto format = r.get<std::string>("format", "a string", &json::is_string);
+  JsonReader r;
+  for (const char* key : {"format", "version"}) r.required(document, "", key);
+  const auto format = r.string(document, "", "format");
   if (format && *format != plan_format)
-    r.problems.push_back({"/format", "must be \"" + std::string(plan_format) + "\""});
-  const auto version = r.get<int>("version", "a whole number", &json::is_number_integer);
+    r.fail("/format", "must be \"" + std::string(plan_format) + "\"");
+  const auto version = r.integer(document, "", "version", std::numeric_limits<int>::min(),
+                                 std::numeric_limits<int>::max());
   if (version && *version != plan_version)
-    r.problems.push_back({"/version", "is " + std::to_string(*version) + "; this endoswarm reads " +
-                                          std::to_string(plan_version)});
+    r.fail("/version", "is " + std::to_string(*version) + "; this endoswarm reads " +
+                           std::to_string(plan_version));
   if (!r.problems.empty()) throw ValidationError(what, r.problems);
 
-  const auto id = r.get<std::string>("id", "a string", &json::is_string);
-  if (const json* s = r.field("scenario")) {
-    if (!s->is_object() || !s->contains("name") || !s->contains("document") ||
-        !(*s)["name"].is_string())
-      r.problems.push_back({"/scenario", "must be an object with a name and a document"});
+  // The experiment's own fields, read below by the one reader of experiments.
+  static constexpr const char* experiment_fields[] = {
+      "name",          "robot_counts", "runs_per_count",   "duration_s",
+      "checkpoints_s", "seed",         "trace_interval_s", "speed"};
+  for (const char* key : {"id", "scenario", "params", "runs"}) r.required(document, "", key);
+  for (const char* key : experiment_fields) r.required(document, "", key);
+  Plan plan;
+  const auto id = r.string(document, "", "id");
+  if (const json* s = r.object_field(document, "", "scenario")) {
+    if (!s->contains("name") || !s->contains("document") || !(*s)["name"].is_string())
+      r.fail("/scenario", "must be an object with a name and a document");
     else
       plan.scenario_document = (*s)["document"];
   }
-  if (const json* p = r.field("params")) plan.params_document = *p;
-  // The experiment's own fields, read below by the one reader of experiments.
+  if (const auto p = document.find("params"); p != document.end()) plan.params_document = *p;
   json experiment = json::object();
-  for (const char* key : {"name", "robot_counts", "runs_per_count", "duration_s", "checkpoints_s",
-                          "seed", "trace_interval_s", "speed"})
-    if (const json* v = r.field(key)) experiment[key] = *v;
-  const json* runs = r.field("runs");
+  for (const char* key : experiment_fields)
+    if (const auto v = document.find(key); v != document.end()) experiment[key] = *v;
+  const json* runs = r.array(document, "", "runs");
   if (!r.problems.empty()) throw ValidationError(what, r.problems);
 
   // Values: sim::from_json and the limits of every experiment (sim::Limits),
@@ -164,7 +137,7 @@ Plan load_plan(const std::string& path, const std::string& flag) {
 
   // The runs must be exactly the ones the header expands to.
   const auto& expected = plan.runs;
-  if (!runs->is_array() || runs->size() != expected.size()) {
+  if (runs->size() != expected.size()) {
     problems.push_back({"/runs", "must list the " + std::to_string(expected.size()) +
                                      " runs of robot_counts x runs_per_count"});
   } else {
