@@ -112,7 +112,8 @@ Read read_experiment(const json& body, const Limits& limits,
   bool runs_ok = false;
   if (const auto runs = body.find("runs_per_count"); runs == body.end()) {
     r.fail("/runs_per_count", "is required");
-  } else if (const auto v = r.integer_value(*runs, "/runs_per_count", 1, limits.max_runs_per_count)) {
+  } else if (const auto v =
+                 r.integer_value(*runs, "/runs_per_count", 1, limits.max_runs_per_count)) {
     spec.runs_per_count = int(*v);
     runs_ok = true;
   }
