@@ -52,12 +52,9 @@ std::vector<StudyRun> study(const RunConfig& base, const std::vector<int>& count
                             std::uint64_t seed, const ReproduceSpec& spec,
                             std::function<void(std::size_t, std::size_t)> progress) {
   StudyOptions s;
-  s.robot_counts = counts;
-  s.runs_per_count = spec.runs_per_count;
-  s.seed = seed;
   s.threads = spec.threads;
   s.on_progress = std::move(progress);
-  return run_study(base, s);
+  return run_study(study_spec(base, counts, spec.runs_per_count, seed), s, base.controller);
 }
 
 StudySummary summarize_runs(const std::vector<StudyRun>& runs, const RunConfig& base) {

@@ -9,22 +9,28 @@
 #include <string>
 #include <thread>
 
+#include "endoswarm/sim/scenario.hpp"
+
 namespace endoswarm::sim {
 
-std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& options) {
+std::vector<StudyRun> run_study(const ExperimentSpec& spec, const StudyOptions& options,
+                                ControllerKind controller) {
+  const auto config_of = [&](const RunKey& key) {
+    auto config = run_config(spec, key);
+    config.controller = controller;
+    return config;
+  };
   std::vector<Problem> problems;
-  if (options.robot_counts.empty()) problems.push_back({"/robot_counts", "must not be empty"});
-  if (options.runs_per_count < 1)
+  if (spec.robot_counts.empty()) problems.push_back({"/robot_counts", "must not be empty"});
+  if (spec.runs_per_count < 1)
     problems.push_back({"/runs_per_count",
-                        "must be at least 1 (got " + std::to_string(options.runs_per_count) + ")"});
+                        "must be at least 1 (got " + std::to_string(spec.runs_per_count) + ")"});
   if (options.threads < 1)
     problems.push_back(
         {"/threads", "must be at least 1 (got " + std::to_string(options.threads) + ")"});
-  for (std::size_t i = 0; i < options.robot_counts.size(); ++i) {
-    auto config = base;
-    config.robots = options.robot_counts[i];
+  for (std::size_t i = 0; i < spec.robot_counts.size(); ++i) {
     // Problems with the robot count are per count; the others are the same for all.
-    for (auto& p : validate(config))
+    for (auto& p : validate(config_of({spec.robot_counts[i], 0, spec.seed})))
       if (p.path == "/robots")
         problems.push_back({"/robot_counts/" + std::to_string(i), p.message});
       else if (i == 0)
@@ -32,18 +38,12 @@ std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& optio
   }
   if (!problems.empty()) throw ValidationError("study", std::move(problems));
 
-  // The experiment's one expansion (counts outer, repetitions inner, run_seed).
-  ExperimentSpec spec;
-  spec.robot_counts = options.robot_counts;
-  spec.runs_per_count = options.runs_per_count;
-  spec.seed = options.seed;
-  std::vector<StudyRun> runs;
-  for (const auto& key : expand(spec)) {
-    StudyRun r;
-    r.robots = key.robots;
-    r.repetition = key.repetition;
-    r.seed = key.seed;
-    runs.push_back(std::move(r));
+  const auto keys = expand(spec);
+  std::vector<StudyRun> runs(keys.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    runs[i].robots = keys[i].robots;
+    runs[i].repetition = keys[i].repetition;
+    runs[i].seed = keys[i].seed;
   }
 
   std::atomic<std::size_t> next{0};
@@ -53,10 +53,7 @@ std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& optio
   auto worker = [&] {
     for (std::size_t i; (i = next++) < runs.size();) {
       try {
-        auto config = base;
-        config.robots = runs[i].robots;
-        config.seed = runs[i].seed;
-        auto result = run(config);
+        auto result = run(config_of(keys[i]));
         runs[i].checkpoints = std::move(result.checkpoints);
         runs[i].wall_s = result.wall_s;
         runs[i].metrics = result.metrics_document;
@@ -79,14 +76,20 @@ std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& optio
   return runs;
 }
 
-std::vector<StudyRun> run_study(const ExperimentSpec& spec, StudyOptions options,
-                                ControllerKind controller) {
-  auto base = run_config(spec, {});
-  base.controller = controller;
-  options.robot_counts = spec.robot_counts;
-  options.runs_per_count = spec.runs_per_count;
-  options.seed = spec.seed;
-  return run_study(base, options);
+ExperimentSpec study_spec(const RunConfig& base, std::vector<int> robot_counts, int runs_per_count,
+                          std::uint64_t seed) {
+  ExperimentSpec spec;
+  if (base.scenario) spec.scenario = scenario_name(*base.scenario);
+  spec.scenario_model = base.scenario;
+  spec.params_model = base.params;
+  spec.robot_counts = std::move(robot_counts);
+  spec.runs_per_count = runs_per_count;
+  spec.seed = seed;
+  spec.duration_s = base.duration_s;
+  spec.checkpoints_s = base.checkpoints_s;
+  spec.trace_interval_s = base.trace_interval_s;
+  spec.speed = base.speed;
+  return spec;
 }
 
 }  // namespace endoswarm::sim

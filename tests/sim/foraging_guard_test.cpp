@@ -45,11 +45,9 @@ StudySummary reduced_study(ControllerKind controller, const std::vector<int>& co
   base.checkpoints_s = {guard_duration_s};
   base.controller = controller;
   StudyOptions options;
-  options.robot_counts = counts;
-  options.runs_per_count = guard_runs;
-  options.seed = guard_seed;
   options.threads = 2;
-  const auto runs = run_study(base, options);
+  const auto runs =
+      run_study(study_spec(base, counts, guard_runs, guard_seed), options, base.controller);
   return summarize(runs, base.checkpoints_s, runs.front().metrics->value("rubbish_total", 20),
                    guard_duration_s);
 }

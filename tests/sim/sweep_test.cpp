@@ -24,27 +24,21 @@ std::vector<StudyRun> small_study(int threads, ControllerKind controller) {
   auto config = base();
   config.controller = controller;
   StudyOptions o;
-  o.robot_counts = {1, 3};
-  o.runs_per_count = 3;
-  o.seed = 42;
   o.threads = threads;
-  return run_study(config, o);
+  return run_study(study_spec(config, {1, 3}, 3, 42), o, config.controller);
 }
 
 TEST(Study, RunsEveryCountAndRepetitionInOrderWithDerivedSeeds) {
   std::size_t progress_calls = 0;
   auto config = base();
   StudyOptions o;
-  o.robot_counts = {1, 3};
-  o.runs_per_count = 3;
-  o.seed = 42;
   o.threads = 2;
   o.on_progress = [&](std::size_t done, std::size_t total) {
     EXPECT_EQ(total, 6u);
     EXPECT_LE(done, total);
     ++progress_calls;
   };
-  const auto runs = run_study(config, o);
+  const auto runs = run_study(study_spec(config, {1, 3}, 3, 42), o);
   ASSERT_EQ(runs.size(), 6u);
   EXPECT_EQ(progress_calls, 6u);
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -82,11 +76,9 @@ TEST(Study, ARunOfTheStudyRepeatsAloneWithItsSeed) {
 
 TEST(Study, InvalidOptionsAreAllReportedBeforeAnythingRuns) {
   StudyOptions o;
-  o.robot_counts = {1, 9};  // world1 has start places for 8
-  o.runs_per_count = 0;
   o.threads = 0;
   try {
-    run_study(base(), o);
+    run_study(study_spec(base(), {1, 9}, 0, 1), o);  // world1 has start places for 8
     FAIL() << "expected ValidationError";
   } catch (const ValidationError& e) {
     std::vector<std::string> paths;

@@ -15,13 +15,8 @@
 
 namespace endoswarm::sim {
 
+/// How a study runs; what it runs is an ExperimentSpec.
 struct StudyOptions {
-  /// Robot counts, in the order the results are returned.
-  std::vector<int> robot_counts;
-  /// Repetitions per robot count, >= 1.
-  int runs_per_count = 10;
-  /// Study seed; run seeds derive from it (seeds.hpp).
-  std::uint64_t seed = 1;
   /// Worker threads, >= 1 (capped at the number of runs).
   int threads = 1;
   /// Called after each finished run with (finished, total), under a lock, on a
@@ -41,18 +36,19 @@ struct StudyRun {
   std::shared_ptr<const nlohmann::json> metrics;
 };
 
-/// Runs `base` once per (robot count, repetition), robot counts outer and
-/// repetitions inner, and returns the runs in that order. base.robots and
-/// base.seed are replaced per run. Throws ValidationError for a config that
-/// is invalid at any of the robot counts (before running anything) and
-/// rethrows the first failure of a run.
-std::vector<StudyRun> run_study(const RunConfig& base, const StudyOptions& options);
-
-/// The runs of `spec` (sim::expand), run_config(spec, key) each with
-/// `controller`, on options.threads threads; options' robot_counts,
-/// runs_per_count and seed are the spec's. The spec is validated by its
-/// reader (from_json or sim::validate) before: here only as run_study does.
-std::vector<StudyRun> run_study(const ExperimentSpec& spec, StudyOptions options,
+/// Runs every run of `spec` (sim::expand: robot counts outer, repetitions
+/// inner), each run_config(spec, key) with `controller`, on options.threads
+/// threads, and returns the runs in that order. Throws ValidationError for a
+/// spec that cannot run at any of its robot counts (before running anything)
+/// and rethrows the first failure of a run. The spec's own limits are its
+/// reader's (from_json, sim::validate): here only what a run needs.
+std::vector<StudyRun> run_study(const ExperimentSpec& spec, const StudyOptions& options,
                                 ControllerKind controller = ControllerKind::neural_endocrine);
+
+/// The experiment of `base`'s scenario, parameters, duration, checkpoints,
+/// trace interval and speed at `robot_counts` x `runs_per_count` from `seed`:
+/// a study written in terms of one run's configuration.
+ExperimentSpec study_spec(const RunConfig& base, std::vector<int> robot_counts, int runs_per_count,
+                          std::uint64_t seed);
 
 }  // namespace endoswarm::sim
