@@ -431,14 +431,11 @@ void add_collect_command(CLI::App& app, Context& context) {
     const Plan plan = load_plan(o->plan_file);
     const auto collected = gather(plan, *o);
     if (!o->into.empty()) import_into(plan, collected, *o);
-    const auto& spec = plan.spec;
-    const SweepHeader header{spec.scenario,   spec.robot_counts, spec.runs_per_count,
-                             spec.duration_s, spec.seed,         spec.checkpoints_s};
     print_sweep_report(std::cout,
                        o->json  ? ReportFormat::json
                        : o->csv ? ReportFormat::csv
                                 : ReportFormat::table,
-                       header, collected.runs, collected.wall_s);
+                       plan.spec, plan.spec.scenario, collected.runs, collected.wall_s);
     context.exit_code = exit_ok;
   });
 }

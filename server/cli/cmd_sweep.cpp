@@ -84,14 +84,11 @@ void add_sweep_command(CLI::App& app, Context& context) {
     const auto jobs = run_all(spec, controller, threads);
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    // The scenario as given (a name or a file).
-    const SweepHeader header{o->experiment.scenario, spec.robot_counts, spec.runs_per_count,
-                             spec.duration_s,        spec.seed,         spec.checkpoints_s};
     print_sweep_report(std::cout,
                        o->json  ? ReportFormat::json
                        : o->csv ? ReportFormat::csv
                                 : ReportFormat::table,
-                       header, jobs, wall_s);
+                       spec, o->experiment.scenario /* as given: a name or a file */, jobs, wall_s);
     context.exit_code = exit_ok;
   });
 }

@@ -21,8 +21,8 @@ std::pair<sim::BoxStats, sim::BoxStats> stats_at(const std::vector<SweepRun>& jo
   return {sim::box_stats(total), sim::box_stats(per_robot)};
 }
 
-nlohmann::json sweep_json_of(const SweepHeader& o, const std::vector<SweepRun>& jobs,
-                             double wall_s) {
+nlohmann::json sweep_json_of(const sim::ExperimentSpec& o, const std::string& scenario,
+                             const std::vector<SweepRun>& jobs, double wall_s) {
   const auto& robot_counts = o.robot_counts;
   const auto& checkpoints = o.checkpoints_s;
   auto groups = nlohmann::json::array();
@@ -47,9 +47,9 @@ nlohmann::json sweep_json_of(const SweepHeader& o, const std::vector<SweepRun>& 
     groups.push_back({{"robots", n}, {"checkpoints", at}, {"runs", runs}});
   }
   const double simulated_s = static_cast<double>(jobs.size()) * o.duration_s;
-  return {{"scenario", o.scenario},
+  return {{"scenario", scenario},
           {"robots", robot_counts},
-          {"runs", o.runs},
+          {"runs", o.runs_per_count},
           {"duration_s", o.duration_s},
           {"seed", o.seed},
           {"checkpoints_s", checkpoints},
@@ -90,13 +90,14 @@ void print_csv(std::ostream& out, const nlohmann::json& j) {
   }
 }
 
-void print_table(std::ostream& out, const SweepHeader& o, const std::vector<SweepRun>& jobs,
-                 double wall_s) {
+void print_table(std::ostream& out, const sim::ExperimentSpec& o, const std::string& scenario,
+                 const std::vector<SweepRun>& jobs, double wall_s) {
   const auto& robot_counts = o.robot_counts;
   const auto& checkpoints = o.checkpoints_s;
   char line[256];
-  out << "sweep of " << o.scenario << ": " << o.runs << " runs of " << format_number(o.duration_s)
-      << " s per robot count, seed " << o.seed << ", " << format_number(wall_s) << " s wall\n\n";
+  out << "sweep of " << scenario << ": " << o.runs_per_count << " runs of "
+      << format_number(o.duration_s) << " s per robot count, seed " << o.seed << ", "
+      << format_number(wall_s) << " s wall\n\n";
   std::snprintf(line, sizeof line, "%6s %7s | %-38s | %-38s\n", "robots", "t_s",
                 "collected: min q1 median q3 max", "per robot: min q1 median q3 max");
   out << line;
@@ -111,7 +112,7 @@ void print_table(std::ostream& out, const SweepHeader& o, const std::vector<Swee
           outliers_text(p, " ").c_str());
       out << line;
     }
-  out << "\nrun seeds (rerun one with: endoswarm run --scenario " << o.scenario
+  out << "\nrun seeds (rerun one with: endoswarm run --scenario " << scenario
       << " --robots N --seed S --duration " << format_number(o.duration_s) << "):\n";
   for (const int n : robot_counts) {
     out << "  robots " << n << ":";
@@ -123,22 +124,23 @@ void print_table(std::ostream& out, const SweepHeader& o, const std::vector<Swee
 
 }  // namespace
 
-nlohmann::json sweep_json(const SweepHeader& header, const std::vector<SweepRun>& runs,
-                          double wall_s) {
-  return sweep_json_of(header, runs, wall_s);
+nlohmann::json sweep_json(const sim::ExperimentSpec& spec, const std::string& scenario,
+                          const std::vector<SweepRun>& runs, double wall_s) {
+  return sweep_json_of(spec, scenario, runs, wall_s);
 }
 
-void print_sweep_report(std::ostream& out, ReportFormat format, const SweepHeader& header,
-                        const std::vector<SweepRun>& runs, double wall_s) {
+void print_sweep_report(std::ostream& out, ReportFormat format, const sim::ExperimentSpec& spec,
+                        const std::string& scenario, const std::vector<SweepRun>& runs,
+                        double wall_s) {
   switch (format) {
     case ReportFormat::json:
-      out << sweep_json_of(header, runs, wall_s).dump(2) << '\n';
+      out << sweep_json_of(spec, scenario, runs, wall_s).dump(2) << '\n';
       break;
     case ReportFormat::csv:
-      print_csv(out, sweep_json_of(header, runs, wall_s));
+      print_csv(out, sweep_json_of(spec, scenario, runs, wall_s));
       break;
     case ReportFormat::table:
-      print_table(out, header, runs, wall_s);
+      print_table(out, spec, scenario, runs, wall_s);
       break;
   }
 }

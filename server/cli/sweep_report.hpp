@@ -9,22 +9,12 @@
 #include <string>
 #include <vector>
 
+#include "endoswarm/sim/experiment.hpp"
 #include "endoswarm/sim/run.hpp"
 
 namespace endoswarm::cli {
 
-/// What was swept (the report's header).
-struct SweepHeader {
-  std::string scenario;
-  /// Sorted, without repeats.
-  std::vector<int> robot_counts;
-  int runs = 0;  // repetitions per robot count
-  double duration_s = 0;
-  std::uint64_t seed = 0;
-  std::vector<double> checkpoints_s;
-};
-
-/// One finished run; `checkpoints` align with SweepHeader::checkpoints_s.
+/// One finished run; `checkpoints` align with the experiment's checkpoints_s.
 struct SweepRun {
   int robots = 0;
   int repetition = 0;
@@ -37,11 +27,14 @@ enum class ReportFormat { table, json, csv };
 
 /// The --json document: header, per robot count the boxplots at each checkpoint
 /// and every run, then wall_s and real_time_factor.
-nlohmann::json sweep_json(const SweepHeader& header, const std::vector<SweepRun>& runs,
-                          double wall_s);
+/// `spec` is what was swept (the report's header), `scenario` the scenario as
+/// the user named it (a built-in name or a file).
+nlohmann::json sweep_json(const sim::ExperimentSpec& spec, const std::string& scenario,
+                          const std::vector<SweepRun>& runs, double wall_s);
 
 /// Prints the report in `format`.
-void print_sweep_report(std::ostream& out, ReportFormat format, const SweepHeader& header,
-                        const std::vector<SweepRun>& runs, double wall_s);
+void print_sweep_report(std::ostream& out, ReportFormat format, const sim::ExperimentSpec& spec,
+                        const std::string& scenario, const std::vector<SweepRun>& runs,
+                        double wall_s);
 
 }  // namespace endoswarm::cli

@@ -66,11 +66,38 @@ class RecordingObserver final : public sim::RunObserver {
 
 }  // namespace
 
-sim::RunConfig run_config(const store::ClaimedRun& claimed) {
+std::shared_ptr<const sim::ExperimentSpec> StoredExperiments::resolve(
+    const std::string& config_json) {
+  {
+    std::lock_guard lock(mutex_);
+    for (auto it = entries_.begin(); it != entries_.end(); ++it)
+      if (it->first == config_json) {
+        auto spec = it->second;
+        if (it != entries_.begin()) {
+          auto entry = std::move(*it);
+          entries_.erase(it);
+          entries_.push_front(std::move(entry));
+        }
+        return spec;
+      }
+  }
+  // Outside the lock: reading the parameters takes a while, and two workers
+  // resolving the same experiment at once only do it twice.
+  auto spec = std::make_shared<const sim::ExperimentSpec>(
+      sim::from_stored_json(nlohmann::json::parse(config_json)));
+  std::lock_guard lock(mutex_);
+  entries_.emplace_front(config_json, spec);
+  if (entries_.size() > capacity) entries_.pop_back();
+  return spec;
+}
+
+sim::RunConfig run_config(const store::ClaimedRun& claimed, StoredExperiments* experiments) {
   // Stored after sim::from_json validated it: read back, not validated again.
-  const auto spec = sim::from_stored_json(nlohmann::json::parse(claimed.experiment_config_json));
-  if (!spec.scenario_model) throw std::runtime_error("unknown scenario " + spec.scenario);
-  return sim::run_config(spec, {claimed.run.robots, claimed.run.repetition, claimed.run.seed});
+  const auto spec = experiments ? experiments->resolve(claimed.experiment_config_json)
+                                : std::make_shared<const sim::ExperimentSpec>(sim::from_stored_json(
+                                      nlohmann::json::parse(claimed.experiment_config_json)));
+  if (!spec->scenario_model) throw std::runtime_error("unknown scenario " + spec->scenario);
+  return sim::run_config(*spec, {claimed.run.robots, claimed.run.repetition, claimed.run.seed});
 }
 
 store::TraceRowData trace_row_data(const sim::TraceRow& row, std::size_t glands) {
@@ -141,8 +168,9 @@ class StoreTraceSink final : public sim::TraceSink {
 };
 
 RunExecutor simulation_executor(ObserverFactory observers) {
-  return [observers = std::move(observers)](const store::ClaimedRun& claimed, RunControl& control) {
-    const auto config = run_config(claimed);
+  return [observers = std::move(observers), experiments = std::make_shared<StoredExperiments>()](
+             const store::ClaimedRun& claimed, RunControl& control) {
+    const auto config = run_config(claimed, experiments.get());
     RecordingObserver observer(control, observers ? observers(claimed.run) : nullptr);
     std::optional<StoreTraceSink> trace;
     if (control.trace_store) trace.emplace(*control.trace_store, claimed.run.id);

@@ -61,6 +61,31 @@ TEST(RunExecutor, RunConfigIsTheStoredExperimentWithTheRunsRobotsAndSeed) {
   EXPECT_FALSE(run_config(claimed_world1_run()).params);
 }
 
+// A worker reads each stored experiment once: the runs of one experiment share
+// its resolved spec (the parameters loaded once), another experiment's text is
+// another spec, and the least recently used of more than `capacity` leaves.
+TEST(RunExecutor, StoredExperimentsResolveEachExperimentOnce) {
+  StoredExperiments experiments;
+  const auto tuned = claimed_world1_run({{"params", {{"approach", {{"slow_m", 0.25}}}}}});
+  const auto first = experiments.resolve(tuned.experiment_config_json);
+  EXPECT_EQ(experiments.resolve(tuned.experiment_config_json), first);
+  ASSERT_TRUE(first->params_model);
+  EXPECT_EQ(first->params_model->approach.slow_m, 0.25);
+  EXPECT_EQ(run_config(tuned, &experiments).params, first->params_model);
+  EXPECT_EQ(run_config(tuned, &experiments).params->approach.slow_m,
+            run_config(tuned).params->approach.slow_m);
+  EXPECT_NE(experiments.resolve(claimed_world1_run().experiment_config_json), first);
+
+  // `capacity` other experiments later, the first is read again.
+  for (std::size_t i = 0; i < StoredExperiments::capacity; ++i)
+    experiments.resolve(claimed_world1_run({{"seed", 100 + i}}).experiment_config_json);
+  EXPECT_NE(experiments.resolve(tuned.experiment_config_json), first);
+  // A recently used one stays: touched, then one more added.
+  const auto kept = experiments.resolve(tuned.experiment_config_json);
+  experiments.resolve(claimed_world1_run({{"seed", 999}}).experiment_config_json);
+  EXPECT_EQ(experiments.resolve(tuned.experiment_config_json), kept);
+}
+
 TEST(RunExecutor, RunConfigRefusesAnUnknownScenario) {
   auto claimed = claimed_world1_run();
   auto stored = json::parse(claimed.experiment_config_json);
