@@ -38,19 +38,17 @@ json body_json(const Plan& plan) {
                     {"robots", plan.runs[i].robots},
                     {"repetition", plan.runs[i].repetition},
                     {"seed", plan.runs[i].seed}});
-  return {{"format", plan_format},
-          {"version", plan_version},
-          {"name", spec.name},
-          {"scenario", {{"name", spec.scenario}, {"document", plan.scenario_document}}},
-          {"params", plan.params_document},
-          {"robot_counts", spec.robot_counts},
-          {"runs_per_count", spec.runs_per_count},
-          {"duration_s", spec.duration_s},
-          {"checkpoints_s", spec.checkpoints_s},
-          {"seed", spec.seed},
-          {"trace_interval_s", spec.trace_interval_s},
-          {"speed", spec.speed},
-          {"runs", runs}};
+  // The experiment's fields as a stored experiment has them, but a plan's
+  // scenario and parameters are whole documents, and its runs are not queued
+  // (no priority).
+  json body = sim::to_json(spec);
+  body.erase("priority");
+  body["format"] = plan_format;
+  body["version"] = plan_version;
+  body["scenario"] = {{"name", spec.scenario}, {"document", plan.scenario_document}};
+  body["params"] = plan.params_document;
+  body["runs"] = std::move(runs);
+  return body;
 }
 
 // Object keys are sorted (std::map) and numbers shortest-round-trip, so the
