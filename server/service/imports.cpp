@@ -5,6 +5,7 @@
 #include <set>
 
 #include "endoswarm/controller/controller.hpp"
+#include "endoswarm/core/json_reader.hpp"
 #include "endoswarm/sim/run.hpp"
 #include "endoswarm/sim/scenario.hpp"
 #include "service/csv.hpp"
@@ -174,11 +175,13 @@ std::optional<store::RunOutput> imported_output(const json& run, const store::Ne
     problems.push_back({path + where, message});
     return std::nullopt;
   };
-  if (!run.is_object()) return fail("", "must be an object with robots, repetition, seed, result");
-  for (const auto& [key, value] : run.items())
-    if (key != "index" && key != "robots" && key != "repetition" && key != "seed" &&
-        key != "result" && key != "events_csv")
-      return fail("/" + key, "is not a field of an imported run");
+  JsonReader reader;  // the object and its fields, worded as every input's
+  reader.object(run, path, {"index", "robots", "repetition", "seed", "result", "events_csv"},
+                {"robots", "repetition", "seed", "result"});
+  if (!reader.problems.empty()) {
+    problems.insert(problems.end(), reader.problems.begin(), reader.problems.end());
+    return std::nullopt;
+  }
   if (run.value("robots", json()) != json(expected.robots) ||
       run.value("repetition", json()) != json(expected.repetition) ||
       run.value("seed", json()) != json(expected.seed))
