@@ -41,23 +41,13 @@ sim::ExperimentSpec spec_from_flags(const ExperimentFlags& f, const std::string&
                                     const sim::Limits& limits) {
   sim::ExperimentSpec spec;
   spec.robot_counts = parse_int_set("--robots", f.robots, 1, limits.max_robots);
-  if (f.runs < 1 || f.runs > limits.max_runs_per_count)
-    throw UsageError("--runs: must be from 1 to " + std::to_string(limits.max_runs_per_count) +
-                     " (got " + std::to_string(f.runs) + ")");
-  if (!(f.duration_s >= limits.min_duration_s) || f.duration_s > limits.max_duration_s)
-    throw UsageError("--duration: must be from " + format_number(limits.min_duration_s) + " to " +
-                     format_number(limits.max_duration_s) + " seconds");
   spec.checkpoints_s = f.checkpoints.empty() ? std::vector<double>{f.duration_s}
                                              : parse_number_list("--checkpoints", f.checkpoints);
-  for (const double t : spec.checkpoints_s)
-    if (t <= 0 || t > f.duration_s)
-      throw UsageError("--checkpoints: " + format_number(t) + " s is not within the run (0, " +
-                       format_number(f.duration_s) + "] s");
+  // --runs, --duration, --checkpoints and --name are held to the limits by
+  // sim::validate below, with every other problem; a trace is only here bounded
+  // by the duration as well.
   if (f.trace_interval_s != 0 && !(f.trace_interval_s >= 0.1 && f.trace_interval_s <= f.duration_s))
     throw UsageError("--trace-interval: must be 0 or from 0.1 s to the duration");
-  if (f.name.size() > limits.max_name_chars)
-    throw UsageError("--name: must be at most " + std::to_string(limits.max_name_chars) +
-                     " characters");
   spec.scenario_model = sim::resolve_scenario(f.scenario);
   spec.scenario = sim::scenario_name(*spec.scenario_model);
   spec.params_model = params_from_flag(f.params_file);

@@ -55,20 +55,18 @@ Read read_experiment(const json& body, const Limits& limits,
   r.object(body, "",
            {"name", "scenario", "robot_counts", "runs_per_count", "duration_s", "checkpoints_s",
             "seed", "trace_interval_s", "speed", "params", "priority"},
-           {});
+           {"scenario", "robot_counts", "runs_per_count", "duration_s", "checkpoints_s"});
 
   if (const auto name = body.find("name"); name != body.end() && !name->is_null()) {
-    if (!name->is_string())
-      r.fail("/name", "must be a string");
-    else if (name->get_ref<const std::string&>().size() > limits.max_name_chars)
-      r.fail("/name", "must be at most " + std::to_string(limits.max_name_chars) + " characters");
-    else if (!name->get_ref<const std::string&>().empty())
-      spec.name = name->get<std::string>();
+    if (const auto text = r.string(body, "", "name")) {
+      if (text->size() > limits.max_name_chars)
+        r.fail("/name", "must be at most " + std::to_string(limits.max_name_chars) + " characters");
+      else if (!text->empty())
+        spec.name = *text;
+    }
   }
 
-  if (const auto scenario = body.find("scenario"); scenario == body.end()) {
-    r.fail("/scenario", "is required");
-  } else if (const auto name = r.string(body, "", "scenario")) {
+  if (const auto name = r.string(body, "", "scenario")) {
     spec.scenario = *name;
     if (custom_scenario) {
       if (spec.scenario != scenario_name(*custom_scenario))
@@ -86,7 +84,7 @@ Read read_experiment(const json& body, const Limits& limits,
 
   bool counts_ok = false;
   if (const auto counts = body.find("robot_counts"); counts == body.end()) {
-    r.fail("/robot_counts", "is required");
+    // required: reported by object()
   } else if (!counts->is_array() || counts->empty()) {
     r.fail("/robot_counts", "must be a non-empty array of robot counts");
   } else if (counts->size() > std::size_t(limits.max_robots)) {
@@ -110,25 +108,20 @@ Read read_experiment(const json& body, const Limits& limits,
   }
 
   bool runs_ok = false;
-  if (const auto runs = body.find("runs_per_count"); runs == body.end()) {
-    r.fail("/runs_per_count", "is required");
-  } else if (const auto v =
-                 r.integer_value(*runs, "/runs_per_count", 1, limits.max_runs_per_count)) {
+  if (const auto v = r.integer(body, "", "runs_per_count", 1, limits.max_runs_per_count)) {
     spec.runs_per_count = int(*v);
     runs_ok = true;
   }
 
   bool duration_ok = false;
-  if (const auto duration = body.find("duration_s"); duration == body.end()) {
-    r.fail("/duration_s", "is required");
-  } else if (const auto v = r.number_value(*duration, "/duration_s", limits.min_duration_s,
-                                           limits.max_duration_s)) {
+  if (const auto v =
+          r.number(body, "", "duration_s", limits.min_duration_s, limits.max_duration_s)) {
     spec.duration_s = *v;
     duration_ok = true;
   }
 
   if (const auto checkpoints = body.find("checkpoints_s"); checkpoints == body.end()) {
-    r.fail("/checkpoints_s", "is required");
+    // required: reported by object()
   } else if (!checkpoints->is_array() || checkpoints->empty() ||
              checkpoints->size() > limits.max_checkpoints) {
     r.fail("/checkpoints_s", "must be an array of 1 to " + std::to_string(limits.max_checkpoints) +
@@ -223,14 +216,8 @@ Read read_experiment(const json& body, const Limits& limits,
   if (r.problems.empty()) {
     spec.scenario_model = custom_scenario ? custom_scenario : find_builtin_scenario(spec.scenario);
     spec.params_model = params;
-    std::set<std::pair<std::string, std::string>> seen;
-    for (std::size_t i = 0; i < spec.robot_counts.size(); ++i) {
-      for (auto& problem : validate(run_config(spec, {spec.robot_counts[i], 0, spec.seed}))) {
-        if (problem.path == "/robots") problem.path = "/robot_counts/" + std::to_string(i);
-        if (seen.insert({problem.path, problem.message}).second)
-          r.fail(problem.path, problem.message);
-      }
-    }
+    for (auto& problem : run_problems(spec))
+      r.fail(std::move(problem.path), std::move(problem.message));
     if (!r.problems.empty()) {
       spec.scenario_model = nullptr;
       spec.params_model = nullptr;
@@ -241,6 +228,21 @@ Read read_experiment(const json& body, const Limits& limits,
 }
 
 }  // namespace
+
+std::vector<Problem> run_problems(const ExperimentSpec& spec, ControllerKind controller) {
+  std::vector<Problem> problems;
+  std::set<std::pair<std::string, std::string>> seen;
+  for (std::size_t i = 0; i < spec.robot_counts.size(); ++i) {
+    auto config = run_config(spec, {spec.robot_counts[i], 0, spec.seed});
+    config.controller = controller;
+    for (auto& problem : validate(config)) {
+      if (problem.path == "/robots") problem.path = "/robot_counts/" + std::to_string(i);
+      if (seen.insert({problem.path, problem.message}).second)
+        problems.push_back(std::move(problem));
+    }
+  }
+  return problems;
+}
 
 std::vector<Problem> validate(const ExperimentSpec& spec, const Limits& limits) {
   return read_experiment(to_json(spec), limits, spec.scenario_model, spec.params_model).problems;

@@ -28,14 +28,7 @@ std::vector<StudyRun> run_study(const ExperimentSpec& spec, const StudyOptions& 
   if (options.threads < 1)
     problems.push_back(
         {"/threads", "must be at least 1 (got " + std::to_string(options.threads) + ")"});
-  for (std::size_t i = 0; i < spec.robot_counts.size(); ++i) {
-    // Problems with the robot count are per count; the others are the same for all.
-    for (auto& p : validate(config_of({spec.robot_counts[i], 0, spec.seed})))
-      if (p.path == "/robots")
-        problems.push_back({"/robot_counts/" + std::to_string(i), p.message});
-      else if (i == 0)
-        problems.push_back(std::move(p));
-  }
+  for (auto& p : run_problems(spec, controller)) problems.push_back(std::move(p));
   if (!problems.empty()) throw ValidationError("study", std::move(problems));
 
   const auto keys = expand(spec);

@@ -106,6 +106,12 @@ struct RunKey {
 /// Needs spec.scenario_model (or a built-in `scenario`).
 std::vector<Problem> validate(const ExperimentSpec& spec, const Limits& limits = {});
 
+/// What the simulator refuses of the runs of `spec` (sim::validate of each
+/// robot count's run configuration with `controller`), a robot count's problem
+/// at "/robot_counts/I", each problem once. Needs spec.scenario_model.
+std::vector<Problem> run_problems(const ExperimentSpec& spec,
+                                  ControllerKind controller = ControllerKind::neural_endocrine);
+
 /// Reads and validates an experiment (the body of POST /api/experiments):
 /// throws ValidationError("experiment request", every problem). The result is
 /// normalised (sorted, without repeats, defaults filled in) and resolved.
